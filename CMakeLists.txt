@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.16)
+project(rl2 LANGUAGES CXX)
+
+# --- toolchain ----------------------------------------------------------------------
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+set(RL2_CATKIN_COMPONENTS
+  roscpp rospy std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs
+  move_base_msgs actionlib actionlib_msgs nodelet pluginlib tf2 tf2_ros tf2_geometry_msgs
+  laser_geometry pcl_conversions)
+find_package(catkin REQUIRED COMPONENTS ${RL2_CATKIN_COMPONENTS})
+find_package(Eigen3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(yaml-cpp REQUIRED)
+# Python3 before pybind11 (ROS_ON_DEBIAN gotcha 3); PYTHON_EXECUTABLE = the workspace venv.
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+find_package(pybind11 REQUIRED)
+
+catkin_python_setup()
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES rl2_core rl2_ros
+  CATKIN_DEPENDS ${RL2_CATKIN_COMPONENTS}
+  DEPENDS OpenCV)
+
+# --- ROS-free core ------------------------------------------------------------------
+# Must not include any ROS header: test/python/test_architecture.py checks it.
+add_library(rl2_core
+  src/core/occupancy_grid.cpp
+  src/core/map_loader.cpp)
+target_include_directories(rl2_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(rl2_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
+target_compile_options(rl2_core PRIVATE -O3)
+
+# --- Python bindings: rl2._core -----------------------------------------------------
+pybind11_add_module(_core src/python/core_module.cpp)
+target_link_libraries(_core PRIVATE rl2_core)
+set_target_properties(_core PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
+
+# --- ROS glue -----------------------------------------------------------------------
+add_library(rl2_ros
+  src/ros/conversions.cpp
+  src/ros/map_publisher.cpp)
+target_include_directories(rl2_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(rl2_ros PUBLIC rl2_core ${catkin_LIBRARIES})
+add_dependencies(rl2_ros ${catkin_EXPORTED_TARGETS})
+
+add_library(rl2_nodelets src/nodelets/map_publisher_nodelet.cpp)
+target_link_libraries(rl2_nodelets PRIVATE rl2_ros)
+
+add_executable(map_server src/nodes/map_server_node.cpp)
+target_link_libraries(map_server PRIVATE rl2_ros)
+
+# --- install ------------------------------------------------------------------------
+install(TARGETS rl2_core rl2_ros rl2_nodelets
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS map_server RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(DIRECTORY include/rl2/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config maps DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+file(GLOB RL2_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
+if(RL2_SCRIPTS)
+  catkin_install_python(PROGRAMS ${RL2_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+
+# --- tests --------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_core
+    test/core/gtest_main.cpp
+    test/core/test_occupancy_grid.cpp
+    test/core/test_map_loader.cpp
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
+  target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+  find_package(rostest REQUIRED)
+  add_rostest(test/ros/map_publisher.test)
+endif()
