@@ -34,14 +34,21 @@ catkin_package(
 # Must not include any ROS header: test/python/test_architecture.py checks it.
 add_library(rl2_core
   src/core/occupancy_grid.cpp
-  src/core/map_loader.cpp)
+  src/core/map_loader.cpp
+  src/core/distance_field.cpp
+  src/core/ray_caster.cpp
+  src/core/ray_reference.cpp
+  src/core/lidar.cpp)
 target_include_directories(rl2_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(rl2_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
 target_compile_options(rl2_core PRIVATE -O3)
 
 # --- Python bindings: rl2._core -----------------------------------------------------
-pybind11_add_module(_core src/python/core_module.cpp)
+pybind11_add_module(_core
+  src/python/core_module.cpp
+  src/python/bind_map.cpp
+  src/python/bind_raycast.cpp)
 target_link_libraries(_core PRIVATE rl2_core)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
@@ -81,6 +88,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/gtest_main.cpp
     test/core/test_occupancy_grid.cpp
     test/core/test_map_loader.cpp
+    test/core/test_distance_field.cpp
+    test/core/test_ray_caster.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

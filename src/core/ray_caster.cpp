@@ -1,0 +1,266 @@
+#include "rl2/ray_caster.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define RL2_HAVE_X86 1
+#endif
+
+namespace rl2 {
+
+namespace {
+constexpr uint8_t kObstacle = 0;
+constexpr uint8_t kOffMap = 255;
+constexpr float kInfF = std::numeric_limits<float>::infinity();
+// From any point of a cell, an obstacle cell whose centre is d cells from this cell's
+// centre is at least d - sqrt(2) cells away (half a diagonal at each end).
+constexpr float kCellSlack = 1.4143f;
+// Jumps are stored in half cells: 253 units = 126.5 cells, beyond a 6 m range at 0.05 m.
+constexpr float kUnitsPerCell = 2.0f;
+constexpr float kCellsPerUnit = 1.0f / kUnitsPerCell;
+}  // namespace
+
+RayCaster::RayCaster(const OccupancyGrid& grid, double max_range, const ObstaclePolicy& policy)
+    : grid_(&grid), max_range_(max_range) {
+  if (!(max_range > 0.0) || !std::isfinite(max_range)) {
+    throw std::invalid_argument("RayCaster: max_range must be a positive finite number of metres");
+  }
+  inv_res_ = static_cast<float>(1.0 / grid.resolution());
+  max_range_cells_ = static_cast<float>(max_range / grid.resolution());
+  const int w = grid.width(), h = grid.height();
+  stride_ = w + 2;
+  // +4: 32-bit gathers read up to 3 bytes past the last cell.
+  table_.assign(static_cast<size_t>(stride_) * (h + 2) + 4, kOffMap);
+  const DistanceField df(grid, policy);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const float d = df.atCell(x, y) * inv_res_;  // cells
+      uint8_t v;
+      if (d <= 0.0f) {
+        v = kObstacle;
+      } else {
+        // Never jump past the map edge by more than into the padding ring.
+        const float edge = static_cast<float>(std::min(std::min(x, y), std::min(w - 1 - x, h - 1 - y)));
+        const float safe = std::min(std::isfinite(d) ? d - kCellSlack : 1e9f, edge);
+        v = static_cast<uint8_t>(1 + std::clamp(static_cast<int>(std::floor(safe * kUnitsPerCell)), 0, 253));
+      }
+      table_[static_cast<size_t>(y + 1) * stride_ + (x + 1)] = v;
+    }
+  }
+}
+
+// (gx, gy): ray start in padded cell units; (dx, dy): unit direction in the grid frame.
+float RayCaster::castCells(float gx, float gy, float dx, float dy) const {
+  const uint8_t* tab = table_.data();
+  int ix = static_cast<int>(gx), iy = static_cast<int>(gy);
+  uint8_t v = tab[iy * stride_ + ix];
+  if (v == kObstacle || v == kOffMap) return v == kObstacle ? 0.0f : kInfF;
+  const float rmax = max_range_cells_;
+  // Per-axis reciprocal for the exact boundary walk; huge where the axis is unused.
+  const float inv_dx = dx != 0.0f ? 1.0f / dx : 1e30f;
+  const float inv_dy = dy != 0.0f ? 1.0f / dy : 1e30f;
+  const float step_x = dx > 0.0f ? 1.0f : 0.0f;
+  const float step_y = dy > 0.0f ? 1.0f : 0.0f;
+  float t = 0.0f;
+  while (true) {
+    if (v > 1) {
+      t += static_cast<float>(v - 1) * kCellsPerUnit;
+    } else {
+      // Exact walk to the next cell boundary (plus a hair to land inside the next cell).
+      const float tx = (static_cast<float>(ix) + step_x - gx) * inv_dx;
+      const float ty = (static_cast<float>(iy) + step_y - gy) * inv_dy;
+      t = std::max(t, std::min(tx, ty)) + 1e-4f;
+    }
+    if (t >= rmax) return kInfF;
+    ix = static_cast<int>(gx + t * dx);
+    iy = static_cast<int>(gy + t * dy);
+    v = tab[iy * stride_ + ix];
+    if (v == kObstacle) return t;
+    if (v == kOffMap) return kInfF;
+  }
+}
+
+#ifdef RL2_HAVE_X86
+namespace {
+
+bool cpuHasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+/// G groups of eight rays from one start point, in lockstep: the same arithmetic as
+/// castCells (AVX2 without FMA, so results match the scalar path), one gather per group
+/// and step. Several independent groups per loop hide the gather latency.
+template <int G>
+__attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, float gx0, float gy0,
+                                                const float* dxs, const float* dys, float rmax, float scale,
+                                                float* out) {
+  const __m256 gx = _mm256_set1_ps(gx0), gy = _mm256_set1_ps(gy0);
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m256 big = _mm256_set1_ps(1e30f);
+  const __m256 half = _mm256_set1_ps(kCellsPerUnit);
+  const __m256 hair = _mm256_set1_ps(1e-4f), vrmax = _mm256_set1_ps(rmax), vscale = _mm256_set1_ps(scale);
+  const __m256i vstride = _mm256_set1_epi32(stride), byte = _mm256_set1_epi32(0xFF);
+  const __m256i ione = _mm256_set1_epi32(1), ioff = _mm256_set1_epi32(255), izero = _mm256_setzero_si256();
+  const __m256i ix0 = _mm256_cvttps_epi32(gx), iy0 = _mm256_cvttps_epi32(gy);
+  const __m256i v0 = _mm256_set1_epi32(tab[static_cast<int>(gy0) * stride + static_cast<int>(gx0)]);
+
+  __m256 dx[G], dy[G], inv_dx[G], inv_dy[G], step_x[G], step_y[G], t[G], result[G], active[G];
+  __m256i ix[G], iy[G], v[G];
+  for (int g = 0; g < G; ++g) {
+    dx[g] = _mm256_loadu_ps(dxs + 8 * g);
+    dy[g] = _mm256_loadu_ps(dys + 8 * g);
+    inv_dx[g] = _mm256_blendv_ps(big, _mm256_div_ps(one, dx[g]), _mm256_cmp_ps(dx[g], zero, _CMP_NEQ_OQ));
+    inv_dy[g] = _mm256_blendv_ps(big, _mm256_div_ps(one, dy[g]), _mm256_cmp_ps(dy[g], zero, _CMP_NEQ_OQ));
+    step_x[g] = _mm256_and_ps(_mm256_cmp_ps(dx[g], zero, _CMP_GT_OQ), one);
+    step_y[g] = _mm256_and_ps(_mm256_cmp_ps(dy[g], zero, _CMP_GT_OQ), one);
+    t[g] = zero;
+    result[g] = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+    active[g] = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    ix[g] = ix0;
+    iy[g] = iy0;
+    v[g] = v0;
+  }
+  while (true) {
+    int any = 0;
+    for (int g = 0; g < G; ++g) {
+      if (G > 1 && _mm256_movemask_ps(active[g]) == 0) continue;  // this group is done
+      const __m256 jump_len = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(v[g], ione)), half);
+      const __m256 is_jump = _mm256_castsi256_ps(_mm256_cmpgt_epi32(v[g], ione));
+      const __m256 tx =
+          _mm256_mul_ps(_mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(ix[g]), step_x[g]), gx), inv_dx[g]);
+      const __m256 ty =
+          _mm256_mul_ps(_mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(iy[g]), step_y[g]), gy), inv_dy[g]);
+      const __m256 t_walk = _mm256_add_ps(_mm256_max_ps(t[g], _mm256_min_ps(tx, ty)), hair);
+      const __m256 t_next = _mm256_blendv_ps(t_walk, _mm256_add_ps(t[g], jump_len), is_jump);
+      t[g] = _mm256_blendv_ps(t[g], t_next, active[g]);
+      active[g] = _mm256_andnot_ps(_mm256_cmp_ps(t[g], vrmax, _CMP_GE_OQ), active[g]);  // out of range
+      ix[g] = _mm256_cvttps_epi32(_mm256_add_ps(gx, _mm256_mul_ps(t[g], dx[g])));
+      iy[g] = _mm256_cvttps_epi32(_mm256_add_ps(gy, _mm256_mul_ps(t[g], dy[g])));
+      const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(iy[g], vstride), ix[g]);
+      v[g] = _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(tab), idx, 1), byte);
+      const __m256 hit = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(v[g], izero)), active[g]);
+      result[g] = _mm256_blendv_ps(result[g], _mm256_mul_ps(t[g], vscale), hit);
+      active[g] = _mm256_andnot_ps(hit, active[g]);
+      active[g] = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(v[g], ioff)), active[g]);  // off map
+      any |= _mm256_movemask_ps(active[g]);
+    }
+    if (any == 0) break;
+  }
+  for (int g = 0; g < G; ++g) _mm256_storeu_ps(out + 8 * g, result[g]);
+}
+
+}  // namespace
+#endif
+
+float RayCaster::cast(double x, double y, double angle) const {
+  double px, py;
+  grid_->worldToGrid(x, y, &px, &py);
+  const double gx = px * inv_res_ + 1.0, gy = py * inv_res_ + 1.0;  // +1: padding
+  if (!(gx >= 1.0 && gy >= 1.0 && gx < stride_ - 1 && gy < grid_->height() + 1)) return 0.0f;
+  const double a = angle - grid_->origin().yaw;
+  const float t = castCells(static_cast<float>(gx), static_cast<float>(gy), static_cast<float>(std::cos(a)),
+                            static_cast<float>(std::sin(a)));
+  return t * static_cast<float>(grid_->resolution());
+}
+
+void RayCaster::castScan(const Pose2D& pose, const ScanGeometry& geom, float* out) const {
+  double px, py;
+  grid_->worldToGrid(pose.x, pose.y, &px, &py);
+  const double gx = px * inv_res_ + 1.0, gy = py * inv_res_ + 1.0;
+  const float res = static_cast<float>(grid_->resolution());
+  if (!(gx >= 1.0 && gy >= 1.0 && gx < stride_ - 1 && gy < grid_->height() + 1)) {
+    std::fill(out, out + geom.beams, 0.0f);
+    return;
+  }
+  const float fgx = static_cast<float>(gx), fgy = static_cast<float>(gy);
+  const uint8_t v0 = table_[static_cast<size_t>(static_cast<int>(fgy)) * stride_ + static_cast<int>(fgx)];
+  if (v0 == kObstacle) {
+    std::fill(out, out + geom.beams, 0.0f);
+    return;
+  }
+  // Beam directions in the grid frame: a cached unit-vector table for the scan layout,
+  // rotated by the heading (no trig per beam).
+  thread_local ScanGeometry cached{0, 0.0, 0.0, 0.0};
+  thread_local std::vector<double> base_c, base_s;
+  thread_local std::vector<float> dirs;
+  if (cached.beams != geom.beams || cached.angle_min != geom.angle_min ||
+      cached.angle_increment != geom.angle_increment) {
+    base_c.resize(geom.beams);
+    base_s.resize(geom.beams);
+    for (int k = 0; k < geom.beams; ++k) {
+      base_c[k] = std::cos(geom.angle_min + k * geom.angle_increment);
+      base_s[k] = std::sin(geom.angle_min + k * geom.angle_increment);
+    }
+    cached = geom;
+    dirs.resize(2 * static_cast<size_t>(geom.beams) + 16);
+  }
+  float* dxs = dirs.data();
+  float* dys = dirs.data() + geom.beams + 8;
+  const double heading = pose.yaw - grid_->origin().yaw;
+  const double ch = std::cos(heading), sh = std::sin(heading);
+  for (int k = 0; k < geom.beams; ++k) {
+    dxs[k] = static_cast<float>(ch * base_c[k] - sh * base_s[k]);
+    dys[k] = static_cast<float>(sh * base_c[k] + ch * base_s[k]);
+  }
+  int i = 0;
+#ifdef RL2_HAVE_X86
+  if (cpuHasAvx2()) {
+    for (; i + 32 <= geom.beams; i += 32) {
+      castGroups<4>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+    }
+    for (; i + 8 <= geom.beams; i += 8) {
+      castGroups<1>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+    }
+  }
+#endif
+  for (; i < geom.beams; ++i) out[i] = castCells(fgx, fgy, dxs[i], dys[i]) * res;
+}
+
+void RayCaster::castScans(const Pose2D* poses, int n, const ScanGeometry& geom, float* out) const {
+  for (int k = 0; k < n; ++k) castScan(poses[k], geom, out + static_cast<size_t>(k) * geom.beams);
+}
+
+void RayCaster::castCircles(const Pose2D& pose, const ScanGeometry& geom, const Circle* circles, int n,
+                            float* out) {
+  const double reach = geom.max_range;
+  const bool wrap = geom.fullCircle();
+  for (int k = 0; k < n; ++k) {
+    const Circle& c = circles[k];
+    const double ex = c.x - pose.x, ey = c.y - pose.y;
+    const double d2 = ex * ex + ey * ey;
+    const double r2 = c.r * c.r;
+    if (d2 > (reach + c.r) * (reach + c.r) || !(c.r > 0.0)) continue;
+    if (d2 <= r2) {  // the sensor is inside the circle: every beam is blocked at once
+      std::fill(out, out + geom.beams, 0.0f);
+      return;
+    }
+    const double dist = std::sqrt(d2);
+    const double bearing = std::atan2(ey, ex) - pose.yaw;
+    const double half = std::asin(std::min(1.0, c.r / dist));
+    int lo = static_cast<int>(std::ceil((bearing - half - geom.angle_min) / geom.angle_increment));
+    int hi = static_cast<int>(std::floor((bearing + half - geom.angle_min) / geom.angle_increment));
+    for (int i = lo; i <= hi; ++i) {
+      int idx = i;
+      if (wrap) {
+        idx %= geom.beams;
+        if (idx < 0) idx += geom.beams;
+      } else if (idx < 0 || idx >= geom.beams) {
+        continue;
+      }
+      const double a = pose.yaw + geom.angle_min + i * geom.angle_increment;
+      const double ux = std::cos(a), uy = std::sin(a);
+      const double b = ex * ux + ey * uy;
+      const double disc = b * b - (d2 - r2);
+      if (disc < 0.0 || b <= 0.0) continue;
+      const double t = b - std::sqrt(disc);
+      if (t <= reach && t < out[idx]) out[idx] = static_cast<float>(t);
+    }
+  }
+}
+
+}  // namespace rl2

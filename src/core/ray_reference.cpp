@@ -1,0 +1,58 @@
+#include "rl2/ray_reference.h"
+
+#include <cmath>
+#include <limits>
+
+namespace rl2 {
+namespace reference {
+
+float castPerCell(const OccupancyGrid& grid, const ObstaclePolicy& policy, double x, double y,
+                  double angle, double max_range) {
+  const double res = grid.resolution();
+  double gx, gy;
+  grid.worldToGrid(x, y, &gx, &gy);
+  gx /= res;
+  gy /= res;
+  const double a = angle - grid.origin().yaw;
+  const double dx = std::cos(a), dy = std::sin(a);
+  int ix = static_cast<int>(std::floor(gx)), iy = static_cast<int>(std::floor(gy));
+  if (!grid.inBounds(ix, iy) || policy.isObstacle(grid.at(ix, iy))) return 0.0f;
+  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  // Ray parameter (cells) of the next vertical / horizontal boundary, and per-cell steps.
+  double tmax_x = dx != 0 ? ((sx > 0 ? ix + 1 - gx : gx - ix) / std::fabs(dx)) : inf;
+  double tmax_y = dy != 0 ? ((sy > 0 ? iy + 1 - gy : gy - iy) / std::fabs(dy)) : inf;
+  const double tdx = dx != 0 ? 1.0 / std::fabs(dx) : inf;
+  const double tdy = dy != 0 ? 1.0 / std::fabs(dy) : inf;
+  const double tmax = max_range / res;
+  while (true) {
+    double t;
+    if (tmax_x < tmax_y) {
+      t = tmax_x;
+      ix += sx;
+      tmax_x += tdx;
+    } else {
+      t = tmax_y;
+      iy += sy;
+      tmax_y += tdy;
+    }
+    if (t >= tmax) return std::numeric_limits<float>::infinity();
+    if (!grid.inBounds(ix, iy)) return std::numeric_limits<float>::infinity();
+    if (policy.isObstacle(grid.at(ix, iy))) return static_cast<float>(t * res);
+  }
+}
+
+float castMarcher(const DistanceField& df, double x, double y, double angle, double max_range) {
+  const double res = df.resolution();
+  const double dx = std::cos(angle), dy = std::sin(angle);
+  double t = 0.0;
+  while (t < max_range) {
+    const double d = df.at(x + t * dx, y + t * dy);
+    if (d < 0.5 * res) return static_cast<float>(t);
+    t += d;
+  }
+  return std::numeric_limits<float>::infinity();
+}
+
+}  // namespace reference
+}  // namespace rl2
