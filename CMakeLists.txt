@@ -38,7 +38,12 @@ add_library(rl2_core
   src/core/distance_field.cpp
   src/core/ray_caster.cpp
   src/core/ray_reference.cpp
-  src/core/lidar.cpp)
+  src/core/lidar.cpp
+  src/core/navigation_field.cpp
+  src/core/crowd.cpp
+  src/core/diff_drive.cpp
+  src/core/odometry.cpp
+  src/core/world.cpp)
 target_include_directories(rl2_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(rl2_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
@@ -48,7 +53,8 @@ target_compile_options(rl2_core PRIVATE -O3)
 pybind11_add_module(_core
   src/python/core_module.cpp
   src/python/bind_map.cpp
-  src/python/bind_raycast.cpp)
+  src/python/bind_raycast.cpp
+  src/python/bind_world.cpp)
 target_link_libraries(_core PRIVATE rl2_core)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})

@@ -51,6 +51,7 @@ class DistanceField {
   int width_ = 0;
   int height_ = 0;
   double resolution_ = 0.0;
+  double cos_yaw_ = 1.0, sin_yaw_ = 0.0;
   std::vector<float> dist_;
 };
 

@@ -39,7 +39,12 @@ void edt1d(const double* f, double* d, int n, int* v, double* z) {
 }  // namespace
 
 DistanceField::DistanceField(const OccupancyGrid& grid, const ObstaclePolicy& policy)
-    : grid_(&grid), width_(grid.width()), height_(grid.height()), resolution_(grid.resolution()) {
+    : grid_(&grid),
+      width_(grid.width()),
+      height_(grid.height()),
+      resolution_(grid.resolution()),
+      cos_yaw_(std::cos(grid.origin().yaw)),
+      sin_yaw_(std::sin(grid.origin().yaw)) {
   const int w = width_, h = height_;
   const int n = std::max(w, h);
   std::vector<double> sq(static_cast<size_t>(w) * h);
@@ -97,10 +102,8 @@ float DistanceField::interpolate(double wx, double wy, double* gx, double* gy) c
   // Gradient in the grid frame [m/m], rotated into the world frame.
   const double ggx = ((1 - ay) * (d10 - d00) + ay * (d11 - d01)) / resolution_;
   const double ggy = ((1 - ax) * (d01 - d00) + ax * (d11 - d10)) / resolution_;
-  const double yaw = grid_->origin().yaw;
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  *gx = c * ggx - s * ggy;
-  *gy = s * ggx + c * ggy;
+  *gx = cos_yaw_ * ggx - sin_yaw_ * ggy;
+  *gy = sin_yaw_ * ggx + cos_yaw_ * ggy;
   return static_cast<float>(value);
 }
 

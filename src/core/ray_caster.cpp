@@ -229,21 +229,37 @@ void RayCaster::castCircles(const Pose2D& pose, const ScanGeometry& geom, const 
                             float* out) {
   const double reach = geom.max_range;
   const bool wrap = geom.fullCircle();
+  // Beam unit vectors relative to the sensor heading (cached per layout), rotated below.
+  thread_local ScanGeometry cached{0, 0.0, 0.0, 0.0};
+  thread_local std::vector<double> rel_c, rel_s;
+  if (cached.beams != geom.beams || cached.angle_min != geom.angle_min ||
+      cached.angle_increment != geom.angle_increment) {
+    rel_c.resize(geom.beams);
+    rel_s.resize(geom.beams);
+    for (int k = 0; k < geom.beams; ++k) {
+      rel_c[k] = std::cos(geom.angle_min + k * geom.angle_increment);
+      rel_s[k] = std::sin(geom.angle_min + k * geom.angle_increment);
+    }
+    cached = geom;
+  }
+  const double ch = std::cos(pose.yaw), sh = std::sin(pose.yaw);
   for (int k = 0; k < n; ++k) {
     const Circle& c = circles[k];
-    const double ex = c.x - pose.x, ey = c.y - pose.y;
-    const double d2 = ex * ex + ey * ey;
+    const double wx = c.x - pose.x, wy = c.y - pose.y;
+    const double d2 = wx * wx + wy * wy;
     const double r2 = c.r * c.r;
     if (d2 > (reach + c.r) * (reach + c.r) || !(c.r > 0.0)) continue;
     if (d2 <= r2) {  // the sensor is inside the circle: every beam is blocked at once
       std::fill(out, out + geom.beams, 0.0f);
       return;
     }
+    // Centre in the sensor frame, so beam directions come straight from the table.
+    const double ex = ch * wx + sh * wy, ey = -sh * wx + ch * wy;
     const double dist = std::sqrt(d2);
-    const double bearing = std::atan2(ey, ex) - pose.yaw;
+    const double bearing = std::atan2(ey, ex);
     const double half = std::asin(std::min(1.0, c.r / dist));
-    int lo = static_cast<int>(std::ceil((bearing - half - geom.angle_min) / geom.angle_increment));
-    int hi = static_cast<int>(std::floor((bearing + half - geom.angle_min) / geom.angle_increment));
+    const int lo = static_cast<int>(std::ceil((bearing - half - geom.angle_min) / geom.angle_increment));
+    const int hi = static_cast<int>(std::floor((bearing + half - geom.angle_min) / geom.angle_increment));
     for (int i = lo; i <= hi; ++i) {
       int idx = i;
       if (wrap) {
@@ -252,9 +268,7 @@ void RayCaster::castCircles(const Pose2D& pose, const ScanGeometry& geom, const 
       } else if (idx < 0 || idx >= geom.beams) {
         continue;
       }
-      const double a = pose.yaw + geom.angle_min + i * geom.angle_increment;
-      const double ux = std::cos(a), uy = std::sin(a);
-      const double b = ex * ux + ey * uy;
+      const double b = ex * rel_c[idx] + ey * rel_s[idx];
       const double disc = b * b - (d2 - r2);
       if (disc < 0.0 || b <= 0.0) continue;
       const double t = b - std::sqrt(disc);

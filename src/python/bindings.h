@@ -9,3 +9,4 @@ namespace py = pybind11;
 
 void bindMap(py::module_& m);
 void bindRayCaster(py::module_& m);
+void bindWorld(py::module_& m);

@@ -5,4 +5,5 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "rl2 C++ core (ROS-free): maps, ray casting, crowd and robot simulation";
   bindMap(m);
   bindRayCaster(m);
+  bindWorld(m);
 }

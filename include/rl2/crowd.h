@@ -1,0 +1,126 @@
+/// @file crowd.h
+/// @brief Pedestrian crowd: social-force model (Helbing & Molnar 1995, in the circular
+/// form of Helbing, Farkas & Vicsek 2000) with flows between waypoints.
+///
+/// Each pedestrian accelerates toward its preferred velocity (v0 along the geodesic
+/// direction to its next waypoint) and is pushed by exponential repulsion from other
+/// pedestrians (anisotropic: people mind what is in front more), from walls (through the
+/// map's distance field) and from robots (people react to robots, weighted by
+/// robot_weight), plus a body force on contact. Neighbours come from a uniform spatial
+/// grid, so a step is O(N). Moves that would enter or cross a wall are cut short, so
+/// pedestrians never pass through walls. Deterministic for a given seed.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rl2/distance_field.h"
+#include "rl2/navigation_field.h"
+#include "rl2/ray_caster.h"
+#include "rl2/rng.h"
+
+namespace rl2 {
+
+struct CrowdSettings {
+  double tau = 0.5;                ///< [s] relaxation time toward the preferred velocity
+  double speed_min = 0.8;          ///< [m/s] preferred speeds are uniform in [min, max]
+  double speed_max = 1.5;          ///< [m/s]
+  double radius_min = 0.2;         ///< [m] body radii are uniform in [min, max]
+  double radius_max = 0.3;         ///< [m]
+  double max_speed_factor = 1.3;   ///< speed is capped at factor * preferred speed
+  double ped_strength = 2.1;       ///< [m/s^2] pedestrian-pedestrian repulsion A
+  double ped_range = 0.3;          ///< [m] pedestrian-pedestrian range B
+  double anisotropy = 0.35;        ///< lambda: weight of what is behind (1 = isotropic)
+  double wall_strength = 10.0;     ///< [m/s^2] wall repulsion A_w
+  double wall_range = 0.2;         ///< [m] wall range B_w
+  double robot_strength = 3.0;     ///< [m/s^2] robot repulsion A_r (before robot_weight)
+  double robot_range = 0.4;        ///< [m] robot range B_r
+  double robot_weight = 1.0;       ///< how much people mind robots (0 = ignore them)
+  double body_stiffness = 120.0;   ///< [1/s^2] contact force per metre of overlap
+  double cutoff = 2.0;             ///< [m] interactions beyond this are ignored (A e^{-5.7} ~ 0)
+  double waypoint_tolerance = 0.5; ///< [m] a waypoint counts as reached this close to its region
+  double field_cell = 0.2;         ///< [m] cell of the navigation fields
+  double field_clearance = 0.2;    ///< [m] clearance of navigation field cells
+
+  void validate() const;  ///< throws std::invalid_argument naming the bad field
+};
+
+/// How a pedestrian continues after the last waypoint of its flow.
+enum class FlowMode {
+  kLoop,      ///< back to the first waypoint (a circuit)
+  kPingPong,  ///< reverse along the route
+  kRespawn,   ///< reappear at the first waypoint (source -> sink)
+};
+
+struct Flow {
+  std::vector<double> waypoints;  ///< x0, y0, x1, y1, ... [m], at least two points
+  double spread = 1.0;            ///< [m] radius of each waypoint region
+  double weight = 1.0;            ///< share of the pedestrians on this flow
+  FlowMode mode = FlowMode::kPingPong;
+  std::string name;
+};
+
+struct Pedestrian {
+  double x = 0, y = 0;    ///< [m]
+  double vx = 0, vy = 0;  ///< [m/s]
+  double radius = 0.25;   ///< [m]
+  double v0 = 1.2;        ///< [m/s] preferred speed
+  int flow = 0;           ///< index into the flows
+  int target = 1;         ///< waypoint index it walks toward
+  int direction = 1;      ///< +1 forward along the route, -1 backward (ping-pong)
+  uint32_t id = 0;        ///< stable identity (respawned pedestrians get a new id)
+};
+
+/// A moving disc the crowd reacts to (a robot).
+struct Agent {
+  double x = 0, y = 0, vx = 0, vy = 0, radius = 0.18;
+};
+
+class Crowd {
+ public:
+  /// Places `count` pedestrians on the flows without overlap (with each other, walls
+  /// and `keep_clear` discs, e.g. robot start poses). Throws std::invalid_argument with
+  /// the reason when a flow is invalid or pedestrians cannot be placed.
+  Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
+        std::vector<Flow> flows, int count, uint64_t seed, const std::vector<Agent>& keep_clear = {});
+
+  /// Advances by dt [s], reacting to the given agents.
+  void step(double dt, const Agent* agents, int n_agents);
+
+  const std::vector<Pedestrian>& pedestrians() const { return peds_; }
+  std::vector<Pedestrian>& mutablePedestrians() { return peds_; }
+  const std::vector<Flow>& flows() const { return flows_; }
+  const CrowdSettings& settings() const { return settings_; }
+  /// Pedestrians as circles (for the lidar), written into `out`.
+  void circles(std::vector<Circle>* out) const;
+  size_t memoryBytes() const;
+
+ private:
+  const NavigationField& field(int flow, int waypoint) const;
+  void advanceWaypoint(Pedestrian& p);
+  bool placeOnFlow(Pedestrian& p, int flow, const std::vector<Agent>& keep_clear, int tries);
+  bool placeAnywhere(Pedestrian& p, int flow, const std::vector<Agent>& keep_clear, int tries);
+  bool spotIsFree(double x, double y, double r, const std::vector<Agent>& keep_clear, size_t skip) const;
+  void buildGrid();
+  std::vector<int>& fill_scratch() { return fill_; }
+
+  const DistanceField* df_;
+  const RayCaster* caster_;
+  CrowdSettings settings_;
+  std::vector<Flow> flows_;
+  std::vector<std::vector<std::unique_ptr<NavigationField>>> fields_;  // [flow][waypoint]
+  std::vector<Pedestrian> peds_;
+  Rng rng_;
+  uint32_t next_id_ = 0;
+  // Spatial hash: cells of `cutoff` metres over the map, counting-sorted each step.
+  double cell_ = 2.5;
+  int gw_ = 0, gh_ = 0;
+  double ox_ = 0, oy_ = 0;
+  std::vector<int> cell_start_, cell_items_, ped_cell_;
+  std::vector<double> fx_, fy_, ex_, ey_;
+  std::vector<int> fill_;
+};
+
+}  // namespace rl2

@@ -1,0 +1,103 @@
+/// @file world.h
+/// @brief The in-process crowd world: map, pedestrians, robots, odometry and lidar,
+/// stepped in lockstep at a fixed dt. The base of the ROS simulator, of training and
+/// of the benchmark (one implementation for all three).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rl2/crowd.h"
+#include "rl2/diff_drive.h"
+#include "rl2/distance_field.h"
+#include "rl2/lidar.h"
+#include "rl2/odometry.h"
+#include "rl2/ray_caster.h"
+
+namespace rl2 {
+
+struct WorldSettings {
+  double dt = 0.1;              ///< [s] step length
+  LidarSettings lidar;
+  CrowdSettings crowd;
+  DiffDriveSettings robot;
+  OdometrySettings odometry;
+  void validate() const;        ///< throws std::invalid_argument naming the bad field
+};
+
+/// What a robot hit during a step.
+struct Collision {
+  enum Kind { kWall = 0, kPedestrian = 1, kRobot = 2 };
+  int robot = 0;      ///< robot index
+  Kind kind = kWall;
+  int other = -1;     ///< pedestrian id or robot index; -1 for walls
+  double x = 0, y = 0;  ///< robot position [m]
+};
+
+class World {
+ public:
+  /// `robot_starts`: one pose per robot. Throws std::invalid_argument when a start is
+  /// in collision or pedestrians cannot be placed.
+  World(std::shared_ptr<const OccupancyGrid> grid, const WorldSettings& settings, std::vector<Flow> flows,
+        int pedestrians, const std::vector<Pose2D>& robot_starts, uint64_t seed);
+
+  /// One step. `cmds` holds (v, w) per robot [m/s, rad/s]; bad values are sanitized
+  /// (non-finite -> stop, out of limits -> clamped) and counted in rejectedCommands().
+  void step(const double* cmds);
+
+  /// Teleports robot i (training resets): zero velocity, odometry restarted at `pose`,
+  /// a fresh scan. Throws std::invalid_argument if the pose is in collision.
+  void resetRobot(int i, const Pose2D& pose);
+
+  int numRobots() const { return static_cast<int>(robots_.size()); }
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  const WorldSettings& settings() const { return settings_; }
+  const OccupancyGrid& grid() const { return *grid_; }
+  const DistanceField& distanceField() const { return df_; }
+  const RayCaster& rayCaster() const { return caster_; }
+  const Crowd& crowd() const { return *crowd_; }
+  Crowd& mutableCrowd() { return *crowd_; }
+
+  const RobotState& robot(int i) const { return robots_[i]; }
+  const Odometry& odometry(int i) const { return odom_[i]; }
+  /// Odometry-frame velocity (v, w) as the wheels measured it last step.
+  double odomV(int i) const { return odom_v_[i]; }
+  double odomW(int i) const { return odom_w_[i]; }
+  bool slipping(int i) const { return odom_[i].slipping(); }
+
+  /// Latest scans, numRobots() x beams, readings per REP 117.
+  const std::vector<float>& scans() const { return scans_; }
+  const std::vector<Collision>& collisions() const { return collisions_; }
+  long rejectedCommands() const { return rejected_; }
+  long clampedCommands() const { return clamped_; }
+
+  /// True if a disc of radius r at (x, y) overlaps a wall (or leaves the map).
+  bool hitsWall(double x, double y, double r) const;
+  size_t memoryBytes() const;
+
+ private:
+  void scanAll();
+  bool robotHitsSomething(int i, const Pose2D& p, Collision* c) const;
+
+  std::shared_ptr<const OccupancyGrid> grid_;
+  WorldSettings settings_;
+  DistanceField df_;
+  RayCaster caster_;
+  std::unique_ptr<Crowd> crowd_;
+  std::vector<RobotState> robots_;
+  std::vector<Odometry> odom_;
+  std::vector<double> odom_v_, odom_w_;
+  std::vector<float> scans_;
+  std::vector<Collision> collisions_;
+  std::vector<Circle> circles_;
+  std::vector<Agent> agents_;
+  Rng rng_;
+  ScanGeometry geom_;
+  double time_ = 0.0;
+  long steps_ = 0;
+  long rejected_ = 0, clamped_ = 0;
+};
+
+}  // namespace rl2

@@ -1,0 +1,132 @@
+#include "rl2/navigation_field.h"
+
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <stdexcept>
+
+namespace rl2 {
+
+NavigationField::NavigationField(const DistanceField& df, double goal_x, double goal_y, double goal_radius,
+                                 double clearance, double cell_size)
+    : grid_(&df.grid()), cell_(cell_size), gx_(goal_x), gy_(goal_y), radius_(goal_radius) {
+  if (!(cell_size > 0.0)) throw std::invalid_argument("NavigationField: cell_size must be positive");
+  const OccupancyGrid& g = *grid_;
+  w_ = static_cast<int>(std::ceil(g.widthMetres() / cell_));
+  h_ = static_cast<int>(std::ceil(g.heightMetres() / cell_));
+  const size_t n = static_cast<size_t>(w_) * h_;
+  const float inf = std::numeric_limits<float>::infinity();
+  dist_.assign(n, inf);
+  dir_.assign(2 * n, 0.0f);
+
+  // Free coarse cells: clearance measured at the coarse cell centre.
+  std::vector<uint8_t> free(n, 0);
+  auto centre = [&](int cx, int cy, double* x, double* y) { g.gridToWorld((cx + 0.5) * cell_, (cy + 0.5) * cell_, x, y); };
+  for (int cy = 0; cy < h_; ++cy)
+    for (int cx = 0; cx < w_; ++cx) {
+      double x, y;
+      centre(cx, cy, &x, &y);
+      free[static_cast<size_t>(cy) * w_ + cx] = df.at(x, y) >= clearance;
+    }
+
+  using Item = std::pair<float, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  for (int cy = 0; cy < h_; ++cy)
+    for (int cx = 0; cx < w_; ++cx) {
+      const int i = cy * w_ + cx;
+      if (!free[i]) continue;
+      double x, y;
+      centre(cx, cy, &x, &y);
+      if (std::hypot(x - goal_x, y - goal_y) <= std::max(goal_radius, 0.75 * cell_)) {
+        dist_[i] = 0.0f;
+        open.emplace(0.0f, i);
+      }
+    }
+  if (open.empty()) {
+    throw std::invalid_argument("NavigationField: goal (" + std::to_string(goal_x) + ", " + std::to_string(goal_y) +
+                                ") has no free space within its radius");
+  }
+  const int dxs[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  const int dys[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const float len[8] = {1, 1, 1, 1, float(M_SQRT2), float(M_SQRT2), float(M_SQRT2), float(M_SQRT2)};
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (d > dist_[i]) continue;
+    const int cx = i % w_, cy = i / w_;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = cx + dxs[k], ny = cy + dys[k];
+      if (nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
+      const int j = ny * w_ + nx;
+      if (!free[j]) continue;
+      // No corner cutting: both side cells of a diagonal move must be free.
+      if (k >= 4 && (!free[cy * w_ + nx] || !free[ny * w_ + cx])) continue;
+      const float nd = d + len[k] * static_cast<float>(cell_);
+      if (nd < dist_[j]) {
+        dist_[j] = nd;
+        open.emplace(nd, j);
+      }
+    }
+  }
+  // Directions: steepest descent over the 5x5 window (16 distinct headings).
+  for (int cy = 0; cy < h_; ++cy)
+    for (int cx = 0; cx < w_; ++cx) {
+      const int i = cy * w_ + cx;
+      if (!std::isfinite(dist_[i])) continue;
+      double best = 0.0, bx = 0.0, by = 0.0;
+      for (int oy = -2; oy <= 2; ++oy)
+        for (int ox = -2; ox <= 2; ++ox) {
+          const int nx = cx + ox, ny = cy + oy;
+          if ((ox == 0 && oy == 0) || nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
+          const float dn = dist_[ny * w_ + nx];
+          if (!std::isfinite(dn)) continue;
+          const double l = std::hypot(ox, oy);
+          const double slope = (dist_[i] - dn) / (l * cell_);
+          if (slope > best + 1e-9) {
+            best = slope;
+            bx = ox / l;
+            by = oy / l;
+          }
+        }
+      if (dist_[i] == 0.0f) {  // inside the goal region: head for the goal point itself
+        double x, y;
+        centre(cx, cy, &x, &y);
+        const double ex = goal_x - x, ey = goal_y - y, l = std::hypot(ex, ey);
+        if (l > 1e-9) {
+          bx = ex / l;
+          by = ey / l;
+        }
+      }
+      // Grid frame -> world frame.
+      const double c = std::cos(g.origin().yaw), s = std::sin(g.origin().yaw);
+      dir_[2 * i] = static_cast<float>(c * bx - s * by);
+      dir_[2 * i + 1] = static_cast<float>(s * bx + c * by);
+    }
+}
+
+int NavigationField::index(double x, double y) const {
+  double px, py;
+  grid_->worldToGrid(x, y, &px, &py);
+  const double fx = px / cell_, fy = py / cell_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < w_ && fy < h_)) return -1;
+  return static_cast<int>(fy) * w_ + static_cast<int>(fx);
+}
+
+float NavigationField::distance(double x, double y) const {
+  const int i = index(x, y);
+  return i < 0 ? std::numeric_limits<float>::infinity() : dist_[i];
+}
+
+bool NavigationField::reachable(double x, double y) const { return std::isfinite(distance(x, y)); }
+
+bool NavigationField::direction(double x, double y, double* ux, double* uy) const {
+  const int i = index(x, y);
+  if (i < 0 || !std::isfinite(dist_[i])) return false;
+  const float dx = dir_[2 * i], dy = dir_[2 * i + 1];
+  if (dx == 0.0f && dy == 0.0f) return false;
+  *ux = dx;
+  *uy = dy;
+  return true;
+}
+
+}  // namespace rl2
