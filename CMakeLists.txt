@@ -14,7 +14,7 @@ set(RL2_CATKIN_COMPONENTS
   roscpp rospy std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs
   move_base_msgs actionlib actionlib_msgs nodelet pluginlib tf2 tf2_ros tf2_geometry_msgs
   laser_geometry pcl_conversions)
-find_package(catkin REQUIRED COMPONENTS ${RL2_CATKIN_COMPONENTS})
+find_package(catkin REQUIRED COMPONENTS ${RL2_CATKIN_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
@@ -24,10 +24,13 @@ find_package(pybind11 REQUIRED)
 
 catkin_python_setup()
 
+add_message_files(FILES Pedestrian.msg PedestrianArray.msg WorldState.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES rl2_core rl2_ros
-  CATKIN_DEPENDS ${RL2_CATKIN_COMPONENTS}
+  CATKIN_DEPENDS ${RL2_CATKIN_COMPONENTS} message_runtime
   DEPENDS OpenCV)
 
 # --- ROS-free core ------------------------------------------------------------------
@@ -62,12 +65,15 @@ set_target_properties(_core PROPERTIES
 # --- ROS glue -----------------------------------------------------------------------
 add_library(rl2_ros
   src/ros/conversions.cpp
-  src/ros/map_publisher.cpp)
+  src/ros/map_publisher.cpp
+  src/ros/scan_simulator.cpp)
 target_include_directories(rl2_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(rl2_ros PUBLIC rl2_core ${catkin_LIBRARIES})
-add_dependencies(rl2_ros ${catkin_EXPORTED_TARGETS})
+add_dependencies(rl2_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 
-add_library(rl2_nodelets src/nodelets/map_publisher_nodelet.cpp)
+add_library(rl2_nodelets
+  src/nodelets/map_publisher_nodelet.cpp
+  src/nodelets/scan_simulator_nodelet.cpp)
 target_link_libraries(rl2_nodelets PRIVATE rl2_ros)
 
 add_executable(map_server src/nodes/map_server_node.cpp)
@@ -81,7 +87,7 @@ install(TARGETS rl2_core rl2_ros rl2_nodelets
 install(TARGETS map_server RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(DIRECTORY include/rl2/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY launch config maps DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch config maps msg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 file(GLOB RL2_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
 if(RL2_SCRIPTS)
@@ -102,4 +108,5 @@ if(CATKIN_ENABLE_TESTING)
 
   find_package(rostest REQUIRED)
   add_rostest(test/ros/map_publisher.test)
+  add_rostest(test/ros/sim.test)
 endif()

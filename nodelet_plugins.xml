@@ -2,4 +2,7 @@
   <class name="rl2/MapPublisher" type="rl2::MapPublisherNodelet" base_class_type="nodelet::Nodelet">
     <description>Serves a map_server-format map (YAML + image) as a latched nav_msgs/OccupancyGrid on map, plus map_metadata and the static_map service.</description>
   </class>
+  <class name="rl2/ScanSimulator" type="rl2::ScanSimulatorNodelet" base_class_type="nodelet::Nodelet">
+    <description>Ray-traces sensor_msgs/LaserScan on scan from rl2/WorldState (map, pedestrians, other robots), stamped with the state's time.</description>
+  </class>
 </library>

@@ -1,0 +1,33 @@
+<!-- The crowd world through ROS: map server, crowd simulator (clock, odometry, ground
+     truth, pedestrians) and the ScanSimulator nodelet (/scan), rviz optional. -->
+<launch>
+  <arg name="scenario" default="corridor" doc="corridor | supermarket | airport (its map is maps/SCENARIO.yaml)"/>
+  <arg name="pedestrians" default="100" doc="0 .. 300"/>
+  <arg name="seed" default="0"/>
+  <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second; 0 = as fast as possible"/>
+  <arg name="map_to_odom" default="true" doc="publish an identity map->odom (no localizer running)"/>
+  <arg name="gui" default="false" doc="start rviz"/>
+  <arg name="manager" default="rl2_manager"/>
+  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
+  <param name="/use_sim_time" value="true"/>
+
+  <include file="$(find rl2)/launch/map_server.launch">
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+
+  <node pkg="nodelet" type="nodelet" name="scan_simulator" args="load rl2/ScanSimulator $(arg manager)" output="screen">
+    <param name="map_file" value="$(find rl2)/maps/$(arg scenario).yaml"/>
+    <param name="seed" value="$(arg seed)"/>
+  </node>
+
+  <node pkg="rl2" type="crowd_sim" name="crowd_sim" output="screen" required="true">
+    <param name="scenario" value="$(arg scenario)"/>
+    <param name="pedestrians" value="$(arg pedestrians)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="publish_map_to_odom" value="$(arg map_to_odom)"/>
+  </node>
+
+  <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find rl2)/config/rviz/sim.rviz"/>
+</launch>
