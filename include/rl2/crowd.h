@@ -104,6 +104,8 @@ class Crowd {
   bool placeAnywhere(Pedestrian& p, int flow, const std::vector<Agent>& keep_clear, int tries);
   bool spotIsFree(double x, double y, double r, const std::vector<Agent>& keep_clear, size_t skip) const;
   void buildGrid();
+  /// Moves p by (mx, my) unless that enters or crosses a wall (then slides or stays).
+  void moveSafely(Pedestrian& p, double mx, double my, bool adjust_velocity);
   std::vector<int>& fill_scratch() { return fill_; }
 
   const DistanceField* df_;

@@ -373,36 +373,77 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
       p.vx *= f;
       p.vy *= f;
     }
-    double mx = p.vx * dt, my = p.vy * dt;
-    const double len = std::sqrt(mx * mx + my * my);
-    if (len < 1e-12) continue;
-    const double here = df_->at(p.x, p.y) - half_cell;
-    if (here <= len + p.radius) {
-      // Near a wall: the segment must stay clear of obstacle cells and end with clearance.
-      const double clear_needed = 0.5 * p.radius;
-      auto ok = [&](double ddx, double ddy) {
-        const double l = std::sqrt(ddx * ddx + ddy * ddy);
-        if (l < 1e-12) return true;
-        const float free_len = caster_->cast(p.x, p.y, std::atan2(ddy, ddx));
-        return free_len > l + 0.5 * half_cell && df_->at(p.x + ddx, p.y + ddy) - half_cell >= clear_needed;
-      };
-      if (!ok(mx, my)) {
-        // Slide: try the two axis-aligned parts of the move, then give up and stop.
-        if (ok(mx, 0.0)) {
-          my = 0.0;
-          p.vy = 0.0;
-        } else if (ok(0.0, my)) {
-          mx = 0.0;
-          p.vx = 0.0;
-        } else {
-          mx = my = 0.0;
-          p.vx = p.vy = 0.0;
-        }
+    moveSafely(p, p.vx * dt, p.vy * dt, true);
+  }
+
+  // Pass 4: bodies do not interpenetrate. An explicit step at dt = 0.1 s cannot use a
+  // realistic contact stiffness, so overlaps left after integration are resolved by
+  // moving both pedestrians apart (half each), again without entering walls.
+  buildGrid();
+  std::fill(fx_.begin(), fx_.end(), 0.0);
+  std::fill(fy_.begin(), fy_.end(), 0.0);
+  auto separate = [&](int i, int j) {
+    const Pedestrian& p = peds_[i];
+    const Pedestrian& q = peds_[j];
+    const double dx = p.x - q.x, dy = p.y - q.y, rr = p.radius + q.radius;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= rr * rr || d2 < 1e-12) return;
+    const double d = std::sqrt(d2), push = 0.5 * (rr - d) / d;
+    fx_[i] += push * dx;
+    fy_[i] += push * dy;
+    fx_[j] -= push * dx;
+    fy_[j] -= push * dy;
+  };
+  for (int cy = 0; cy < gh_; ++cy) {
+    for (int cx = 0; cx < gw_; ++cx) {
+      const int c = cy * gw_ + cx;
+      const int b0 = cell_start_[c], b1 = cell_start_[c + 1];
+      for (int a = b0; a < b1; ++a)
+        for (int b = a + 1; b < b1; ++b) separate(cell_items_[a], cell_items_[b]);
+      for (const auto& o : kFwd) {
+        const int nx = cx + o[0], ny = cy + o[1];
+        if (nx < 0 || nx >= gw_ || ny >= gh_) continue;
+        const int c2 = ny * gw_ + nx;
+        for (int a = b0; a < b1; ++a)
+          for (int b = cell_start_[c2]; b < cell_start_[c2 + 1]; ++b) separate(cell_items_[a], cell_items_[b]);
       }
     }
-    p.x += mx;
-    p.y += my;
   }
+  for (size_t i = 0; i < n; ++i) {
+    if (fx_[i] != 0.0 || fy_[i] != 0.0) moveSafely(peds_[i], fx_[i], fy_[i], false);
+  }
+}
+
+void Crowd::moveSafely(Pedestrian& p, double mx, double my, bool adjust_velocity) {
+  const double half_cell = 0.5 * df_->resolution();
+  const double len = std::sqrt(mx * mx + my * my);
+  if (len < 1e-12) return;
+  const double here = df_->at(p.x, p.y) - half_cell;
+  if (here <= len + p.radius) {
+    // Near a wall: the segment must stay clear of obstacle cells and end with clearance.
+    const double clear_needed = 0.5 * p.radius;
+    auto ok = [&](double ddx, double ddy) {
+      const double l = std::sqrt(ddx * ddx + ddy * ddy);
+      if (l < 1e-12) return true;
+      const float free_len = caster_->cast(p.x, p.y, std::atan2(ddy, ddx));
+      return free_len > l + 0.5 * half_cell && df_->at(p.x + ddx, p.y + ddy) - half_cell >= clear_needed;
+    };
+    if (!ok(mx, my)) {
+      // Slide: try the two axis-aligned parts of the move, then give up and stay.
+      if (ok(mx, 0.0)) {
+        my = 0.0;
+        if (adjust_velocity) p.vy = 0.0;
+      } else if (ok(0.0, my)) {
+        mx = 0.0;
+        if (adjust_velocity) p.vx = 0.0;
+      } else {
+        mx = my = 0.0;
+        if (adjust_velocity) p.vx = p.vy = 0.0;
+      }
+    }
+  }
+  p.x += mx;
+  p.y += my;
 }
 
 void Crowd::circles(std::vector<Circle>* out) const {
