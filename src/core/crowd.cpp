@@ -244,17 +244,16 @@ void Crowd::buildGrid() {
 
 namespace {
 
-/// exp(x) for the force laws, relative error < 2e-7 over [-80, 80] (clamped outside);
-/// several times faster than std::exp and branch-free.
+/// exp(x) for the force laws: relative error < 3e-6 over [-80, 80] (clamped outside),
+/// several times faster than std::exp and branch-free. x log2(e) = k + f, |f| <= 1/2,
+/// 2^f by its degree-5 Taylor polynomial in f ln 2.
 inline double fastExp(double x) {
   x = std::clamp(x, -80.0, 80.0);
-  const double t = x * 1.4426950408889634;  // log2(e)
-  const double fi = std::floor(t);
-  const double f = t - fi;  // [0, 1)
-  // 2^f on [0, 1): degree-6 polynomial (Taylor of e^(f ln 2), enough for 2e-7).
-  const double l = 0.6931471805599453 * f;
-  const double p = 1.0 + l * (1.0 + l * (0.5 + l * (1.0 / 6 + l * (1.0 / 24 + l * (1.0 / 120 + l * (1.0 / 720 + l / 5040))))));
-  const int64_t bits = static_cast<int64_t>(fi + 1023) << 52;
+  const double t = x * 1.4426950408889634;
+  const double k = std::nearbyint(t);
+  const double l = 0.6931471805599453 * (t - k);
+  const double p = 1.0 + l * (1.0 + l * (0.5 + l * (1.0 / 6 + l * (1.0 / 24 + l * (1.0 / 120)))));
+  const int64_t bits = static_cast<int64_t>(k + 1023) << 52;
   double scale;
   std::memcpy(&scale, &bits, sizeof(scale));
   return p * scale;
@@ -378,8 +377,8 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
 
   // Pass 4: bodies do not interpenetrate. An explicit step at dt = 0.1 s cannot use a
   // realistic contact stiffness, so overlaps left after integration are resolved by
-  // moving both pedestrians apart (half each), again without entering walls.
-  buildGrid();
+  // moving both pedestrians apart (half each), again without entering walls. The hash
+  // from pass 1 still holds: nobody moved more than 0.2 m, far less than a hash cell.
   std::fill(fx_.begin(), fx_.end(), 0.0);
   std::fill(fy_.begin(), fy_.end(), 0.0);
   auto separate = [&](int i, int j) {
