@@ -104,6 +104,28 @@ class Crowd {
   bool placeAnywhere(Pedestrian& p, int flow, const std::vector<Agent>& keep_clear, int tries);
   bool spotIsFree(double x, double y, double r, const std::vector<Agent>& keep_clear, size_t skip) const;
   void buildGrid();
+  /// Calls fn(i, j) once for every pair of pedestrians in the same or adjacent hash
+  /// cells (the cell itself and four forward neighbours), in a fixed order.
+  template <typename Fn>
+  void forEachNearPair(Fn&& fn) const {
+    static const int kFwd[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    for (int cy = 0; cy < gh_; ++cy) {
+      for (int cx = 0; cx < gw_; ++cx) {
+        const int c = cy * gw_ + cx;
+        const int b0 = cell_start_[c], b1 = cell_start_[c + 1];
+        if (b0 == b1) continue;
+        for (int a = b0; a < b1; ++a)
+          for (int b = a + 1; b < b1; ++b) fn(cell_items_[a], cell_items_[b]);
+        for (const auto& o : kFwd) {
+          const int nx = cx + o[0], ny = cy + o[1];
+          if (nx < 0 || nx >= gw_ || ny >= gh_) continue;
+          const int c2 = ny * gw_ + nx;
+          for (int a = b0; a < b1; ++a)
+            for (int b = cell_start_[c2]; b < cell_start_[c2 + 1]; ++b) fn(cell_items_[a], cell_items_[b]);
+        }
+      }
+    }
+  }
   /// Moves p by (mx, my) unless that enters or crosses a wall (then slides or stays).
   void moveSafely(Pedestrian& p, double mx, double my, bool adjust_velocity);
   std::vector<int>& fill_scratch() { return fill_; }

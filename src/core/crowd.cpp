@@ -342,23 +342,7 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
     fx_[j] -= mj * nx;
     fy_[j] -= mj * ny;
   };
-  static const int kFwd[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  for (int cy = 0; cy < gh_; ++cy) {
-    for (int cx = 0; cx < gw_; ++cx) {
-      const int c = cy * gw_ + cx;
-      const int b0 = cell_start_[c], b1 = cell_start_[c + 1];
-      if (b0 == b1) continue;
-      for (int a = b0; a < b1; ++a)
-        for (int b = a + 1; b < b1; ++b) pair(cell_items_[a], cell_items_[b]);
-      for (const auto& o : kFwd) {
-        const int nx = cx + o[0], ny = cy + o[1];
-        if (nx < 0 || nx >= gw_ || ny >= gh_) continue;
-        const int c2 = ny * gw_ + nx;
-        for (int a = b0; a < b1; ++a)
-          for (int b = cell_start_[c2]; b < cell_start_[c2 + 1]; ++b) pair(cell_items_[a], cell_items_[b]);
-      }
-    }
-  }
+  forEachNearPair(pair);
 
   // Pass 3: integrate (semi-implicit Euler) with speed cap and wall-safe moves.
   for (size_t i = 0; i < n; ++i) {
@@ -393,21 +377,7 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
     fx_[j] -= push * dx;
     fy_[j] -= push * dy;
   };
-  for (int cy = 0; cy < gh_; ++cy) {
-    for (int cx = 0; cx < gw_; ++cx) {
-      const int c = cy * gw_ + cx;
-      const int b0 = cell_start_[c], b1 = cell_start_[c + 1];
-      for (int a = b0; a < b1; ++a)
-        for (int b = a + 1; b < b1; ++b) separate(cell_items_[a], cell_items_[b]);
-      for (const auto& o : kFwd) {
-        const int nx = cx + o[0], ny = cy + o[1];
-        if (nx < 0 || nx >= gw_ || ny >= gh_) continue;
-        const int c2 = ny * gw_ + nx;
-        for (int a = b0; a < b1; ++a)
-          for (int b = cell_start_[c2]; b < cell_start_[c2 + 1]; ++b) separate(cell_items_[a], cell_items_[b]);
-      }
-    }
-  }
+  forEachNearPair(separate);
   for (size_t i = 0; i < n; ++i) {
     if (fx_[i] != 0.0 || fy_[i] != 0.0) moveSafely(peds_[i], fx_[i], fy_[i], false);
   }

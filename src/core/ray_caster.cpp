@@ -157,6 +157,27 @@ __attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, 
 }  // namespace
 #endif
 
+namespace {
+
+/// Unit vectors of the beams relative to the sensor heading, cached per thread and
+/// scan layout (recomputed only when the layout changes): cos in [0, beams), sin after.
+const std::vector<double>& beamTable(const ScanGeometry& geom) {
+  thread_local ScanGeometry cached{0, 0.0, 0.0, 0.0};
+  thread_local std::vector<double> table;
+  if (cached.beams != geom.beams || cached.angle_min != geom.angle_min ||
+      cached.angle_increment != geom.angle_increment) {
+    table.resize(2 * static_cast<size_t>(geom.beams));
+    for (int k = 0; k < geom.beams; ++k) {
+      table[k] = std::cos(geom.angle_min + k * geom.angle_increment);
+      table[geom.beams + k] = std::sin(geom.angle_min + k * geom.angle_increment);
+    }
+    cached = geom;
+  }
+  return table;
+}
+
+}  // namespace
+
 float RayCaster::cast(double x, double y, double angle) const {
   double px, py;
   grid_->worldToGrid(x, y, &px, &py);
@@ -183,22 +204,12 @@ void RayCaster::castScan(const Pose2D& pose, const ScanGeometry& geom, float* ou
     std::fill(out, out + geom.beams, 0.0f);
     return;
   }
-  // Beam directions in the grid frame: a cached unit-vector table for the scan layout,
-  // rotated by the heading (no trig per beam).
-  thread_local ScanGeometry cached{0, 0.0, 0.0, 0.0};
-  thread_local std::vector<double> base_c, base_s;
+  // Beam directions in the grid frame: the cached table rotated by the heading.
+  const std::vector<double>& table = beamTable(geom);
+  const double* base_c = table.data();
+  const double* base_s = table.data() + geom.beams;
   thread_local std::vector<float> dirs;
-  if (cached.beams != geom.beams || cached.angle_min != geom.angle_min ||
-      cached.angle_increment != geom.angle_increment) {
-    base_c.resize(geom.beams);
-    base_s.resize(geom.beams);
-    for (int k = 0; k < geom.beams; ++k) {
-      base_c[k] = std::cos(geom.angle_min + k * geom.angle_increment);
-      base_s[k] = std::sin(geom.angle_min + k * geom.angle_increment);
-    }
-    cached = geom;
-    dirs.resize(2 * static_cast<size_t>(geom.beams) + 16);
-  }
+  dirs.resize(2 * static_cast<size_t>(geom.beams) + 16);
   float* dxs = dirs.data();
   float* dys = dirs.data() + geom.beams + 8;
   const double heading = pose.yaw - grid_->origin().yaw;
@@ -229,19 +240,9 @@ void RayCaster::castCircles(const Pose2D& pose, const ScanGeometry& geom, const 
                             float* out) {
   const double reach = geom.max_range;
   const bool wrap = geom.fullCircle();
-  // Beam unit vectors relative to the sensor heading (cached per layout), rotated below.
-  thread_local ScanGeometry cached{0, 0.0, 0.0, 0.0};
-  thread_local std::vector<double> rel_c, rel_s;
-  if (cached.beams != geom.beams || cached.angle_min != geom.angle_min ||
-      cached.angle_increment != geom.angle_increment) {
-    rel_c.resize(geom.beams);
-    rel_s.resize(geom.beams);
-    for (int k = 0; k < geom.beams; ++k) {
-      rel_c[k] = std::cos(geom.angle_min + k * geom.angle_increment);
-      rel_s[k] = std::sin(geom.angle_min + k * geom.angle_increment);
-    }
-    cached = geom;
-  }
+  const std::vector<double>& table = beamTable(geom);
+  const double* rel_c = table.data();
+  const double* rel_s = table.data() + geom.beams;
   const double ch = std::cos(pose.yaw), sh = std::sin(pose.yaw);
   for (int k = 0; k < n; ++k) {
     const Circle& c = circles[k];
