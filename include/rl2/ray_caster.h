@@ -36,6 +36,13 @@ struct ScanGeometry {
   bool fullCircle() const { return beams * angle_increment >= 2.0 * M_PI - 1e-9; }
 };
 
+/// Instruction set used by castScan: the best the CPU has (kAuto), or a forced lower one
+/// (for tests that cover every path, and for benchmark comparisons). Process-wide.
+enum class SimdLevel { kAuto = 0, kScalar = 1, kAvx2 = 2, kAvx512 = 3 };
+/// Requests a level; returns the level now in effect (a level the CPU lacks falls back).
+SimdLevel setSimdLevel(SimdLevel level);
+SimdLevel activeSimdLevel();
+
 class RayCaster {
  public:
   /// Builds the skip table for `grid` (which must outlive the caster). Rays are traced

@@ -6,6 +6,8 @@
 #include "rl2/distance_field.h"
 #include "rl2/occupancy_grid.h"
 
+#include <vector>
+
 namespace rl2 {
 namespace reference {
 
@@ -15,9 +17,20 @@ namespace reference {
 float castPerCell(const OccupancyGrid& grid, const ObstaclePolicy& policy, double x, double y,
                   double angle, double max_range);
 
-/// The plain distance-field ray marcher: step by the distance field value until it is
-/// below half a cell. Approximate (stops up to half a cell early); a speed baseline.
-float castMarcher(const DistanceField& df, double x, double y, double angle, double max_range);
+/// The plain distance-field ray marcher, written for speed but without tricks: float
+/// distances in cells, step by the distance value until it is below half a cell.
+/// Approximate (stops up to half a cell early); the speed baseline of the benchmark.
+class PlainMarcher {
+ public:
+  PlainMarcher(const DistanceField& df, double max_range);
+  float cast(double x, double y, double angle) const;
+
+ private:
+  const OccupancyGrid* grid_;
+  int w_, h_;
+  float res_, max_cells_;
+  std::vector<float> cells_;  // distance in cells
+};
 
 }  // namespace reference
 }  // namespace rl2

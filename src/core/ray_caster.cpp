@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <atomic>
 #include <stdexcept>
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -92,6 +93,8 @@ bool cpuHasAvx2() {
   return has;
 }
 
+std::atomic<int> g_requested_level{static_cast<int>(SimdLevel::kAuto)};
+
 /// G groups of eight rays from one start point, in lockstep: the same arithmetic as
 /// castCells (AVX2 without FMA, so results match the scalar path), one gather per group
 /// and step. Several independent groups per loop hide the gather latency.
@@ -154,8 +157,90 @@ __attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, 
   for (int g = 0; g < G; ++g) _mm256_storeu_ps(out + 8 * g, result[g]);
 }
 
+bool cpuHasAvx512() {
+  static const bool has = __builtin_cpu_supports("avx512f");
+  return has;
+}
+
+/// The AVX-512 variant of castGroups: G groups of sixteen rays, mask registers for the
+/// lane states and masked gathers (finished lanes load nothing). Same algorithm; the
+/// compiler may fuse multiply-adds here, so results can differ from the scalar path by
+/// float rounding.
+template <int G>
+__attribute__((target("avx512f"))) void castGroups16(const uint8_t* tab, int stride, float gx0, float gy0,
+                                                     const float* dxs, const float* dys, float rmax, float scale,
+                                                     float* out) {
+  const __m512 gx = _mm512_set1_ps(gx0), gy = _mm512_set1_ps(gy0);
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f), big = _mm512_set1_ps(1e30f);
+  const __m512 half = _mm512_set1_ps(kCellsPerUnit), hair = _mm512_set1_ps(1e-4f);
+  const __m512 vrmax = _mm512_set1_ps(rmax), vscale = _mm512_set1_ps(scale);
+  const __m512i vstride = _mm512_set1_epi32(stride), byte = _mm512_set1_epi32(0xFF);
+  const __m512i ione = _mm512_set1_epi32(1), ioff = _mm512_set1_epi32(255), izero = _mm512_setzero_si512();
+  const __m512i ix0 = _mm512_cvttps_epi32(gx), iy0 = _mm512_cvttps_epi32(gy);
+  const __m512i v0 = _mm512_set1_epi32(tab[static_cast<int>(gy0) * stride + static_cast<int>(gx0)]);
+
+  __m512 dx[G], dy[G], inv_dx[G], inv_dy[G], step_x[G], step_y[G], t[G], result[G];
+  __m512i ix[G], iy[G], v[G];
+  __mmask16 active[G];
+  for (int g = 0; g < G; ++g) {
+    dx[g] = _mm512_loadu_ps(dxs + 16 * g);
+    dy[g] = _mm512_loadu_ps(dys + 16 * g);
+    inv_dx[g] = _mm512_mask_div_ps(big, _mm512_cmp_ps_mask(dx[g], zero, _CMP_NEQ_OQ), one, dx[g]);
+    inv_dy[g] = _mm512_mask_div_ps(big, _mm512_cmp_ps_mask(dy[g], zero, _CMP_NEQ_OQ), one, dy[g]);
+    step_x[g] = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(dx[g], zero, _CMP_GT_OQ), one);
+    step_y[g] = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(dy[g], zero, _CMP_GT_OQ), one);
+    t[g] = zero;
+    result[g] = _mm512_set1_ps(std::numeric_limits<float>::infinity());
+    active[g] = 0xFFFF;
+    ix[g] = ix0;
+    iy[g] = iy0;
+    v[g] = v0;
+  }
+  while (true) {
+    unsigned any = 0;
+    for (int g = 0; g < G; ++g) {
+      if (G > 1 && active[g] == 0) continue;
+      const __m512 jump_len = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_sub_epi32(v[g], ione)), half);
+      const __mmask16 is_jump = _mm512_cmpgt_epi32_mask(v[g], ione);
+      const __m512 tx = _mm512_mul_ps(_mm512_sub_ps(_mm512_add_ps(_mm512_cvtepi32_ps(ix[g]), step_x[g]), gx), inv_dx[g]);
+      const __m512 ty = _mm512_mul_ps(_mm512_sub_ps(_mm512_add_ps(_mm512_cvtepi32_ps(iy[g]), step_y[g]), gy), inv_dy[g]);
+      const __m512 t_walk = _mm512_add_ps(_mm512_max_ps(t[g], _mm512_min_ps(tx, ty)), hair);
+      const __m512 t_next = _mm512_mask_blend_ps(is_jump, t_walk, _mm512_add_ps(t[g], jump_len));
+      t[g] = _mm512_mask_mov_ps(t[g], active[g], t_next);
+      active[g] &= static_cast<__mmask16>(~_mm512_cmp_ps_mask(t[g], vrmax, _CMP_GE_OQ));  // out of range
+      ix[g] = _mm512_cvttps_epi32(_mm512_add_ps(gx, _mm512_mul_ps(t[g], dx[g])));
+      iy[g] = _mm512_cvttps_epi32(_mm512_add_ps(gy, _mm512_mul_ps(t[g], dy[g])));
+      const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(iy[g], vstride), ix[g]);
+      v[g] = _mm512_and_si512(_mm512_mask_i32gather_epi32(ioff, active[g], idx, tab, 1), byte);
+      const __mmask16 hit = _mm512_cmpeq_epi32_mask(v[g], izero) & active[g];
+      result[g] = _mm512_mask_mov_ps(result[g], hit, _mm512_mul_ps(t[g], vscale));
+      active[g] &= static_cast<__mmask16>(~hit & ~_mm512_cmpeq_epi32_mask(v[g], ioff));
+      any |= active[g];
+    }
+    if (any == 0) break;
+  }
+  for (int g = 0; g < G; ++g) _mm512_storeu_ps(out + 16 * g, result[g]);
+}
+
 }  // namespace
 #endif
+
+SimdLevel activeSimdLevel() {
+#ifdef RL2_HAVE_X86
+  const int best = cpuHasAvx512() ? 3 : (cpuHasAvx2() ? 2 : 1);
+  const int req = g_requested_level.load(std::memory_order_relaxed);
+  return static_cast<SimdLevel>(req == 0 ? best : std::min(req, best));
+#else
+  return SimdLevel::kScalar;
+#endif
+}
+
+SimdLevel setSimdLevel(SimdLevel level) {
+#ifdef RL2_HAVE_X86
+  g_requested_level.store(static_cast<int>(level), std::memory_order_relaxed);
+#endif
+  return activeSimdLevel();
+}
 
 namespace {
 
@@ -220,7 +305,19 @@ void RayCaster::castScan(const Pose2D& pose, const ScanGeometry& geom, float* ou
   }
   int i = 0;
 #ifdef RL2_HAVE_X86
-  if (cpuHasAvx2()) {
+  const SimdLevel level = activeSimdLevel();
+  if (level == SimdLevel::kAvx512) {
+    for (; i + 64 <= geom.beams; i += 64) {
+      castGroups16<4>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+    }
+    for (; i + 32 <= geom.beams; i += 32) {
+      castGroups16<2>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+    }
+    for (; i + 16 <= geom.beams; i += 16) {
+      castGroups16<1>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+    }
+  }
+  if (level >= SimdLevel::kAvx2) {
     for (; i + 32 <= geom.beams; i += 32) {
       castGroups<4>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
     }

@@ -42,13 +42,28 @@ float castPerCell(const OccupancyGrid& grid, const ObstaclePolicy& policy, doubl
   }
 }
 
-float castMarcher(const DistanceField& df, double x, double y, double angle, double max_range) {
-  const double res = df.resolution();
-  const double dx = std::cos(angle), dy = std::sin(angle);
-  double t = 0.0;
-  while (t < max_range) {
-    const double d = df.at(x + t * dx, y + t * dy);
-    if (d < 0.5 * res) return static_cast<float>(t);
+PlainMarcher::PlainMarcher(const DistanceField& df, double max_range)
+    : grid_(&df.grid()),
+      w_(df.width()),
+      h_(df.height()),
+      res_(static_cast<float>(df.resolution())),
+      max_cells_(static_cast<float>(max_range / df.resolution())) {
+  cells_.resize(df.data().size());
+  for (size_t i = 0; i < cells_.size(); ++i) cells_[i] = std::min(df.data()[i] / res_, 1e6f);
+}
+
+float PlainMarcher::cast(double x, double y, double angle) const {
+  double px, py;
+  grid_->worldToGrid(x, y, &px, &py);
+  const float gx = static_cast<float>(px) / res_, gy = static_cast<float>(py) / res_;
+  const float a = static_cast<float>(angle - grid_->origin().yaw);
+  const float dx = std::cos(a), dy = std::sin(a);
+  float t = 0.0f;
+  while (t < max_cells_) {
+    const float fx = gx + t * dx, fy = gy + t * dy;
+    if (!(fx >= 0.0f && fy >= 0.0f && fx < w_ && fy < h_)) return std::numeric_limits<float>::infinity();
+    const float d = cells_[static_cast<size_t>(static_cast<int>(fy)) * w_ + static_cast<int>(fx)];
+    if (d < 0.5f) return t * res_;
     t += d;
   }
   return std::numeric_limits<float>::infinity();

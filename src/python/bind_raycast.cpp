@@ -125,6 +125,19 @@ void bindRayCaster(py::module_& m) {
            "[N, 3] poses -> [N, beams] true ranges [m] (no noise; +inf = no hit in range), "
            "against the map and optional [M, 3] circles (x, y, r)");
 
+  m.def("set_simd_level",
+        [](const std::string& name) {
+          rl2::SimdLevel want;
+          if (name == "auto") want = rl2::SimdLevel::kAuto;
+          else if (name == "scalar") want = rl2::SimdLevel::kScalar;
+          else if (name == "avx2") want = rl2::SimdLevel::kAvx2;
+          else if (name == "avx512") want = rl2::SimdLevel::kAvx512;
+          else throw py::value_error("simd level must be auto, scalar, avx2 or avx512");
+          static const char* names[] = {"auto", "scalar", "avx2", "avx512"};
+          return std::string(names[static_cast<int>(rl2::setSimdLevel(want))]);
+        },
+        py::arg("level"), "Force the scan kernel's instruction set (process-wide); returns the one in effect");
+
   m.def("reference_cast_per_cell",
         [](const OccupancyGrid& g, DArray rays, double max_range) {
           const rl2::ObstaclePolicy policy;
@@ -134,12 +147,11 @@ void bindRayCaster(py::module_& m) {
         },
         py::arg("grid"), py::arg("rays"), py::arg("max_range") = 6.0,
         "Reference per-cell traversal (Amanatides-Woo), for tests and benchmark ratios");
-  m.def("reference_cast_marcher",
-        [](const rl2::DistanceField& df, DArray rays, double max_range) {
-          return perRay(rays, [&](double x, double y, double a) {
-            return rl2::reference::castMarcher(df, x, y, a, max_range);
-          });
-        },
-        py::arg("distance_field"), py::arg("rays"), py::arg("max_range") = 6.0,
-        "Plain distance-field ray marcher (approximate), a speed baseline");
+  py::class_<rl2::reference::PlainMarcher>(m, "PlainMarcher",
+                                            "Plain distance-field ray marcher (approximate), the speed baseline")
+      .def(py::init<const rl2::DistanceField&, double>(), py::arg("distance_field"), py::arg("max_range") = 6.0,
+           py::keep_alive<1, 2>())
+      .def("cast_rays", [](const rl2::reference::PlainMarcher& pm, DArray rays) {
+             return perRay(rays, [&](double x, double y, double a) { return pm.cast(x, y, a); });
+           }, py::arg("rays"), "[N, 3] (x, y, angle) -> [N] distances [m]");
 }

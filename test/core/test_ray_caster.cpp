@@ -109,21 +109,34 @@ TEST(RayCaster, RotatedMapOrigin) {
   compareWithReference(g, 6.0, 3000, 9);
 }
 
-TEST(RayCaster, ScanMatchesSingleRays) {
+TEST(RayCaster, ScanMatchesSingleRaysOnEverySimdPath) {
   const OccupancyGrid g = makeRoom(12.0, 9.0, true, 3);
   const RayCaster caster(g, 6.0);
   ScanGeometry geom;  // 360 beams, -pi .. pi
-  const Pose2D pose{4.0, 6.0, 0.3};
-  std::vector<float> scan(geom.beams);
-  caster.castScan(pose, geom, scan.data());
-  for (int i = 0; i < geom.beams; ++i) {
-    const float single = caster.cast(pose.x, pose.y, pose.yaw + geom.angle_min + i * geom.angle_increment);
-    if (std::isinf(single)) {
-      EXPECT_TRUE(std::isinf(scan[i]) || scan[i] > 6.0f - 0.051f);
-    } else {
-      EXPECT_NEAR(scan[i], single, 0.051f) << i;
+  Rng rng(11);
+  const ObstaclePolicy policy;
+  for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+    const SimdLevel active = setSimdLevel(level);
+    if (active != level) continue;  // the CPU lacks it
+    for (int trial = 0; trial < 50; ++trial) {
+      Pose2D pose{rng.uniform(0.0, 10.0), rng.uniform(2.5, 10.5), rng.uniform(-M_PI, M_PI)};
+      const Cell c = g.worldToCell(pose.x, pose.y);
+      if (policy.isObstacle(g.at(c.x, c.y))) continue;
+      std::vector<float> scan(geom.beams);
+      caster.castScan(pose, geom, scan.data());
+      for (int i = 0; i < geom.beams; ++i) {
+        const double a = pose.yaw + geom.angle_min + i * geom.angle_increment;
+        const float ref = reference::castPerCell(g, policy, pose.x, pose.y, a, 6.0);
+        if (std::isinf(ref) || std::isinf(scan[i])) {
+          EXPECT_TRUE((std::isinf(ref) && std::isinf(scan[i])) || std::min(ref, scan[i]) > 6.0f - 0.051f)
+              << "level " << static_cast<int>(level) << " beam " << i;
+        } else {
+          ASSERT_NEAR(scan[i], ref, 0.0501f) << "level " << static_cast<int>(level) << " beam " << i;
+        }
+      }
     }
   }
+  setSimdLevel(SimdLevel::kAuto);
 }
 
 TEST(RayCaster, CirclesExactDistances) {
