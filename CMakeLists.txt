@@ -45,8 +45,11 @@ add_library(rl2_core
   src/core/navigation_field.cpp
   src/core/crowd.cpp
   src/core/diff_drive.cpp
+  src/core/motion_model.cpp
   src/core/odometry.cpp
-  src/core/world.cpp)
+  src/core/world.cpp
+  src/core/likelihood_field.cpp
+  src/core/particle_filter.cpp)
 target_include_directories(rl2_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(rl2_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
@@ -57,7 +60,8 @@ pybind11_add_module(_core
   src/python/core_module.cpp
   src/python/bind_map.cpp
   src/python/bind_raycast.cpp
-  src/python/bind_world.cpp)
+  src/python/bind_world.cpp
+  src/python/bind_localization.cpp)
 target_link_libraries(_core PRIVATE rl2_core)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})

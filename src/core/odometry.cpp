@@ -1,5 +1,7 @@
 #include "rl2/odometry.h"
 
+#include "rl2/motion_model.h"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -16,22 +18,8 @@ void OdometrySettings::validate() const {
 }
 
 void Odometry::addMotion(const Pose2D& from, const Pose2D& to, Rng& rng) {
-  const double dx = to.x - from.x, dy = to.y - from.y;
-  const double trans = std::hypot(dx, dy);
-  // Rotation before and after the straight segment; a pure rotation has rot1 = 0.
-  const double rot1 = trans < 1e-6 ? 0.0 : normalizeAngle(std::atan2(dy, dx) - from.yaw);
-  const double rot2 = normalizeAngle(to.yaw - from.yaw - rot1);
-  // Treat driving backwards as forward with a reversed heading, as AMCL does.
-  const double r1 = std::min(std::fabs(rot1), std::fabs(normalizeAngle(rot1 - M_PI)));
-  const double r2 = std::min(std::fabs(rot2), std::fabs(normalizeAngle(rot2 - M_PI)));
-  auto sd = [](double var) { return std::sqrt(std::max(var, 0.0)); };
-  const double n_rot1 = rot1 - sd(s_.alpha1 * r1 * r1 + s_.alpha2 * trans * trans) * rng.normal();
-  const double n_trans = trans - sd(s_.alpha3 * trans * trans + s_.alpha4 * (r1 * r1 + r2 * r2)) * rng.normal();
-  const double n_rot2 = rot2 - sd(s_.alpha1 * r2 * r2 + s_.alpha2 * trans * trans) * rng.normal();
-  // The odometry frame moves by the noisy increments, expressed in its own heading.
-  pose_.x += n_trans * std::cos(pose_.yaw + n_rot1);
-  pose_.y += n_trans * std::sin(pose_.yaw + n_rot1);
-  pose_.yaw = normalizeAngle(pose_.yaw + n_rot1 + n_rot2);
+  const MotionNoise noise{s_.alpha1, s_.alpha2, s_.alpha3, s_.alpha4};
+  sampleMotion(OdometryDelta::between(from, to, noise), rng, &pose_.x, &pose_.y, &pose_.yaw);
 }
 
 double Odometry::slipFactor(double dt, Rng& rng) {

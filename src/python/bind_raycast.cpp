@@ -48,7 +48,7 @@ template <typename F>
 py::array_t<float> perRay(const DArray& rays, F&& f) {
   requireShape(rays, 3, "rays (x, y, angle)");
   const py::ssize_t n = rays.shape(0);
-  py::array_t<float> out(n);
+  auto out = vector1d<float>(n);
   auto r = rays.unchecked<2>();
   float* o = out.mutable_data();
   {
@@ -75,7 +75,7 @@ void bindRayCaster(py::module_& m) {
       })
       .def("at", [](const rl2::DistanceField& df, DArray xy) {
         requireShape(xy, 2, "points");
-        py::array_t<float> out(xy.shape(0));
+        auto out = vector1d<float>(xy.shape(0));
         auto p = xy.unchecked<2>();
         for (py::ssize_t i = 0; i < xy.shape(0); ++i) out.mutable_data()[i] = df.at(p(i, 0), p(i, 1));
         return out;

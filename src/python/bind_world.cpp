@@ -193,7 +193,7 @@ void bindWorld(py::module_& m) {
         return a;
       }, "[R, 2] (v, w) measured by odometry over the last step")
       .def_property_readonly("slipping", [](const World& w) {
-        py::array_t<bool> a(w.numRobots());
+        auto a = vector1d<bool>(w.numRobots());
         for (int i = 0; i < w.numRobots(); ++i) a.mutable_data()[i] = w.slipping(i);
         return a;
       })

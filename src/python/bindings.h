@@ -5,8 +5,18 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <vector>
+
 namespace py = pybind11;
 
 void bindMap(py::module_& m);
 void bindRayCaster(py::module_& m);
 void bindWorld(py::module_& m);
+void bindLocalization(py::module_& m);
+
+/// A contiguous 1-D array of n elements. (pybind11 2.10's array_t<T>(n) constructor
+/// yields zero strides here, so every element would alias the first: do not use it.)
+template <typename T>
+py::array_t<T> vector1d(py::ssize_t n) {
+  return py::array_t<T>(std::vector<py::ssize_t>{n}, std::vector<py::ssize_t>{static_cast<py::ssize_t>(sizeof(T))});
+}

@@ -6,4 +6,5 @@ PYBIND11_MODULE(_core, m) {
   bindMap(m);
   bindRayCaster(m);
   bindWorld(m);
+  bindLocalization(m);
 }

@@ -1,0 +1,134 @@
+/// @file particle_filter.h
+/// @brief AMCL-like Monte Carlo localization: odometry motion model, likelihood-field
+/// laser model, KLD-sampling, low-variance resampling, augmented-MCL random injection,
+/// update gating, global localization, clustered pose estimate with covariance, and a
+/// scan-to-map match score. ROS-free; parameter names follow amcl.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "rl2/likelihood_field.h"
+#include "rl2/motion_model.h"
+#include "rl2/occupancy_grid.h"
+#include "rl2/pose2d.h"
+#include "rl2/rng.h"
+
+namespace rl2 {
+
+struct ParticleFilterSettings {
+  int min_particles = 100;           ///< amcl min_particles
+  int max_particles = 5000;          ///< amcl max_particles
+  double kld_err = 0.01;             ///< amcl kld_err
+  double kld_z = 0.99;               ///< amcl kld_z (upper standard normal quantile 1 - delta)
+  double update_min_d = 0.2;         ///< [m] amcl update_min_d
+  double update_min_a = M_PI / 6.0;  ///< [rad] amcl update_min_a
+  int resample_interval = 2;         ///< amcl resample_interval
+  double recovery_alpha_slow = 0.001;  ///< amcl recovery_alpha_slow (amcl's default 0 disables it)
+  double recovery_alpha_fast = 0.1;    ///< amcl recovery_alpha_fast (amcl's default 0 disables it)
+  MotionNoise odom;                  ///< amcl odom_alpha1..4 (0.2 each)
+  LaserModelSettings laser;          ///< amcl laser_z_hit, laser_z_rand, laser_sigma_hit, laser_likelihood_max_dist
+  int laser_max_beams = 30;          ///< amcl laser_max_beams
+  double match_distance = 0.2;       ///< [m] a beam is "explained" when its endpoint is this close to an obstacle
+  double bin_xy = 0.5;               ///< [m] KLD / cluster histogram cell
+  double bin_yaw = 10.0 * M_PI / 180.0;  ///< [rad] KLD / cluster histogram cell
+  uint64_t seed = 0;
+  void validate() const;  ///< throws std::invalid_argument naming the bad field
+};
+
+/// A scan as the filter needs it (sensor_msgs/LaserScan fields).
+struct ScanData {
+  const float* ranges = nullptr;
+  int count = 0;
+  double angle_min = -M_PI;
+  double angle_increment = 2.0 * M_PI / 360.0;
+  double range_min = 0.1;
+  double range_max = 6.0;
+  Pose2D laser_in_base{};  ///< pose of the laser in the robot (base) frame
+};
+
+struct PoseEstimate {
+  Pose2D mean;
+  double cov[9] = {0};    ///< row-major 3x3 over (x, y, yaw) [m^2, m*rad, rad^2]
+  double weight = 0.0;    ///< share of the total weight in the chosen cluster
+  int clusters = 0;
+};
+
+class ParticleFilter {
+ public:
+  ParticleFilter(std::shared_ptr<const OccupancyGrid> grid, const ParticleFilterSettings& s);
+
+  /// Gaussian cloud around `mean` with 3x3 covariance `cov` (row-major; amcl's
+  /// initial_cov_xx/yy/aa on the diagonal). Throws std::invalid_argument if the mean is
+  /// off the map or inside an obstacle, or the covariance is not finite / negative.
+  void setPose(const Pose2D& mean, const double cov[9]);
+  /// max_particles particles spread uniformly over the free space.
+  void globalLocalization();
+  /// Forgets the odometry reference (e.g. after time went backwards): the next update
+  /// re-anchors without moving the particles.
+  void resetOdometry() { have_odom_ = false; }
+
+  /// One step: `odom` is the robot pose in the odometry frame at the scan's time.
+  /// Returns true when the filter updated (moved enough since the last update, or the
+  /// first scan, or `force`); false when gated. Beams that are NaN, +/-inf, or outside
+  /// [range_min, range_max) are skipped. Throws std::invalid_argument for a malformed
+  /// scan (no ranges, non-positive increment, non-finite odom).
+  bool update(const Pose2D& odom, const ScanData& scan, bool force = false);
+
+  const PoseEstimate& estimate() const { return estimate_; }
+  /// Fraction of the last scan's valid beams whose endpoint, from the estimated pose,
+  /// lies within match_distance of an occupied cell (1 = the map explains the scan).
+  double matchScore() const { return match_score_; }
+  int numParticles() const { return static_cast<int>(particles_.size() / 4); }
+  /// x, y, yaw, weight per particle (interleaved).
+  const std::vector<double>& particles() const { return particles_; }
+  long updates() const { return updates_; }
+  /// Recent random-injection probability max(0, 1 - w_fast / w_slow).
+  double injectionProbability() const { return w_slow_ > 0.0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0; }
+  const ParticleFilterSettings& settings() const { return s_; }
+  const LikelihoodField& likelihoodField() const { return field_; }
+  size_t memoryBytes() const;
+
+  /// Sensor update only (the benchmark's kernel): weights *= likelihood for the
+  /// selected beams of `scan`. Public for measurement; update() calls it.
+  void sensorUpdate(const ScanData& scan);
+  /// Likelihood of n arbitrary poses (x, y, yaw interleaved) for the beams of `scan`
+  /// that a sensor update would use (for tests and diagnostics).
+  void likelihoods(const double* poses, int n, const ScanData& scan, double* out);
+
+ private:
+  void selectBeams(const ScanData& scan);
+  void motionUpdate(const Pose2D& from, const Pose2D& to);
+  void resample();
+  void computeEstimate();
+  void computeMatchScore(const ScanData& scan);
+  void randomFreePose(double* p);
+  int binOf(const double* p, int64_t* key) const;
+
+  std::shared_ptr<const OccupancyGrid> grid_;
+  ParticleFilterSettings s_;
+  LikelihoodField field_;
+  Rng rng_;
+  std::vector<int32_t> free_cells_;
+  std::vector<double> particles_;   // x, y, yaw, w
+  std::vector<double> scratch_;     // resampling target
+  std::vector<double> poses_, lik_; // scoring buffers
+  std::vector<double> cdf_;
+  std::vector<float> bx_, by_;      // beam endpoints in the base frame (padded)
+  int beams_ = 0;
+  // Histogram for KLD and clustering: open addressing on bin keys.
+  std::vector<int64_t> bin_keys_;
+  std::vector<int> bin_ids_, parent_;
+  std::vector<int> particle_bin_;
+  std::vector<double> cl_w_, cl_x_, cl_y_, cl_c_, cl_s_;
+  bool have_odom_ = false;
+  Pose2D last_odom_{};
+  long updates_ = 0;
+  long since_resample_ = 0;
+  double w_slow_ = 0.0, w_fast_ = 0.0;
+  double match_score_ = 0.0;
+  PoseEstimate estimate_;
+};
+
+}  // namespace rl2

@@ -1,0 +1,183 @@
+#include "rl2/likelihood_field.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+
+#include "rl2/ray_caster.h"  // SimdLevel
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define RL2_HAVE_X86 1
+#endif
+
+namespace rl2 {
+
+void LaserModelSettings::validate() const {
+  auto fail = [](const char* w) { throw std::invalid_argument(std::string("laser model: ") + w); };
+  if (!(z_hit >= 0.0 && z_rand >= 0.0 && z_hit + z_rand > 0.0)) fail("laser_z_hit and laser_z_rand must be >= 0, not both 0");
+  if (!(sigma_hit > 0.0)) fail("laser_sigma_hit must be positive");
+  if (!(likelihood_max_dist > 0.0)) fail("laser_likelihood_max_dist must be positive");
+  if (!(range_max > 0.0) || !std::isfinite(range_max)) fail("range_max must be positive and finite");
+}
+
+LikelihoodField::LikelihoodField(const OccupancyGrid& grid, const LaserModelSettings& s)
+    : grid_(&grid), s_(s), w_(grid.width()), h_(grid.height()) {
+  s_.validate();
+  inv_res_ = static_cast<float>(1.0 / grid.resolution());
+  ObstaclePolicy occupied_only;
+  occupied_only.unknown_is_obstacle = false;
+  const DistanceField df(grid, occupied_only);
+  auto pz3 = [&](double d) {
+    const double pz = s_.z_hit * std::exp(-d * d / (2.0 * s_.sigma_hit * s_.sigma_hit)) + s_.z_rand / s_.range_max;
+    return static_cast<float>(pz * pz * pz);
+  };
+  off_value_ = pz3(s_.likelihood_max_dist);
+  lik_.resize(df.data().size());
+  dist_.resize(df.data().size());
+  for (size_t i = 0; i < lik_.size(); ++i) {
+    const double d = std::min<double>(df.data()[i], s_.likelihood_max_dist);
+    dist_[i] = static_cast<float>(d);
+    lik_[i] = pz3(d);
+  }
+}
+
+float LikelihoodField::valueAt(double wx, double wy) const {
+  const Cell c = grid_->worldToCell(wx, wy);
+  return grid_->inBounds(c.x, c.y) ? lik_[static_cast<size_t>(c.y) * w_ + c.x] : off_value_;
+}
+
+float LikelihoodField::distanceAt(double wx, double wy) const {
+  const Cell c = grid_->worldToCell(wx, wy);
+  return grid_->inBounds(c.x, c.y) ? dist_[static_cast<size_t>(c.y) * w_ + c.x]
+                                   : static_cast<float>(s_.likelihood_max_dist);
+}
+
+namespace {
+
+/// Particle pose in the grid frame, in cells: position and heading cos/sin.
+struct GridPose {
+  float x, y, c, s;
+};
+
+inline GridPose toGrid(const OccupancyGrid& g, float inv_res, const double* p) {
+  double gx, gy;
+  g.worldToGrid(p[0], p[1], &gx, &gy);
+  const double yaw = p[2] - g.origin().yaw;
+  return GridPose{static_cast<float>(gx * inv_res), static_cast<float>(gy * inv_res), static_cast<float>(std::cos(yaw)),
+                  static_cast<float>(std::sin(yaw))};
+}
+
+float scoreScalar(const float* lik, int w, int h, float off, const GridPose& p, const float* bx, const float* by,
+                  int beams, float inv_res) {
+  float sum = 0.0f;
+  for (int b = 0; b < beams; ++b) {
+    const float ex = p.x + (p.c * bx[b] - p.s * by[b]) * inv_res;
+    const float ey = p.y + (p.s * bx[b] + p.c * by[b]) * inv_res;
+    const float fx = std::floor(ex), fy = std::floor(ey);
+    if (fx >= 0.0f && fy >= 0.0f && fx < w && fy < h) {
+      sum += lik[static_cast<size_t>(fy) * w + static_cast<size_t>(fx)];
+    } else {
+      sum += off;
+    }
+  }
+  return sum;
+}
+
+#ifdef RL2_HAVE_X86
+bool hasAvx2() {
+  static const bool v = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return v;
+}
+bool hasAvx512() {
+  static const bool v = __builtin_cpu_supports("avx512f");
+  return v;
+}
+
+/// Beams are padded to a multiple of 8 by the caller with zero weight lanes (mask).
+__attribute__((target("avx2,fma"))) float scoreAvx2(const float* lik, int w, int h, float off, const GridPose& p,
+                                                   const float* bx, const float* by, int beams, float inv_res) {
+  const __m256 px = _mm256_set1_ps(p.x), py = _mm256_set1_ps(p.y);
+  const __m256 c = _mm256_set1_ps(p.c * inv_res), s = _mm256_set1_ps(p.s * inv_res);
+  const __m256 zero = _mm256_setzero_ps(), wf = _mm256_set1_ps(static_cast<float>(w)),
+               hf = _mm256_set1_ps(static_cast<float>(h)), voff = _mm256_set1_ps(off);
+  const __m256i vw = _mm256_set1_epi32(w);
+  __m256 acc = zero;
+  for (int b = 0; b < beams; b += 8) {
+    const __m256 x = _mm256_loadu_ps(bx + b), y = _mm256_loadu_ps(by + b);
+    const __m256 ex = _mm256_floor_ps(_mm256_fmadd_ps(c, x, _mm256_fnmadd_ps(s, y, px)));
+    const __m256 ey = _mm256_floor_ps(_mm256_fmadd_ps(s, x, _mm256_fmadd_ps(c, y, py)));
+    const __m256 in = _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(ex, zero, _CMP_GE_OQ), _mm256_cmp_ps(ey, zero, _CMP_GE_OQ)),
+                                    _mm256_and_ps(_mm256_cmp_ps(ex, wf, _CMP_LT_OQ), _mm256_cmp_ps(ey, hf, _CMP_LT_OQ)));
+    // Off-map lanes index cell 0 (masked out of the gather anyway).
+    const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(_mm256_and_ps(ey, in)), vw),
+                                         _mm256_cvttps_epi32(_mm256_and_ps(ex, in)));
+    const __m256 v = _mm256_mask_i32gather_ps(voff, lik, idx, in, 4);
+    const int rem = beams - b;
+    if (rem < 8) {  // tail: zero the lanes past the last beam
+      const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+      const __m256 keep = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(rem), lane));
+      acc = _mm256_add_ps(acc, _mm256_and_ps(v, keep));
+    } else {
+      acc = _mm256_add_ps(acc, v);
+    }
+  }
+  __m128 lo = _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps(acc, 1));
+  lo = _mm_add_ps(lo, _mm_movehl_ps(lo, lo));
+  lo = _mm_add_ss(lo, _mm_shuffle_ps(lo, lo, 1));
+  return _mm_cvtss_f32(lo);
+}
+
+__attribute__((target("avx512f"))) float scoreAvx512(const float* lik, int w, int h, float off, const GridPose& p,
+                                                     const float* bx, const float* by, int beams, float inv_res) {
+  const __m512 px = _mm512_set1_ps(p.x), py = _mm512_set1_ps(p.y);
+  const __m512 c = _mm512_set1_ps(p.c * inv_res), s = _mm512_set1_ps(p.s * inv_res);
+  const __m512 zero = _mm512_setzero_ps(), wf = _mm512_set1_ps(static_cast<float>(w)),
+               hf = _mm512_set1_ps(static_cast<float>(h)), voff = _mm512_set1_ps(off);
+  const __m512i vw = _mm512_set1_epi32(w);
+  __m512 acc = zero;
+  for (int b = 0; b < beams; b += 16) {
+    const int rem = beams - b;
+    const __mmask16 valid = rem >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << rem) - 1u);
+    const __m512 x = _mm512_maskz_loadu_ps(valid, bx + b), y = _mm512_maskz_loadu_ps(valid, by + b);
+    const __m512 ex = _mm512_floor_ps(_mm512_fmadd_ps(c, x, _mm512_fnmadd_ps(s, y, px)));
+    const __m512 ey = _mm512_floor_ps(_mm512_fmadd_ps(s, x, _mm512_fmadd_ps(c, y, py)));
+    const __mmask16 in = _mm512_cmp_ps_mask(ex, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(ey, zero, _CMP_GE_OQ) &
+                         _mm512_cmp_ps_mask(ex, wf, _CMP_LT_OQ) & _mm512_cmp_ps_mask(ey, hf, _CMP_LT_OQ) & valid;
+    const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(ey), vw), _mm512_cvttps_epi32(ex));
+    const __m512 v = _mm512_mask_i32gather_ps(voff, in, idx, lik, 4);
+    acc = _mm512_mask_add_ps(acc, valid, acc, v);
+  }
+  return _mm512_reduce_add_ps(acc);
+}
+#endif
+
+}  // namespace
+
+void LikelihoodField::score(const double* poses, int stride, int n, const float* bx, const float* by, int beams,
+                            double* out) const {
+  const float* lik = lik_.data();
+#ifdef RL2_HAVE_X86
+  const SimdLevel level = activeSimdLevel();
+  const bool use512 = level == SimdLevel::kAvx512 && hasAvx512();
+  const bool use2 = !use512 && level >= SimdLevel::kAvx2 && hasAvx2();
+#endif
+  for (int i = 0; i < n; ++i) {
+    const GridPose p = toGrid(*grid_, inv_res_, poses + static_cast<size_t>(stride) * i);
+    float sum;
+#ifdef RL2_HAVE_X86
+    if (use512) {
+      sum = scoreAvx512(lik, w_, h_, off_value_, p, bx, by, beams, inv_res_);
+    } else if (use2) {
+      sum = scoreAvx2(lik, w_, h_, off_value_, p, bx, by, beams, inv_res_);
+    } else
+#endif
+    {
+      sum = scoreScalar(lik, w_, h_, off_value_, p, bx, by, beams, inv_res_);
+    }
+    out[i] = 1.0 + static_cast<double>(sum);
+  }
+}
+
+}  // namespace rl2
