@@ -29,6 +29,15 @@ LikelihoodField::LikelihoodField(const OccupancyGrid& grid, const LaserModelSett
   ObstaclePolicy occupied_only;
   occupied_only.unknown_is_obstacle = false;
   const DistanceField df(grid, occupied_only);
+  // Inside obstacles, the distance to the nearest non-occupied cell: an endpoint deep
+  // inside a wall is as wrong as one far in front of it (a plain likelihood field scores
+  // it perfect, which biases the filter toward walls by about the range noise).
+  std::vector<int8_t> inverted(grid.data().size());
+  for (size_t i = 0; i < inverted.size(); ++i) {
+    inverted[i] = occupied_only.isObstacle(grid.data()[i]) ? OccupancyGrid::kFree : OccupancyGrid::kOccupied;
+  }
+  const OccupancyGrid inside(grid.width(), grid.height(), grid.resolution(), grid.origin(), std::move(inverted));
+  const DistanceField df_inside(inside, occupied_only);
   auto pz3 = [&](double d) {
     const double pz = s_.z_hit * std::exp(-d * d / (2.0 * s_.sigma_hit * s_.sigma_hit)) + s_.z_rand / s_.range_max;
     return static_cast<float>(pz * pz * pz);
@@ -36,8 +45,12 @@ LikelihoodField::LikelihoodField(const OccupancyGrid& grid, const LaserModelSett
   off_value_ = pz3(s_.likelihood_max_dist);
   lik_.resize(df.data().size());
   dist_.resize(df.data().size());
+  const double half = 0.5 * grid.resolution();
   for (size_t i = 0; i < lik_.size(); ++i) {
-    const double d = std::min<double>(df.data()[i], s_.likelihood_max_dist);
+    // Distance to the obstacle surface rather than to cell centres: beams end on the faces
+    // of obstacle cells, which either neighbouring cell may hold.
+    const double centre = df.data()[i] > 0.0f ? df.data()[i] : df_inside.data()[i];
+    const double d = std::min(std::max(0.0, centre - half), s_.likelihood_max_dist);
     dist_[i] = static_cast<float>(d);
     lik_[i] = pz3(d);
   }
