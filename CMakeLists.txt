@@ -106,6 +106,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_map_loader.cpp
     test/core/test_distance_field.cpp
     test/core/test_ray_caster.cpp
+    test/core/test_particle_filter.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

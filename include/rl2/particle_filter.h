@@ -33,6 +33,12 @@ struct ParticleFilterSettings {
   double match_distance = 0.2;       ///< [m] a beam is "explained" when its endpoint is this close to an obstacle
   double bin_xy = 0.5;               ///< [m] KLD / cluster histogram cell
   double bin_yaw = 10.0 * M_PI / 180.0;  ///< [rad] KLD / cluster histogram cell
+  /// Global localization and random injection: the first scan after globalLocalization()
+  /// scores this many uniform free-space poses and keeps the max_particles best; injected
+  /// particles are drawn from the best of such proposals for the current scan (sensor
+  /// resetting). 0 = amcl's behaviour (plain uniform poses). Dense proposals put particles
+  /// near the true pose, which 5,000 uniform ones over a 1,000 m^2 map rarely do.
+  int global_candidates = 100000;
   uint64_t seed = 0;
   void validate() const;  ///< throws std::invalid_argument naming the bad field
 };
@@ -100,6 +106,9 @@ class ParticleFilter {
  private:
   void selectBeams(const ScanData& scan);
   void motionUpdate(const Pose2D& from, const Pose2D& to);
+  void globalProposal();
+  int scoreProposals();
+  void injectedPose(double* p);
   void resample();
   void computeEstimate();
   void computeMatchScore(const ScanData& scan);
@@ -115,6 +124,10 @@ class ParticleFilter {
   std::vector<double> scratch_;     // resampling target
   std::vector<double> poses_, lik_; // scoring buffers
   std::vector<double> cdf_;
+  std::vector<double> cand_, cand_lik_;  // global-localization proposals
+  std::vector<int> cand_order_;
+  bool global_pending_ = false;
+  int pool_ = 0;
   std::vector<float> bx_, by_;      // beam endpoints in the base frame (padded)
   int beams_ = 0;
   // Histogram for KLD and clustering: open addressing on bin keys.

@@ -40,6 +40,7 @@ void ParticleFilterSettings::validate() const {
   if (laser_max_beams < 2) bad("laser_max_beams must be >= 2");
   if (!(match_distance > 0.0)) bad("match_distance must be positive");
   if (!(bin_xy > 0.0) || !(bin_yaw > 0.0)) bad("histogram bin sizes must be positive");
+  if (global_candidates < 0 || global_candidates > 10000000) bad("global_candidates must be in [0, 1e7]");
   laser.validate();
 }
 
@@ -69,6 +70,11 @@ ParticleFilter::ParticleFilter(std::shared_ptr<const OccupancyGrid> grid, const 
   cl_y_.resize(n);
   cl_c_.resize(n);
   cl_s_.resize(n);
+  if (s_.global_candidates > s_.max_particles) {
+    cand_.resize(3 * static_cast<size_t>(s_.global_candidates));
+    cand_lik_.resize(s_.global_candidates);
+    cand_order_.resize(s_.global_candidates);
+  }
   // Start as global localization until told otherwise.
   globalLocalization();
 }
@@ -99,7 +105,38 @@ void ParticleFilter::globalLocalization() {
   }
   w_slow_ = w_fast_ = 0.0;
   since_resample_ = 0;
+  global_pending_ = !cand_.empty();
   computeEstimate();
+}
+
+int ParticleFilter::scoreProposals() {
+  const int c = s_.global_candidates, n = s_.max_particles;
+  for (int k = 0; k < c; ++k) randomFreePose(&cand_[3 * static_cast<size_t>(k)]);
+  field_.score(cand_.data(), 3, c, bx_.data(), by_.data(), beams_, cand_lik_.data());
+  for (int k = 0; k < c; ++k) cand_order_[k] = k;
+  std::nth_element(cand_order_.begin(), cand_order_.begin() + n, cand_order_.end(),
+                   [&](int a, int b) { return cand_lik_[a] > cand_lik_[b]; });
+  return n;  // cand_order_[0, n) are the best n proposals
+}
+
+void ParticleFilter::globalProposal() {
+  const int n = scoreProposals();
+  particles_.resize(4 * static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double* q = &cand_[3 * static_cast<size_t>(cand_order_[i])];
+    std::copy(q, q + 3, &particles_[4 * i]);
+    particles_[4 * i + 3] = 1.0 / n;
+  }
+  global_pending_ = false;
+}
+
+void ParticleFilter::injectedPose(double* p) {
+  if (pool_ > 0) {
+    const double* q = &cand_[3 * static_cast<size_t>(cand_order_[rng_.below(static_cast<uint64_t>(pool_))])];
+    std::copy(q, q + 3, p);
+  } else {
+    randomFreePose(p);
+  }
 }
 
 void ParticleFilter::setPose(const Pose2D& mean, const double cov[9]) {
@@ -144,6 +181,7 @@ void ParticleFilter::setPose(const Pose2D& mean, const double cov[9]) {
   }
   w_slow_ = w_fast_ = 0.0;
   since_resample_ = 0;
+  global_pending_ = false;
   computeEstimate();
 }
 
@@ -217,6 +255,7 @@ void ParticleFilter::sensorUpdate(const ScanData& scan) {
   selectBeams(scan);
   const int n = numParticles();
   if (beams_ == 0) return;  // nothing to weigh with
+  if (global_pending_) globalProposal();
   field_.score(particles_.data(), 4, n, bx_.data(), by_.data(), beams_, lik_.data());
   double total = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -261,6 +300,9 @@ void ParticleFilter::resample() {
   for (int i = 0; i < n_in; ++i) cdf_[i] = (i ? cdf_[i - 1] : 0.0) + particles_[4 * i + 3];
   const double total = cdf_[n_in - 1];
   const double w_diff = injectionProbability();
+  // Random poses are drawn from the best-matching of many uniform proposals (sensor
+  // resetting) when proposals are enabled, from the plain uniform distribution otherwise.
+  pool_ = (w_diff > 0.0 && !cand_.empty() && beams_ > 0) ? scoreProposals() : 0;
 
   // Pass 1: how many particles (KLD-sampling over histogram bins of a multinomial draw).
   std::fill(bin_keys_.begin(), bin_keys_.end(), kEmpty);
@@ -269,7 +311,7 @@ void ParticleFilter::resample() {
   while (count < s_.max_particles) {
     const double* p;
     if (w_diff > 0.0 && rng_.uniform() < w_diff) {
-      randomFreePose(tmp);
+      injectedPose(tmp);
       p = tmp;
     } else {
       const double u = rng_.uniform() * total;
@@ -297,7 +339,7 @@ void ParticleFilter::resample() {
     while (i < n_in - 1 && u > cdf_[i]) ++i;
     double* q = &scratch_[4 * m];
     if (w_diff > 0.0 && rng_.uniform() < w_diff) {
-      randomFreePose(q);
+      injectedPose(q);
     } else {
       std::copy(&particles_[4 * i], &particles_[4 * i] + 3, q);
     }

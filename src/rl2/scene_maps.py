@@ -45,8 +45,8 @@ def corridor() -> MapCanvas:
 
 
 def supermarket() -> MapCanvas:
-    """A 40 m x 30 m store: entrance, checkout lanes, shelf rows with a cross aisle,
-    wall shelving and a produce area with display tables."""
+    """A 40 m x 30 m store: entrance, checkout lanes, shelf rows of varied length with
+    end caps and a cross aisle with promotion stands, wall shelving and a produce area."""
     c = MapCanvas(42.0, 32.0)
     x0, x1, y0, y1 = 1.0, 41.0, 1.0, 31.0
     c.walls_around(x0, y0, x1, y1, WALL)
@@ -56,11 +56,21 @@ def supermarket() -> MapCanvas:
         cx = 4.0 + i * 2.2
         c.rect(cx, 3.5, cx + 0.8, 6.5, OCCUPIED)
     c.rect(3.0, 1.0, 21.0, 1.6, OCCUPIED)  # windows / packing shelf along the front
-    # Shelf rows: 1 m deep, 2.2 m aisles, broken by a 2.4 m cross aisle at y ~ 17.
+    # Shelf rows: 1 m deep, 2.2 m aisles, broken by a 2.4 m cross aisle at y ~ 17. Real
+    # stores are not perfectly regular: row lengths vary, some rows carry end-cap displays.
     for i in range(9):
         sx = 4.0 + i * 3.2
-        c.rect(sx, 9.5, sx + 1.0, 16.0, OCCUPIED)
-        c.rect(sx, 18.4, sx + 1.0, 26.5, OCCUPIED)
+        low = 9.5 + 0.5 * (i % 3)
+        high = 26.5 - 0.6 * ((2 * i) % 3)
+        c.rect(sx, low, sx + 1.0, 16.0, OCCUPIED)
+        c.rect(sx, 18.4, sx + 1.0, high, OCCUPIED)
+        if i in (1, 4, 6):
+            c.rect(sx + 0.1, low - 0.6, sx + 0.9, low, OCCUPIED)  # end cap at the front
+        if i in (2, 7):
+            c.rect(sx + 0.1, high, sx + 0.9, high + 0.6, OCCUPIED)  # end cap at the back
+    # Promotion stands in the cross aisle.
+    for px in (9.3, 25.3):
+        c.rect(px - 0.4, 16.8, px + 0.4, 17.6, OCCUPIED)
     # Wall shelving along the back and the left wall.
     c.rect(x0, 29.8, x1, y1, OCCUPIED)
     c.rect(x0, 9.0, x0 + 0.8, 28.0, OCCUPIED)

@@ -1,0 +1,213 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "rl2/map_loader.h"
+#include "rl2/navigation_field.h"
+#include "rl2/particle_filter.h"
+#include "rl2/ray_caster.h"
+#include "rl2/world.h"
+
+using namespace rl2;
+
+namespace {
+
+std::shared_ptr<const OccupancyGrid> scene(const char* name) {
+  return std::make_shared<const OccupancyGrid>(loadMap(std::string(RL2_SOURCE_DIR) + "/maps/" + name + ".yaml"));
+}
+
+/// The settings of config/localizer.yaml: amcl's defaults with the odometry noise and
+/// the laser model matched to the simulated Turtlebot and its lidar.
+ParticleFilterSettings tuned() {
+  ParticleFilterSettings s;
+  s.odom = MotionNoise{0.1, 0.02, 0.1, 0.02};
+  s.laser.sigma_hit = 0.15;
+  s.laser_max_beams = 60;
+  s.update_min_d = 0.1;
+  s.update_min_a = 0.1;
+  return s;
+}
+
+/// A robot in an empty scene driving toward `goal` along the geodesic field.
+struct Drive {
+  Drive(std::shared_ptr<const OccupancyGrid> g, Pose2D start, double gx, double gy, uint64_t seed)
+      : world(g, WorldSettings{}, {}, 0, {start}, seed), nav(world.distanceField(), gx, gy, 0.5, 0.3) {}
+  void step() {
+    const Pose2D p = world.robot(0).pose;
+    double best = std::numeric_limits<double>::infinity(), heading = p.yaw;
+    for (int k = 0; k < 16; ++k) {
+      const double a = -M_PI + k * M_PI / 8;
+      const double d = nav.distance(p.x + 0.5 * std::cos(a), p.y + 0.5 * std::sin(a));
+      if (d < best) {
+        best = d;
+        heading = a;
+      }
+    }
+    const double e = normalizeAngle(heading - p.yaw);
+    const double cmd[2] = {std::fabs(e) < 0.5 ? 0.5 : 0.05, 2.0 * e};
+    world.step(cmd);
+  }
+  ScanData scan() const {
+    ScanData s;
+    s.ranges = world.scans().data();
+    s.count = world.settings().lidar.beams;
+    const ScanGeometry g = world.settings().lidar.geometry();
+    s.angle_min = g.angle_min;
+    s.angle_increment = g.angle_increment;
+    s.range_min = world.settings().lidar.range_min;
+    s.range_max = world.settings().lidar.range_max;
+    return s;
+  }
+  double error(const ParticleFilter& pf) const {
+    const Pose2D& t = world.robot(0).pose;
+    return std::hypot(pf.estimate().mean.x - t.x, pf.estimate().mean.y - t.y);
+  }
+  double yawError(const ParticleFilter& pf) const {
+    return std::fabs(normalizeAngle(pf.estimate().mean.yaw - world.robot(0).pose.yaw));
+  }
+  World world;
+  NavigationField nav;
+};
+
+void trackingAccuracy(const char* name, Pose2D start, double gx, double gy) {
+  auto g = scene(name);
+  Drive d(g, start, gx, gy, 1);
+  ParticleFilterSettings s = tuned();
+  s.update_min_d = 0.05;  // >= 500 updates over the route
+  s.update_min_a = 0.05;
+  ParticleFilter pf(g, s);
+  const double cov[9] = {0.25, 0, 0, 0, 0.25, 0, 0, 0, std::pow(M_PI / 12, 2)};
+  pf.setPose(start, cov);
+  double sum = 0, sum_yaw = 0;
+  int n = 0;
+  for (int k = 0; k < 1500; ++k) {
+    d.step();
+    if (pf.update(d.world.odometry(0).pose(), d.scan())) {
+      sum += d.error(pf);
+      sum_yaw += d.yawError(pf);
+      ++n;
+    }
+  }
+  ASSERT_GE(n, 500);
+  const double mean = sum / n, mean_yaw = sum_yaw / n * 180.0 / M_PI;
+  ::testing::Test::RecordProperty("mean_position_error_m", std::to_string(mean));
+  ::testing::Test::RecordProperty("mean_yaw_error_deg", std::to_string(mean_yaw));
+  std::printf("%s: %d updates, mean error %.3f m, %.2f deg\n", name, n, mean, mean_yaw);
+  EXPECT_LE(mean, 0.10);
+  EXPECT_LE(mean_yaw, 3.0);
+}
+
+}  // namespace
+
+TEST(ParticleFilter, TracksInCorridor) { trackingAccuracy("corridor", Pose2D{4.5, 6.0, 0.0}, 59.0, 6.0); }
+
+TEST(ParticleFilter, TracksInSupermarket) {
+  trackingAccuracy("supermarket", Pose2D{33.0, 3.5, M_PI / 2}, 6.1, 28.0);
+}
+
+TEST(ParticleFilter, GlobalLocalizationConvergesInSupermarketAndKldShrinks) {
+  auto g = scene("supermarket");
+  Drive d(g, Pose2D{33.0, 3.5, M_PI / 2}, 6.1, 28.0, 3);
+  ParticleFilter pf(g, tuned());
+  pf.globalLocalization();
+  EXPECT_EQ(pf.numParticles(), 5000);
+  int converged_at = -1;
+  for (int k = 0; k < 1000 && pf.updates() < 200; ++k) {
+    d.step();
+    if (!pf.update(d.world.odometry(0).pose(), d.scan())) continue;
+    if (pf.updates() % 20 == 0) {
+      std::printf("global: update %ld, %d particles, error %.2f m, cluster weight %.2f\n", pf.updates(),
+                  pf.numParticles(), d.error(pf), pf.estimate().weight);
+    }
+    if (converged_at < 0 && d.error(pf) < 0.3 && pf.estimate().weight > 0.9) converged_at = static_cast<int>(pf.updates());
+  }
+  ASSERT_GT(converged_at, 0) << "no convergence in " << pf.updates() << " updates";
+  EXPECT_LT(d.error(pf), 0.3);
+  EXPECT_LT(pf.numParticles(), 1500);  // KLD: far fewer particles once converged
+  EXPECT_GE(pf.numParticles(), tuned().min_particles);
+}
+
+TEST(ParticleFilter, KidnappedRobotRecoversThroughRandomInjection) {
+  auto g = scene("supermarket");
+  Drive d(g, Pose2D{33.0, 3.5, M_PI / 2}, 6.1, 28.0, 3);
+  ParticleFilter pf(g, tuned());
+  const double cov[9] = {0.05, 0, 0, 0, 0.05, 0, 0, 0, 0.01};
+  pf.setPose(d.world.robot(0).pose, cov);
+  for (int k = 0; k < 50; ++k) {
+    const double cmd[2] = {0.3, 0.0};
+    d.world.step(cmd);
+    pf.update(d.world.odometry(0).pose(), d.scan());
+  }
+  ASSERT_LT(d.error(pf), 0.2);
+  // Carried ~6 m to the produce corner (a distinctive place: kidnapping into one of the
+  // look-alike aisles is perceptually aliased and cannot be recovered by any localizer).
+  d.world.resetRobot(0, Pose2D{39.1, 8.0, M_PI / 2});
+  const long kidnapped_at = pf.updates();
+  long recovered = -1;
+  for (int k = 0; k < 1500 && recovered < 0; ++k) {
+    const double cmd[2] = {0.0, 0.6};
+    d.world.step(cmd);
+    if (pf.update(d.world.odometry(0).pose(), d.scan()) && d.error(pf) < 0.3) recovered = pf.updates();
+  }
+  ASSERT_GT(recovered, 0) << "not recovered";
+  std::printf("kidnapped: recovered after %ld updates\n", recovered - kidnapped_at);
+  EXPECT_LT(recovered - kidnapped_at, 300);
+}
+
+TEST(ParticleFilter, TruePoseIsMostLikelyAndKernelsAgree) {
+  auto g = scene("supermarket");
+  Drive d(g, Pose2D{20.0, 17.2, 0.3}, 6.1, 28.0, 5);
+  ParticleFilter pf(g, tuned());
+  const Pose2D t = d.world.robot(0).pose;
+  std::vector<double> poses = {t.x, t.y, t.yaw};
+  for (double o : {-0.3, -0.15, 0.15, 0.3}) {
+    poses.insert(poses.end(), {t.x + o, t.y, t.yaw});
+    poses.insert(poses.end(), {t.x, t.y + o, t.yaw});
+    poses.insert(poses.end(), {t.x, t.y, t.yaw + o / 3});
+  }
+  const int n = static_cast<int>(poses.size() / 3);
+  std::vector<double> ref(n), got(n);
+  setSimdLevel(SimdLevel::kScalar);
+  pf.likelihoods(poses.data(), n, d.scan(), ref.data());
+  for (int i = 1; i < n; ++i) EXPECT_GT(ref[0], ref[i]) << i;
+  for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+    if (setSimdLevel(level) != level) continue;
+    pf.likelihoods(poses.data(), n, d.scan(), got.data());
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(got[i], ref[i], 1e-4 * ref[i]) << i;
+  }
+  setSimdLevel(SimdLevel::kAuto);
+}
+
+TEST(ParticleFilter, BadInput) {
+  auto g = scene("supermarket");
+  ParticleFilter pf(g, tuned());
+  const double cov[9] = {0.1, 0, 0, 0, 0.1, 0, 0, 0, 0.1};
+  EXPECT_THROW(pf.setPose(Pose2D{-5.0, 3.0, 0.0}, cov), std::invalid_argument);   // off the map
+  EXPECT_THROW(pf.setPose(Pose2D{4.5, 12.0, 0.0}, cov), std::invalid_argument);   // inside a shelf
+  EXPECT_THROW(pf.setPose(Pose2D{0.2, 0.2, 0.0}, cov), std::invalid_argument);    // unknown, outside
+  EXPECT_THROW(pf.setPose(Pose2D{std::nan(""), 3.0, 0.0}, cov), std::invalid_argument);
+  const double bad_cov[9] = {-1, 0, 0, 0, 0.1, 0, 0, 0, 0.1};
+  EXPECT_THROW(pf.setPose(Pose2D{33.0, 3.5, 0.0}, bad_cov), std::invalid_argument);
+  pf.setPose(Pose2D{33.0, 3.5, 0.0}, cov);
+  std::vector<float> ranges(360, std::numeric_limits<float>::quiet_NaN());
+  ranges[10] = -1.0f;
+  ranges[20] = std::numeric_limits<float>::infinity();
+  ranges[30] = -std::numeric_limits<float>::infinity();
+  ScanData s;
+  s.ranges = ranges.data();
+  s.count = 360;
+  const Pose2D before = pf.estimate().mean;
+  EXPECT_TRUE(pf.update(Pose2D{0, 0, 0}, s, true));  // nothing usable: weights unchanged, no crash
+  EXPECT_NEAR(pf.estimate().mean.x, before.x, 0.2);
+  EXPECT_THROW(pf.update(Pose2D{std::nan(""), 0, 0}, s), std::invalid_argument);
+  s.count = 0;
+  EXPECT_THROW(pf.update(Pose2D{0, 0, 0}, s), std::invalid_argument);
+  s.count = 360;
+  s.angle_increment = 0.0;
+  EXPECT_THROW(pf.update(Pose2D{0, 0, 0}, s), std::invalid_argument);
+  ParticleFilterSettings bad = tuned();
+  bad.max_particles = 10;
+  bad.min_particles = 20;
+  EXPECT_THROW(ParticleFilter(g, bad), std::invalid_argument);
+}
