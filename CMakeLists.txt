@@ -13,7 +13,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(RL2_CATKIN_COMPONENTS
   roscpp rospy std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs
   move_base_msgs actionlib actionlib_msgs nodelet pluginlib tf2 tf2_ros tf2_geometry_msgs
-  laser_geometry pcl_conversions)
+  laser_geometry pcl_conversions std_srvs)
 find_package(catkin REQUIRED COMPONENTS ${RL2_CATKIN_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -70,14 +70,16 @@ set_target_properties(_core PROPERTIES
 add_library(rl2_ros
   src/ros/conversions.cpp
   src/ros/map_publisher.cpp
-  src/ros/scan_simulator.cpp)
+  src/ros/scan_simulator.cpp
+  src/ros/localizer.cpp)
 target_include_directories(rl2_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(rl2_ros PUBLIC rl2_core ${catkin_LIBRARIES})
 add_dependencies(rl2_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 
 add_library(rl2_nodelets
   src/nodelets/map_publisher_nodelet.cpp
-  src/nodelets/scan_simulator_nodelet.cpp)
+  src/nodelets/scan_simulator_nodelet.cpp
+  src/nodelets/localizer_nodelet.cpp)
 target_link_libraries(rl2_nodelets PRIVATE rl2_ros)
 
 add_executable(map_server src/nodes/map_server_node.cpp)
@@ -114,4 +116,5 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   add_rostest(test/ros/map_publisher.test)
   add_rostest(test/ros/sim.test)
+  add_rostest(test/ros/localizer.test)
 endif()

@@ -5,4 +5,7 @@
   <class name="rl2/ScanSimulator" type="rl2::ScanSimulatorNodelet" base_class_type="nodelet::Nodelet">
     <description>Ray-traces sensor_msgs/LaserScan on scan from rl2/WorldState (map, pedestrians, other robots), stamped with the state's time.</description>
   </class>
+  <class name="rl2/Localizer" type="rl2::LocalizerNodelet" base_class_type="nodelet::Nodelet">
+    <description>AMCL-like particle-filter localizer: scan + tf -> amcl_pose, particlecloud, match_score, tf map->odom; initialpose; global_localization.</description>
+  </class>
 </library>

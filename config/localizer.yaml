@@ -1,0 +1,28 @@
+# rl2/Localizer parameters (amcl's names). Omitted ones keep amcl's defaults, declared
+# once in include/rl2/particle_filter.h. The values below are tuned for the simulated
+# Turtlebot (odometry noise alpha 0.05 / 0.01 / 0.05 / 0.01) and its 360-beam lidar; on a
+# real robot, start from amcl's defaults (odom_alpha* 0.2, laser_sigma_hit 0.2, 30 beams).
+min_particles: 100
+max_particles: 5000
+kld_err: 0.01
+kld_z: 0.99
+update_min_d: 0.1            # [m]
+update_min_a: 0.1            # [rad]
+resample_interval: 2
+recovery_alpha_slow: 0.001   # amcl's default 0.0 disables random injection
+recovery_alpha_fast: 0.1
+odom_alpha1: 0.1
+odom_alpha2: 0.02
+odom_alpha3: 0.1
+odom_alpha4: 0.02
+laser_z_hit: 0.95
+laser_z_rand: 0.05
+laser_sigma_hit: 0.15        # [m]
+laser_likelihood_max_dist: 2.0
+laser_max_beams: 60
+transform_tolerance: 0.1     # [s]
+global_candidates: 100000    # scan-matched proposals for global localization / injection (0 = amcl)
+match_distance: 0.2          # [m] beam "explained by the map" radius for match_score
+global_frame_id: map
+odom_frame_id: odom
+base_frame_id: base_footprint

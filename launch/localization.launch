@@ -1,0 +1,16 @@
+<!-- rl2/Localizer (amcl equivalent) in a nodelet manager, parameters from config/localizer.yaml. -->
+<launch>
+  <arg name="manager" default="rl2_manager"/>
+  <arg name="initial_pose_x" default="0.0"/>
+  <arg name="initial_pose_y" default="0.0"/>
+  <arg name="initial_pose_a" default="0.0"/>
+  <arg name="use_initial_pose" default="true" doc="false: wait for /initialpose or global_localization"/>
+  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
+  <node pkg="nodelet" type="nodelet" name="localizer" args="load rl2/Localizer $(arg manager)" output="screen">
+    <rosparam file="$(find rl2)/config/localizer.yaml" command="load"/>
+    <param name="initial_pose_x" value="$(arg initial_pose_x)"/>
+    <param name="initial_pose_y" value="$(arg initial_pose_y)"/>
+    <param name="initial_pose_a" value="$(arg initial_pose_a)"/>
+    <param name="use_initial_pose" value="$(arg use_initial_pose)"/>
+  </node>
+</launch>

@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""rostest: the localizer nodelet's outputs and inputs."""
+
+import math
+import sys
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped, Twist
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Float32
+from std_srvs.srv import Empty
+
+
+class Latest:
+    def __init__(self, topic, cls):
+        self.msg, self.count = None, 0
+        self.lock = threading.Lock()
+        rospy.Subscriber(topic, cls, self.cb, queue_size=10)
+
+    def cb(self, m):
+        with self.lock:
+            self.msg, self.count = m, self.count + 1
+
+
+def wait_for(pred, timeout, what):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not rospy.is_shutdown():
+        if pred():
+            return
+        time.sleep(0.02)
+    raise AssertionError("timed out waiting for " + what)
+
+
+def yaw(q):
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+class LocalizerTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.pose = Latest("/amcl_pose", PoseWithCovarianceStamped)
+        cls.cloud = Latest("/particlecloud", PoseArray)
+        cls.score = Latest("/match_score", Float32)
+        cls.truth = Latest("/ground_truth/odom", Odometry)
+        cls.cmd = rospy.Publisher("/cmd_vel", Twist, queue_size=5)
+        cls.initial = rospy.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1, latch=True)
+        cls.tf = tf2_ros.Buffer()
+        cls.listener = tf2_ros.TransformListener(cls.tf)
+
+    def drive(self, v, seconds):
+        end = rospy.get_time() + seconds
+        while rospy.get_time() < end and not rospy.is_shutdown():
+            t = Twist()
+            t.linear.x = v
+            self.cmd.publish(t)
+            rospy.sleep(0.1)
+
+    def error(self):
+        p, t = self.pose.msg.pose.pose.position, self.truth.msg.pose.pose.position
+        return math.hypot(p.x - t.x, p.y - t.y)
+
+    def test_1_publishes_and_tracks(self):
+        wait_for(lambda: self.pose.msg is not None and self.truth.msg is not None, 60, "first /amcl_pose")
+        self.drive(0.4, 6.0)
+        n = self.pose.count
+        self.drive(0.4, 2.0)
+        self.assertGreater(self.pose.count, n, "amcl_pose keeps coming while the robot moves")
+        self.assertLess(self.error(), 0.3)
+        self.assertGreater(len(self.cloud.msg.poses), 50)
+        self.assertEqual(self.pose.msg.header.frame_id, "map")
+        cov = self.pose.msg.pose.covariance
+        self.assertGreater(cov[0], 0.0)
+        self.assertTrue(0.0 <= self.score.msg.data <= 1.0)
+        self.assertGreater(self.score.msg.data, 0.5)
+        t = self.tf.lookup_transform("map", "odom", rospy.Time(0), rospy.Duration(5.0))
+        self.assertTrue(math.isfinite(t.transform.translation.x))
+        # map -> base via tf agrees with amcl_pose.
+        mb = self.tf.lookup_transform("map", "base_footprint", rospy.Time(0), rospy.Duration(5.0))
+        p = self.pose.msg.pose.pose.position
+        self.assertLess(math.hypot(mb.transform.translation.x - p.x, mb.transform.translation.y - p.y), 0.3)
+
+    def test_2_initialpose_honoured(self):
+        wait_for(lambda: self.truth.msg is not None, 30, "ground truth")
+        t = self.truth.msg.pose.pose
+        m = PoseWithCovarianceStamped()
+        m.header.frame_id = "map"
+        m.header.stamp = rospy.Time.now()
+        m.pose.pose.position.x, m.pose.pose.position.y = t.position.x + 1.0, t.position.y - 0.5
+        m.pose.pose.orientation = t.orientation
+        m.pose.covariance[0] = m.pose.covariance[7] = 0.01
+        m.pose.covariance[35] = 0.01
+        n = self.pose.count
+        self.initial.publish(m)
+        wait_for(lambda: self.pose.count > n, 30, "amcl_pose after /initialpose")
+        p = self.pose.msg.pose.pose.position
+        self.assertLess(math.hypot(p.x - m.pose.pose.position.x, p.y - m.pose.pose.position.y), 0.4)
+
+    def test_3_global_localization_service(self):
+        rospy.wait_for_service("/global_localization", 10)
+        n = self.cloud.count
+        rospy.ServiceProxy("/global_localization", Empty)()
+        wait_for(lambda: self.cloud.count > n and len(self.cloud.msg.poses) == 5000, 30, "spread cloud")
+        xs = [q.position.x for q in self.cloud.msg.poses]
+        self.assertGreater(max(xs) - min(xs), 30.0, "particles spread over the corridor")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_localizer")
+    rostest.rosrun("rl2", "test_localizer", LocalizerTest, sys.argv)
