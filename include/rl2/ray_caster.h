@@ -42,6 +42,8 @@ enum class SimdLevel { kAuto = 0, kScalar = 1, kAvx2 = 2, kAvx512 = 3 };
 /// Requests a level; returns the level now in effect (a level the CPU lacks falls back).
 SimdLevel setSimdLevel(SimdLevel level);
 SimdLevel activeSimdLevel();
+/// The level last requested with setSimdLevel (kAuto unless forced).
+SimdLevel requestedSimdLevel();
 
 class RayCaster {
  public:

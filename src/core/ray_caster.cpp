@@ -235,6 +235,14 @@ SimdLevel activeSimdLevel() {
 #endif
 }
 
+SimdLevel requestedSimdLevel() {
+#ifdef RL2_HAVE_X86
+  return static_cast<SimdLevel>(g_requested_level.load(std::memory_order_relaxed));
+#else
+  return SimdLevel::kAuto;
+#endif
+}
+
 SimdLevel setSimdLevel(SimdLevel level) {
 #ifdef RL2_HAVE_X86
   g_requested_level.store(static_cast<int>(level), std::memory_order_relaxed);

@@ -211,3 +211,36 @@ TEST(ParticleFilter, BadInput) {
   bad.min_particles = 20;
   EXPECT_THROW(ParticleFilter(g, bad), std::invalid_argument);
 }
+
+// --- allocation check -------------------------------------------------------------
+// Counts heap allocations made by this test binary (all tests share it; only the delta
+// across the measured calls matters).
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+TEST(ParticleFilter, SensorAndMotionUpdatesDoNotAllocate) {
+  auto g = scene("airport");
+  Drive d(g, Pose2D{10.0, 17.5, 0.0}, 44.0, 27.0, 2);
+  ParticleFilter pf(g, tuned());
+  const double cov[9] = {0.25, 0, 0, 0, 0.25, 0, 0, 0, 0.07};
+  pf.setPose(d.world.robot(0).pose, cov);
+  const ScanData scan = d.scan();
+  pf.update(d.world.odometry(0).pose(), scan, true);  // warm up (thread-local tables etc.)
+  const long before = g_allocations.load();
+  for (int k = 0; k < 20; ++k) pf.sensorUpdate(scan);
+  for (int k = 0; k < 20; ++k) pf.update(Pose2D{0.05 * k, 0.0, 0.01 * k}, scan, true);  // motion + sensor + resample
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
