@@ -12,6 +12,8 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float32
 from std_srvs.srv import Empty
 
@@ -49,6 +51,9 @@ class LocalizerTest(unittest.TestCase):
         cls.truth = Latest("/ground_truth/odom", Odometry)
         cls.cmd = rospy.Publisher("/cmd_vel", Twist, queue_size=5)
         cls.initial = rospy.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1, latch=True)
+        cls.logs = []
+        rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append(m.msg), queue_size=200)
+        cls.scan_pub = rospy.Publisher("/scan", LaserScan, queue_size=5)
         cls.tf = tf2_ros.Buffer()
         cls.listener = tf2_ros.TransformListener(cls.tf)
 
@@ -107,6 +112,54 @@ class LocalizerTest(unittest.TestCase):
         wait_for(lambda: self.cloud.count > n and len(self.cloud.msg.poses) == 5000, 30, "spread cloud")
         xs = [q.position.x for q in self.cloud.msg.poses]
         self.assertGreater(max(xs) - min(xs), 30.0, "particles spread over the corridor")
+
+
+    def wait_log(self, text, timeout=20):
+        wait_for(lambda: any(text in m for m in self.logs), timeout, "log line containing '%s'" % text)
+
+    def bad_scan(self, n=360, stamp=None, value=float("nan")):
+        m = LaserScan()
+        m.header.frame_id = "base_scan"
+        m.header.stamp = stamp or rospy.Time.now()
+        m.angle_min, m.angle_increment = -math.pi, 2 * math.pi / 360
+        m.angle_max = m.angle_min + 359 * m.angle_increment
+        m.range_min, m.range_max = 0.1, 6.0
+        m.ranges = [value] * n
+        return m
+
+    def test_4_bad_input_is_survived(self):
+        wait_for(lambda: self.pose.msg is not None, 30, "amcl_pose")
+        for _ in range(3):
+            self.scan_pub.publish(self.bad_scan(n=100))  # size disagrees with the angles
+            rospy.sleep(0.1)
+        self.wait_log("angles imply")
+        for value in (float("nan"), float("inf"), -1.0):
+            self.scan_pub.publish(self.bad_scan(value=value))  # no usable beam: no crash
+            rospy.sleep(0.1)
+        bad = PoseWithCovarianceStamped()
+        bad.header.frame_id = "map"
+        bad.pose.pose.position.x, bad.pose.pose.position.y = 30.0, 8.1  # inside the corridor wall
+        bad.pose.pose.orientation.w = 1.0
+        self.initial.publish(bad)
+        self.wait_log("inside an obstacle")
+        # Still localizing (re-seeded at the truth: test 3 left a global cloud behind).
+        good = PoseWithCovarianceStamped()
+        good.header.frame_id = "map"
+        good.pose.pose = self.truth.msg.pose.pose
+        good.pose.covariance[0] = good.pose.covariance[7] = 0.01
+        good.pose.covariance[35] = 0.01
+        self.initial.publish(good)
+        rospy.sleep(0.5)
+        n = self.pose.count
+        self.drive(0.3, 2.0)
+        self.assertGreater(self.pose.count, n)
+        self.assertLess(self.error(), 0.5)
+
+    def test_5_time_going_backwards_resets(self):
+        wait_for(lambda: self.pose.msg is not None, 30, "amcl_pose")
+        past = rospy.Time.now() - rospy.Duration(5.0)
+        self.scan_pub.publish(self.bad_scan(stamp=past, value=3.0))
+        self.wait_log("time went backwards")
 
 
 if __name__ == "__main__":
