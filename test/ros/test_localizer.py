@@ -133,6 +133,10 @@ class LocalizerTest(unittest.TestCase):
             self.scan_pub.publish(self.bad_scan(n=100))  # size disagrees with the angles
             rospy.sleep(0.1)
         self.wait_log("angles imply")
+        ghost = self.bad_scan(value=3.0)
+        ghost.header.frame_id = "no_such_laser_frame"  # missing tf: warning, no update
+        self.scan_pub.publish(ghost)
+        self.wait_log("no transform for scan")
         for value in (float("nan"), float("inf"), -1.0):
             self.scan_pub.publish(self.bad_scan(value=value))  # no usable beam: no crash
             rospy.sleep(0.1)
