@@ -49,7 +49,10 @@ add_library(rl2_core
   src/core/odometry.cpp
   src/core/world.cpp
   src/core/likelihood_field.cpp
-  src/core/particle_filter.cpp)
+  src/core/particle_filter.cpp
+  src/core/costmap.cpp
+  src/core/global_planner.cpp
+  src/core/dwa.cpp)
 target_include_directories(rl2_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(rl2_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
@@ -109,6 +112,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_distance_field.cpp
     test/core/test_ray_caster.cpp
     test/core/test_particle_filter.cpp
+    test/core/test_navigation.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

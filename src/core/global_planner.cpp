@@ -1,0 +1,190 @@
+#include "rl2/global_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <sstream>
+#include <stdexcept>
+
+namespace rl2 {
+
+void PlannerSettings::validate() const {
+  if (!(neutral_cost > 0.0)) throw std::invalid_argument("planner: neutral_cost must be positive");
+  if (!(cost_factor >= 0.0)) throw std::invalid_argument("planner: cost_factor must be >= 0");
+  if (!(default_tolerance >= 0.0)) throw std::invalid_argument("planner: default_tolerance must be >= 0");
+  if (max_expansions < 1) throw std::invalid_argument("planner: max_expansions must be >= 1");
+}
+
+GlobalPlanner::GlobalPlanner(const PlannerSettings& s) : s_(s) { s_.validate(); }
+
+namespace {
+
+inline bool traversable(uint8_t c, bool allow_unknown) {
+  return c < cost::kInscribed || (c == cost::kUnknown && allow_unknown);
+}
+
+}  // namespace
+
+PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double gx, double gy, double tolerance) {
+  PlanResult r;
+  if (!std::isfinite(sx) || !std::isfinite(sy) || !std::isfinite(gx) || !std::isfinite(gy)) {
+    r.error = "start or goal is not finite";
+    return r;
+  }
+  const int w = cm.width(), h = cm.height();
+  int scx, scy, gcx, gcy;
+  if (!cm.worldToCell(sx, sy, &scx, &scy)) {
+    r.error = "the start is outside the costmap";
+    return r;
+  }
+  std::ostringstream goal_text;
+  goal_text << "goal (" << gx << ", " << gy << ")";
+  if (!cm.worldToCell(gx, gy, &gcx, &gcy)) {
+    r.error = goal_text.str() + " is outside the map";
+    return r;
+  }
+  const bool unk = s_.allow_unknown;
+  if (!traversable(cm.cost(scx, scy), unk)) {
+    // Start in inflation (e.g. pushed by a pedestrian): plan from it anyway, as navfn does.
+  }
+  if (!traversable(cm.cost(gcx, gcy), unk)) {
+    const double tol = tolerance < 0.0 ? s_.default_tolerance : tolerance;
+    const int rad = static_cast<int>(std::ceil(tol / cm.resolution()));
+    double best = std::numeric_limits<double>::infinity();
+    int bx = -1, by = -1;
+    for (int dy = -rad; dy <= rad; ++dy)
+      for (int dx = -rad; dx <= rad; ++dx) {
+        const int x = gcx + dx, y = gcy + dy;
+        if (x < 0 || y < 0 || x >= w || y >= h || !traversable(cm.cost(x, y), unk)) continue;
+        const double d = std::hypot(dx, dy) * cm.resolution();
+        if (d <= tol && d < best) {
+          best = d;
+          bx = x;
+          by = y;
+        }
+      }
+    if (bx < 0) {
+      std::ostringstream os;
+      os << goal_text.str() << " is inside an obstacle (cost " << static_cast<int>(cm.cost(gcx, gcy))
+         << ") with no free cell within the " << tol << " m tolerance";
+      r.error = os.str();
+      return r;
+    }
+    gcx = bx;
+    gcy = by;
+  }
+  const size_t n = static_cast<size_t>(w) * h;
+  if (g_.size() != n) {
+    g_.resize(n);
+    parent_.resize(n);
+    closed_.resize(n);
+  }
+  std::fill(g_.begin(), g_.end(), std::numeric_limits<float>::infinity());
+  std::fill(closed_.begin(), closed_.end(), 0);
+  const int start = scy * w + scx, goal = gcy * w + gcx;
+  const double nc = s_.neutral_cost, cf = s_.cost_factor;
+  auto heuristic = [&](int i) {
+    if (!s_.use_astar) return 0.0;
+    const int x = i % w, y = i / w;
+    const double dx = std::abs(x - gcx), dy = std::abs(y - gcy);
+    // Octile distance times the cheapest step cost: admissible and consistent.
+    return nc * (std::max(dx, dy) + (M_SQRT2 - 1.0) * std::min(dx, dy));
+  };
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  g_[start] = 0.0f;
+  parent_[start] = -1;
+  open.emplace(heuristic(start), start);
+  const int dxs[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dys[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const double len[8] = {1, 1, 1, 1, M_SQRT2, M_SQRT2, M_SQRT2, M_SQRT2};
+  const std::vector<uint8_t>& c = cm.costs();
+  long expansions = 0;
+  bool found = false;
+  while (!open.empty()) {
+    const int i = open.top().second;
+    open.pop();
+    if (closed_[i]) continue;
+    closed_[i] = 1;
+    if (i == goal) {
+      found = true;
+      break;
+    }
+    if (++expansions > s_.max_expansions) {
+      r.error = "planner gave up after " + std::to_string(s_.max_expansions) + " expansions (timeout)";
+      r.expansions = expansions;
+      return r;
+    }
+    const int x = i % w, y = i / w;
+    const double gi = g_[i];
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + dxs[k], ny = y + dys[k];
+      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+      const int j = ny * w + nx;
+      if (closed_[j]) continue;
+      const uint8_t cj = c[j];
+      if (!traversable(cj, unk)) continue;
+      // No corner cutting through untraversable cells.
+      if (k >= 4 && (!traversable(c[y * w + nx], unk) || !traversable(c[ny * w + x], unk))) continue;
+      const double step = len[k] * (nc + cf * (cj == cost::kUnknown ? cost::kInscribed - 1 : cj));
+      const double gj = gi + step;
+      if (gj < g_[j]) {
+        g_[j] = static_cast<float>(gj);
+        parent_[j] = i;
+        open.emplace(gj + heuristic(j), j);
+      }
+    }
+  }
+  r.expansions = expansions;
+  if (!found) {
+    r.error = goal_text.str() + " is unreachable from the start";
+    return r;
+  }
+  std::vector<int> cells;
+  for (int i = goal; i != -1; i = parent_[i]) cells.push_back(i);
+  std::reverse(cells.begin(), cells.end());
+  r.path.reserve(2 * cells.size());
+  for (int i : cells) {
+    double x, y;
+    cm.cellToWorld(i % w, i / w, &x, &y);
+    r.path.push_back(x);
+    r.path.push_back(y);
+  }
+  cm.cellToWorld(gcx, gcy, &r.goal_x, &r.goal_y);
+  r.cost = g_[goal];
+  r.ok = true;
+  return r;
+}
+
+void lookAhead(const std::vector<double>& path, double x, double y, double lookahead, double* ox, double* oy) {
+  const size_t n = path.size() / 2;
+  if (n == 0) {
+    *ox = x;
+    *oy = y;
+    return;
+  }
+  size_t nearest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < n; ++i) {
+    const double d = std::hypot(path[2 * i] - x, path[2 * i + 1] - y);
+    if (d < best) {
+      best = d;
+      nearest = i;
+    }
+  }
+  double acc = 0.0;
+  for (size_t i = nearest; i + 1 < n; ++i) {
+    const double seg = std::hypot(path[2 * i + 2] - path[2 * i], path[2 * i + 3] - path[2 * i + 1]);
+    if (acc + seg >= lookahead) {
+      const double t = (lookahead - acc) / seg;
+      *ox = path[2 * i] + t * (path[2 * i + 2] - path[2 * i]);
+      *oy = path[2 * i + 1] + t * (path[2 * i + 3] - path[2 * i + 1]);
+      return;
+    }
+    acc += seg;
+  }
+  *ox = path[2 * (n - 1)];
+  *oy = path[2 * (n - 1) + 1];
+}
+
+}  // namespace rl2

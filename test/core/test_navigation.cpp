@@ -1,0 +1,214 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "rl2/costmap.h"
+#include "rl2/dwa.h"
+#include "rl2/global_planner.h"
+#include "rl2/rng.h"
+#include "rl2/world.h"
+
+using namespace rl2;
+
+namespace {
+
+OccupancyGrid room(int w, int h, double res) {
+  OccupancyGrid g(w, h, res, Pose2D{}, OccupancyGrid::kFree);
+  for (int x = 0; x < w; ++x) g.set(x, 0, 100), g.set(x, h - 1, 100);
+  for (int y = 0; y < h; ++y) g.set(0, y, 100), g.set(w - 1, y, 100);
+  return g;
+}
+
+/// Plain O(V^2) Dijkstra with the planner's step costs: the brute-force reference.
+double referenceCost(const Costmap& cm, int s, int g, const PlannerSettings& ps) {
+  const int w = cm.width(), h = cm.height(), n = w * h;
+  std::vector<double> d(n, std::numeric_limits<double>::infinity());
+  std::vector<char> done(n, 0);
+  d[s] = 0;
+  auto ok = [&](int x, int y) { return cm.cost(x, y) < cost::kInscribed; };
+  for (int it = 0; it < n; ++it) {
+    int u = -1;
+    for (int i = 0; i < n; ++i)
+      if (!done[i] && (u < 0 || d[i] < d[u])) u = i;
+    if (u < 0 || !std::isfinite(d[u])) break;
+    done[u] = 1;
+    const int x = u % w, y = u / w;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy) continue;
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= w || ny >= h || !ok(nx, ny)) continue;
+        if (dx && dy && (!ok(nx, y) || !ok(x, ny))) continue;
+        const double step = std::hypot(dx, dy) * (ps.neutral_cost + ps.cost_factor * cm.cost(nx, ny));
+        d[ny * w + nx] = std::min(d[ny * w + nx], d[u] + step);
+      }
+  }
+  return d[g];
+}
+
+}  // namespace
+
+TEST(Costmap, InflationMatchesClosedForm) {
+  OccupancyGrid g(41, 41, 0.05, Pose2D{}, OccupancyGrid::kFree);
+  g.set(20, 20, 100);
+  CostmapSettings s;
+  const Costmap cm(g, s);
+  for (int y = 0; y < 41; ++y)
+    for (int x = 0; x < 41; ++x) {
+      const double d = std::hypot(x - 20, y - 20) * 0.05;
+      uint8_t want;
+      if (d == 0.0) want = 254;
+      else if (d <= s.inscribed_radius) want = 253;
+      else if (d > s.inflation_radius) want = 0;
+      else want = static_cast<uint8_t>(252 * std::exp(-s.cost_scaling_factor * (d - s.inscribed_radius)));
+      ASSERT_EQ(cm.cost(x, y), want) << x << "," << y;
+    }
+  // Several obstacles: each cell takes the nearest one's cost.
+  OccupancyGrid g2 = room(60, 40, 0.05);
+  for (int x = 10; x < 30; ++x) g2.set(x, 20, 100);
+  const Costmap cm2(g2, s);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 60; ++x) {
+      double best = 1e9;
+      for (int yy = 0; yy < 40; ++yy)
+        for (int xx = 0; xx < 60; ++xx)
+          if (g2.at(xx, yy) == 100) best = std::min(best, std::hypot(x - xx, y - yy) * 0.05);
+      ASSERT_EQ(cm2.cost(x, y), inflationCost(best, s)) << x << "," << y;
+    }
+}
+
+TEST(Costmap, MarksAndClearsByRaytracing) {
+  OccupancyGrid g = room(200, 200, 0.05);  // 10 m room
+  CostmapSettings s;
+  Costmap local(g, 6.0, s);
+  local.recentre(5.0, 5.0);
+  ScanGeometry geom;
+  std::vector<float> scan(geom.beams, std::numeric_limits<float>::infinity());
+  scan[180] = 2.0f;  // straight ahead (+x): a pedestrian 2 m away
+  const Pose2D pose{5.0, 5.0, 0.0};
+  local.updateWithScan(pose, scan.data(), geom);
+  EXPECT_EQ(local.costAt(7.0 + 0.01, 5.0), cost::kLethal);
+  EXPECT_GT(local.costAt(6.8, 5.0), 0);  // inflated around it
+  scan[180] = std::numeric_limits<float>::infinity();  // it walked away
+  local.updateWithScan(pose, scan.data(), geom);
+  EXPECT_EQ(local.costAt(7.0 + 0.01, 5.0), cost::kFree) << "ghost obstacle left behind";
+  // Beyond obstacle_range: not marked.
+  scan[180] = 2.8f;
+  local.updateWithScan(pose, scan.data(), geom);
+  EXPECT_EQ(local.costAt(7.8 + 0.01, 5.0), cost::kFree);
+  // The rolling window follows the robot and keeps the static walls.
+  local.recentre(8.0, 5.0);
+  EXPECT_EQ(local.costAt(9.98, 5.0), cost::kLethal);
+  EXPECT_GT(local.originX(), 4.0);
+}
+
+TEST(GlobalPlanner, OptimalAgainstBruteForce) {
+  Rng rng(2);
+  PlannerSettings ps;
+  for (int trial = 0; trial < 30; ++trial) {
+    OccupancyGrid g(24, 18, 0.1, Pose2D{}, OccupancyGrid::kFree);
+    for (int k = 0; k < 40; ++k) g.set(static_cast<int>(rng.below(24)), static_cast<int>(rng.below(18)), 100);
+    CostmapSettings cs;
+    cs.inscribed_radius = 0.05;
+    cs.inflation_radius = 0.3;
+    const Costmap cm(g, cs);
+    int sx, sy, gx, gy;
+    do {
+      sx = static_cast<int>(rng.below(24)), sy = static_cast<int>(rng.below(18));
+      gx = static_cast<int>(rng.below(24)), gy = static_cast<int>(rng.below(18));
+    } while (cm.cost(sx, sy) >= cost::kInscribed || cm.cost(gx, gy) >= cost::kInscribed);
+    const double ref = referenceCost(cm, sy * 24 + sx, gy * 24 + gx, ps);
+    for (bool astar : {true, false}) {
+      PlannerSettings p2 = ps;
+      p2.use_astar = astar;
+      GlobalPlanner planner(p2);
+      double wx, wy, vx, vy;
+      cm.cellToWorld(sx, sy, &wx, &wy);
+      cm.cellToWorld(gx, gy, &vx, &vy);
+      const PlanResult r = planner.plan(cm, wx, wy, vx, vy, 0.0);
+      if (!std::isfinite(ref)) {
+        EXPECT_FALSE(r.ok);
+        EXPECT_NE(r.error.find("unreachable"), std::string::npos);
+        continue;
+      }
+      ASSERT_TRUE(r.ok) << r.error;
+      EXPECT_NEAR(r.cost, ref, 1e-3 * ref + 1e-6) << "trial " << trial << (astar ? " A*" : " Dijkstra");
+      EXPECT_NEAR(r.path[0], wx, 1e-9);
+      EXPECT_NEAR(r.path[r.path.size() - 2], vx, 1e-9);
+    }
+  }
+}
+
+TEST(GlobalPlanner, BadGoalsGiveReasons) {
+  OccupancyGrid g = room(100, 60, 0.05);
+  for (int y = 0; y < 60; ++y) g.set(50, y, 100);  // a full wall: right half unreachable
+  const Costmap cm(g, CostmapSettings{});
+  GlobalPlanner planner;
+  PlanResult r = planner.plan(cm, 1.0, 1.5, 40.0, 1.5);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("outside the map"), std::string::npos) << r.error;
+  r = planner.plan(cm, 1.0, 1.5, 3.5, 1.5);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("unreachable"), std::string::npos) << r.error;
+  r = planner.plan(cm, 1.0, 1.5, 2.51, 1.5, 0.1);  // in the wall, nothing free within 0.1 m
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("inside an obstacle"), std::string::npos) << r.error;
+  r = planner.plan(cm, 1.0, 1.5, 2.51 - 0.3, 1.5, 0.5);  // in the inflation, tolerance helps
+  EXPECT_TRUE(r.ok) << r.error;
+  r = planner.plan(cm, std::nan(""), 1.5, 2.0, 1.5);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("not finite"), std::string::npos);
+  PlannerSettings tiny;
+  tiny.max_expansions = 10;
+  GlobalPlanner impatient(tiny);
+  r = impatient.plan(cm, 0.5, 0.5, 2.0, 2.5);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("timeout"), std::string::npos);
+}
+
+TEST(GlobalPlanner, LookAhead) {
+  const std::vector<double> path = {0, 0, 1, 0, 2, 0, 2, 1, 2, 2};
+  double x, y;
+  lookAhead(path, 0.1, 0.2, 1.5, &x, &y);
+  EXPECT_NEAR(x, 1.5, 1e-9);
+  EXPECT_NEAR(y, 0.0, 1e-9);
+  lookAhead(path, 1.9, 0.1, 1.5, &x, &y);  // nearest point (2, 0): 1.5 m on is (2, 1.5)
+  EXPECT_NEAR(x, 2.0, 1e-9);
+  EXPECT_NEAR(y, 1.5, 1e-9);
+  lookAhead(path, 2.0, 1.8, 3.0, &x, &y);
+  EXPECT_NEAR(y, 2.0, 1e-9);
+}
+
+TEST(Dwa, ReachesGoalsPastStaticObstacles) {
+  auto g = std::make_shared<OccupancyGrid>(room(240, 160, 0.05));  // 12 x 8 m
+  for (int y = 20; y < 110; ++y)
+    for (int x = 90; x < 100; ++x) g->set(x, y, 100);  // a wall to go around
+  for (int y = 90; y < 100; ++y)
+    for (int x = 150; x < 170; ++x) g->set(x, y, 100);  // a box
+  const Costmap global(*g, CostmapSettings{});
+  GlobalPlanner planner;
+  for (const auto& goal : {std::pair<double, double>{10.5, 2.0}, {10.5, 6.5}, {2.0, 6.5}}) {
+    World world(g, WorldSettings{}, {}, 0, {Pose2D{1.5, 1.5, 0.0}}, 7);
+    Costmap local(*g, 5.0, CostmapSettings{});
+    DwaPlanner dwa;
+    const PlanResult plan = planner.plan(global, 1.5, 1.5, goal.first, goal.second);
+    ASSERT_TRUE(plan.ok) << plan.error;
+    dwa.setPlan(plan.path);
+    bool reached = false;
+    int collisions = 0;
+    for (int k = 0; k < 600 && !reached; ++k) {
+      const RobotState& st = world.robot(0);
+      local.recentre(st.pose.x, st.pose.y);
+      local.updateWithScan(st.pose, world.scans().data(), world.settings().lidar.geometry());
+      const DwaResult r = dwa.computeVelocity(local, st.pose, st.v, st.w);
+      const double cmd[2] = {r.v, r.w};
+      world.step(cmd);
+      collisions += static_cast<int>(world.collisions().size());
+      reached = std::hypot(world.robot(0).pose.x - goal.first, world.robot(0).pose.y - goal.second) < 0.15;
+    }
+    EXPECT_TRUE(reached) << "goal " << goal.first << "," << goal.second << " not reached, robot at "
+                         << world.robot(0).pose.x << "," << world.robot(0).pose.y;
+    EXPECT_EQ(collisions, 0);
+  }
+}
