@@ -64,7 +64,8 @@ pybind11_add_module(_core
   src/python/bind_map.cpp
   src/python/bind_raycast.cpp
   src/python/bind_world.cpp
-  src/python/bind_localization.cpp)
+  src/python/bind_localization.cpp
+  src/python/bind_navigation.cpp)
 target_link_libraries(_core PRIVATE rl2_core)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})

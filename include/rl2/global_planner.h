@@ -45,6 +45,12 @@ class GlobalPlanner {
   std::vector<float> g_;
   std::vector<int> parent_;
   std::vector<uint8_t> closed_;
+  std::vector<float> step_;
+  struct HeapItem {
+    float f, g;
+    int i;
+  };
+  std::vector<HeapItem> heap_;
 };
 
 /// The point `lookahead` metres along `path` (x, y interleaved) ahead of the path point

@@ -78,15 +78,23 @@ double DwaPlanner::score(const Costmap& cm, const Pose2D& pose, double v, double
   const double dt = s_.sim_time / steps;
   double x = pose.x, y = pose.y, th = pose.yaw;
   int max_cost = 0;
+  // A robot already inside the inscribed zone (pushed there, or its real motion lagged
+  // the simulated one) may leave it: until it is out, inscribed cells are allowed as long
+  // as the cost does not rise; lethal cells never are.
+  int prev = cm.costAt(x, y);
+  bool escaping = prev >= cost::kInscribed && prev < cost::kLethal;
   for (int k = 0; k < steps; ++k) {
     x += v * std::cos(th) * dt;
     y += v * std::sin(th) * dt;
     th += w * dt;
     const uint8_t c = cm.costAt(x, y);
-    if (c >= cost::kInscribed) {  // lethal, inscribed (footprint hits) or unknown
+    if (escaping && c < cost::kInscribed) escaping = false;
+    const bool blocked = c >= cost::kInscribed && !(escaping && c < cost::kLethal && c <= prev);
+    if (blocked) {  // lethal, inscribed (footprint hits) or unknown
       *valid = false;
       return 0.0;
     }
+    prev = c;
     max_cost = std::max<int>(max_cost, c);
   }
   auto lookup = [&](const std::vector<float>& d, double px, double py) {
@@ -107,9 +115,12 @@ double DwaPlanner::score(const Costmap& cm, const Pose2D& pose, double v, double
   // and obstacles count. With the path term a robot slightly beside the path's last
   // cells would rather stop than close the last decimetres (seen 0.3 m short).
   double c = (final_approach_ ? 0.0 : pdist_scale * pd) + gdist_scale * gd + s_.occdist_scale * max_cost;
-  // dwa's alignment and goal-front critics on the forward point.
-  if (std::isfinite(apd) && !final_approach_) c += pdist_scale * apd;
-  if (std::isfinite(agd)) c += gdist_scale * agd;
+  // dwa's alignment and goal-front critics on the forward point. A forward point in an
+  // obstacle (no distance) must not look attractive: it costs the endpoint's distance
+  // plus the whole forward distance.
+  const float fwd_cells = static_cast<float>(forward_point_ / res);
+  if (!final_approach_) c += pdist_scale * (std::isfinite(apd) ? apd : pd + fwd_cells);
+  c += gdist_scale * (std::isfinite(agd) ? agd : gd + fwd_cells);
   *valid = true;
   return c;
 }

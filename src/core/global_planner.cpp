@@ -79,31 +79,44 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
     g_.resize(n);
     parent_.resize(n);
     closed_.resize(n);
+    step_.resize(n);
   }
   std::fill(g_.begin(), g_.end(), std::numeric_limits<float>::infinity());
   std::fill(closed_.begin(), closed_.end(), 0);
   const int start = scy * w + scx, goal = gcy * w + gcx;
   const double nc = s_.neutral_cost, cf = s_.cost_factor;
+  // Per-cell step cost (inf = untraversable), so the inner loop is branch-light.
+  const std::vector<uint8_t>& c = cm.costs();
+  const float inf = std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t ci = c[i];
+    step_[i] = !traversable(ci, unk) ? inf
+               : static_cast<float>(nc + cf * (ci == cost::kUnknown ? cost::kInscribed - 1 : ci));
+  }
   auto heuristic = [&](int i) {
-    if (!s_.use_astar) return 0.0;
+    if (!s_.use_astar) return 0.0f;
     const int x = i % w, y = i / w;
-    const double dx = std::abs(x - gcx), dy = std::abs(y - gcy);
+    const float dx = static_cast<float>(std::abs(x - gcx)), dy = static_cast<float>(std::abs(y - gcy));
     // Octile distance times the cheapest step cost: admissible and consistent.
-    return nc * (std::max(dx, dy) + (M_SQRT2 - 1.0) * std::min(dx, dy));
+    return static_cast<float>(nc) * (std::max(dx, dy) + static_cast<float>(M_SQRT2 - 1.0) * std::min(dx, dy));
   };
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  // Open list (binary heap) ordered by f, ties broken toward larger g: on the plateaus of
+  // equal f that open floors create, this expands a narrow band, keeping optimality.
+  using Item = HeapItem;
+  auto later = [](const Item& a, const Item& b) { return a.f > b.f || (a.f == b.f && a.g < b.g); };
+  heap_.clear();
   g_[start] = 0.0f;
   parent_[start] = -1;
-  open.emplace(heuristic(start), start);
+  heap_.push_back(Item{heuristic(start), 0.0f, start});
+  const int offs[8] = {1, -1, w, -w, w + 1, -w + 1, w - 1, -w - 1};
   const int dxs[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dys[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const double len[8] = {1, 1, 1, 1, M_SQRT2, M_SQRT2, M_SQRT2, M_SQRT2};
-  const std::vector<uint8_t>& c = cm.costs();
+  const float len[8] = {1, 1, 1, 1, float(M_SQRT2), float(M_SQRT2), float(M_SQRT2), float(M_SQRT2)};
   long expansions = 0;
   bool found = false;
-  while (!open.empty()) {
-    const int i = open.top().second;
-    open.pop();
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), later);
+    const int i = heap_.back().i;
+    heap_.pop_back();
     if (closed_[i]) continue;
     closed_[i] = 1;
     if (i == goal) {
@@ -116,22 +129,24 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
       return r;
     }
     const int x = i % w, y = i / w;
-    const double gi = g_[i];
+    const bool interior = x > 0 && y > 0 && x < w - 1 && y < h - 1;
+    const float gi = g_[i];
     for (int k = 0; k < 8; ++k) {
-      const int nx = x + dxs[k], ny = y + dys[k];
-      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-      const int j = ny * w + nx;
-      if (closed_[j]) continue;
-      const uint8_t cj = c[j];
-      if (!traversable(cj, unk)) continue;
+      if (!interior) {
+        const int nx = x + dxs[k], ny = y + dys[k];
+        if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+      }
+      const int j = i + offs[k];
+      const float sc = step_[j];
+      if (closed_[j] || sc == inf) continue;
       // No corner cutting through untraversable cells.
-      if (k >= 4 && (!traversable(c[y * w + nx], unk) || !traversable(c[ny * w + x], unk))) continue;
-      const double step = len[k] * (nc + cf * (cj == cost::kUnknown ? cost::kInscribed - 1 : cj));
-      const double gj = gi + step;
+      if (k >= 4 && (step_[i + dxs[k]] == inf || step_[i + dys[k] * w] == inf)) continue;
+      const float gj = gi + len[k] * sc;
       if (gj < g_[j]) {
-        g_[j] = static_cast<float>(gj);
+        g_[j] = gj;
         parent_[j] = i;
-        open.emplace(gj + heuristic(j), j);
+        heap_.push_back(Item{gj + heuristic(j), gj, j});
+        std::push_heap(heap_.begin(), heap_.end(), later);
       }
     }
   }

@@ -7,4 +7,5 @@ PYBIND11_MODULE(_core, m) {
   bindRayCaster(m);
   bindWorld(m);
   bindLocalization(m);
+  bindNavigation(m);
 }

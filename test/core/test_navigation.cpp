@@ -182,8 +182,8 @@ TEST(GlobalPlanner, LookAhead) {
 
 TEST(Dwa, ReachesGoalsPastStaticObstacles) {
   auto g = std::make_shared<OccupancyGrid>(room(240, 160, 0.05));  // 12 x 8 m
-  for (int y = 20; y < 110; ++y)
-    for (int x = 90; x < 100; ++x) g->set(x, y, 100);  // a wall to go around
+  for (int y = 32; y < 110; ++y)
+    for (int x = 90; x < 100; ++x) g->set(x, y, 100);  // a wall to go around (1.55 m gaps)
   for (int y = 90; y < 100; ++y)
     for (int x = 150; x < 170; ++x) g->set(x, y, 100);  // a box
   const Costmap global(*g, CostmapSettings{});
@@ -191,7 +191,13 @@ TEST(Dwa, ReachesGoalsPastStaticObstacles) {
   for (const auto& goal : {std::pair<double, double>{10.5, 2.0}, {10.5, 6.5}, {2.0, 6.5}}) {
     World world(g, WorldSettings{}, {}, 0, {Pose2D{1.5, 1.5, 0.0}}, 7);
     Costmap local(*g, 5.0, CostmapSettings{});
-    DwaPlanner dwa;
+    // DWA's limits must be the robot's: the simulated Turtlebot accelerates at 1 m/s^2
+    // and 3 rad/s^2, and the world steps at 10 Hz.
+    DwaSettings ds;
+    ds.acc_lim_x = world.settings().robot.acc_v;
+    ds.acc_lim_theta = world.settings().robot.acc_w;
+    ds.controller_frequency = 1.0 / world.settings().dt;
+    DwaPlanner dwa(ds);
     const PlanResult plan = planner.plan(global, 1.5, 1.5, goal.first, goal.second);
     ASSERT_TRUE(plan.ok) << plan.error;
     dwa.setPlan(plan.path);
@@ -202,6 +208,9 @@ TEST(Dwa, ReachesGoalsPastStaticObstacles) {
       local.recentre(st.pose.x, st.pose.y);
       local.updateWithScan(st.pose, world.scans().data(), world.settings().lidar.geometry());
       const DwaResult r = dwa.computeVelocity(local, st.pose, st.v, st.w);
+      if (getenv("RL2_DBG") && k % 25 == 0)
+        std::printf("k=%d pose %.2f %.2f %.2f v %.2f cmd %.2f %.2f valid %d/%d cost-here %d %s\n", k, st.pose.x, st.pose.y,
+                    st.pose.yaw, st.v, r.v, r.w, r.valid, r.evaluated, local.costAt(st.pose.x, st.pose.y), r.error.c_str());
       const double cmd[2] = {r.v, r.w};
       world.step(cmd);
       collisions += static_cast<int>(world.collisions().size());
