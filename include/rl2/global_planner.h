@@ -44,8 +44,8 @@ class GlobalPlanner {
   PlannerSettings s_;
   std::vector<float> g_;
   std::vector<int> parent_;
-  std::vector<uint8_t> closed_;
-  std::vector<float> step_;
+  std::vector<uint32_t> stamp_;
+  uint32_t generation_ = 0;
   struct HeapItem {
     float f, g;
     int i;

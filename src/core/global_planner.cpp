@@ -76,29 +76,34 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
   }
   const size_t n = static_cast<size_t>(w) * h;
   if (g_.size() != n) {
-    g_.resize(n);
-    parent_.resize(n);
-    closed_.resize(n);
-    step_.resize(n);
+    g_.assign(n, 0.0f);
+    parent_.assign(n, -1);
+    stamp_.assign(n, 0);
+    generation_ = 0;
   }
-  std::fill(g_.begin(), g_.end(), std::numeric_limits<float>::infinity());
-  std::fill(closed_.begin(), closed_.end(), 0);
+  // Generation stamps instead of clearing a million cells per plan: a cell's g is valid
+  // when stamp == generation (open or closed), and it is closed when stamp == generation + 1.
+  generation_ += 2;
+  if (generation_ >= 0xFFFFFFF0u) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    generation_ = 2;
+  }
+  const uint32_t seen = generation_, done = generation_ + 1;
   const int start = scy * w + scx, goal = gcy * w + gcx;
-  const double nc = s_.neutral_cost, cf = s_.cost_factor;
-  // Per-cell step cost (inf = untraversable), so the inner loop is branch-light.
+  const float nc = static_cast<float>(s_.neutral_cost), cf = static_cast<float>(s_.cost_factor);
   const std::vector<uint8_t>& c = cm.costs();
   const float inf = std::numeric_limits<float>::infinity();
-  for (size_t i = 0; i < n; ++i) {
-    const uint8_t ci = c[i];
-    step_[i] = !traversable(ci, unk) ? inf
-               : static_cast<float>(nc + cf * (ci == cost::kUnknown ? cost::kInscribed - 1 : ci));
-  }
+  auto stepCost = [&](int j) {
+    const uint8_t cj = c[j];
+    if (!traversable(cj, unk)) return inf;
+    return nc + cf * static_cast<float>(cj == cost::kUnknown ? cost::kInscribed - 1 : cj);
+  };
   auto heuristic = [&](int i) {
     if (!s_.use_astar) return 0.0f;
     const int x = i % w, y = i / w;
     const float dx = static_cast<float>(std::abs(x - gcx)), dy = static_cast<float>(std::abs(y - gcy));
     // Octile distance times the cheapest step cost: admissible and consistent.
-    return static_cast<float>(nc) * (std::max(dx, dy) + static_cast<float>(M_SQRT2 - 1.0) * std::min(dx, dy));
+    return nc * (std::max(dx, dy) + static_cast<float>(M_SQRT2 - 1.0) * std::min(dx, dy));
   };
   // Open list (binary heap) ordered by f, ties broken toward larger g: on the plateaus of
   // equal f that open floors create, this expands a narrow band, keeping optimality.
@@ -107,6 +112,7 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
   heap_.clear();
   g_[start] = 0.0f;
   parent_[start] = -1;
+  stamp_[start] = seen;
   heap_.push_back(Item{heuristic(start), 0.0f, start});
   const int offs[8] = {1, -1, w, -w, w + 1, -w + 1, w - 1, -w - 1};
   const int dxs[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dys[8] = {0, 0, 1, -1, 1, -1, 1, -1};
@@ -117,8 +123,8 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
     std::pop_heap(heap_.begin(), heap_.end(), later);
     const int i = heap_.back().i;
     heap_.pop_back();
-    if (closed_[i]) continue;
-    closed_[i] = 1;
+    if (stamp_[i] == done) continue;
+    stamp_[i] = done;
     if (i == goal) {
       found = true;
       break;
@@ -137,12 +143,14 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
         if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
       }
       const int j = i + offs[k];
-      const float sc = step_[j];
-      if (closed_[j] || sc == inf) continue;
+      if (stamp_[j] == done) continue;
+      const float sc = stepCost(j);
+      if (sc == inf) continue;
       // No corner cutting through untraversable cells.
-      if (k >= 4 && (step_[i + dxs[k]] == inf || step_[i + dys[k] * w] == inf)) continue;
+      if (k >= 4 && (!traversable(c[i + dxs[k]], unk) || !traversable(c[i + dys[k] * w], unk))) continue;
       const float gj = gi + len[k] * sc;
-      if (gj < g_[j]) {
+      if (stamp_[j] != seen || gj < g_[j]) {
+        stamp_[j] = seen;
         g_[j] = gj;
         parent_[j] = i;
         heap_.push_back(Item{gj + heuristic(j), gj, j});
