@@ -5,7 +5,9 @@
 /// sub-goal (look-ahead point) handed to the local planner.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rl2/costmap.h"
@@ -46,11 +48,7 @@ class GlobalPlanner {
   std::vector<int> parent_;
   std::vector<uint32_t> stamp_;
   uint32_t generation_ = 0;
-  struct HeapItem {
-    float f, g;
-    int i;
-  };
-  std::vector<HeapItem> heap_;
+  std::vector<std::pair<uint32_t, int>> buckets_[33];  // radix heap
 };
 
 /// The point `lookahead` metres along `path` (x, y interleaved) ahead of the path point

@@ -105,24 +105,42 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
     // Octile distance times the cheapest step cost: admissible and consistent.
     return nc * (std::max(dx, dy) + static_cast<float>(M_SQRT2 - 1.0) * std::min(dx, dy));
   };
-  // Open list (binary heap) ordered by f, ties broken toward larger g: on the plateaus of
-  // equal f that open floors create, this expands a narrow band, keeping optimality.
-  using Item = HeapItem;
-  auto later = [](const Item& a, const Item& b) { return a.f > b.f || (a.f == b.f && a.g < b.g); };
-  heap_.clear();
+  // Open list: a radix heap on f quantized to 1/kKeyScale (A* with a consistent heuristic
+  // pops non-decreasing f, which is all a radix heap needs). Equal keys come out last-in
+  // first-out, i.e. deepest first, which keeps the search narrow on plateaus of equal f.
+  // The quantization can cost at most 1/kKeyScale per expansion over the optimum.
+  constexpr float kKeyScale = 16.0f;
+  for (auto& b : buckets_) b.clear();
+  uint32_t last = 0;
+  size_t open_size = 0;
+  auto bucketOf = [&](uint32_t key) { return key == last ? 0 : 32 - __builtin_clz(key ^ last); };
+  auto push = [&](float f, int i) {
+    const uint32_t key = static_cast<uint32_t>(f * kKeyScale);
+    buckets_[bucketOf(key)].push_back({key, i});
+    ++open_size;
+  };
   g_[start] = 0.0f;
   parent_[start] = -1;
   stamp_[start] = seen;
-  heap_.push_back(Item{heuristic(start), 0.0f, start});
+  push(heuristic(start), start);
   const int offs[8] = {1, -1, w, -w, w + 1, -w + 1, w - 1, -w - 1};
   const int dxs[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dys[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   const float len[8] = {1, 1, 1, 1, float(M_SQRT2), float(M_SQRT2), float(M_SQRT2), float(M_SQRT2)};
   long expansions = 0;
   bool found = false;
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), later);
-    const int i = heap_.back().i;
-    heap_.pop_back();
+  while (open_size > 0) {
+    if (buckets_[0].empty()) {
+      int b = 1;
+      while (buckets_[b].empty()) ++b;
+      uint32_t lo = UINT32_MAX;
+      for (const auto& e : buckets_[b]) lo = std::min(lo, e.first);
+      last = lo;
+      for (const auto& e : buckets_[b]) buckets_[bucketOf(e.first)].push_back(e);
+      buckets_[b].clear();
+    }
+    const int i = buckets_[0].back().second;
+    buckets_[0].pop_back();
+    --open_size;
     if (stamp_[i] == done) continue;
     stamp_[i] = done;
     if (i == goal) {
@@ -153,8 +171,7 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
         stamp_[j] = seen;
         g_[j] = gj;
         parent_[j] = i;
-        heap_.push_back(Item{gj + heuristic(j), gj, j});
-        std::push_heap(heap_.begin(), heap_.end(), later);
+        push(gj + heuristic(j), j);
       }
     }
   }
