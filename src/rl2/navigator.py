@@ -1,0 +1,213 @@
+"""The navigator: move_base's logic without ROS (goal checks, global planning at a
+planner frequency, sub-goals, a pluggable local planner, rotate-in-place recovery when
+stuck or when localization is doubtful, and the result with a reason).
+
+The rospy node `scripts/navigator` wraps it as the `move_base` action server; the
+benchmark and tests drive it in-process. Local planners implement `LocalPlanner`
+(`DwaLocalPlanner` here; the RL actor arrives with its own issue).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Optional, Protocol, Sequence, Tuple
+
+import numpy as np
+
+from rl2 import _core
+
+
+class Status(Enum):
+    IDLE = "idle"
+    ACTIVE = "active"
+    RECOVERING = "recovering"
+    SUCCEEDED = "succeeded"
+    ABORTED = "aborted"
+    PREEMPTED = "preempted"
+
+
+@dataclass
+class NavigatorSettings:
+    planner_frequency: float = 1.0      # [Hz] global re-plans (0 = plan once per goal)
+    controller_frequency: float = 10.0  # [Hz] local planner cycles
+    xy_goal_tolerance: float = 0.5      # [m] goal reached within this distance
+    planner_tolerance: float = 0.5      # [m] a goal in an obstacle may move this far
+    subgoal_lookahead: float = 3.0      # [m] sub-goal distance along the path
+    local_window: float = 6.0           # [m] rolling local costmap size
+    stuck_timeout: float = 10.0         # [s] without progress -> recovery
+    stuck_progress: float = 0.3         # [m] distance that counts as progress
+    rotate_speed: float = 1.0           # [rad/s] rotate-in-place recovery
+    max_recoveries: int = 3             # recoveries per goal before ABORTED
+    planner: str = "dwa"                # local planner name
+
+    def validate(self) -> None:
+        for name in ("controller_frequency", "xy_goal_tolerance", "subgoal_lookahead", "local_window",
+                     "stuck_timeout", "stuck_progress", "rotate_speed"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"navigator: {name} must be positive, got {v!r}")
+        if not (self.planner_frequency >= 0 and self.planner_tolerance >= 0 and self.max_recoveries >= 0):
+            raise ValueError("navigator: planner_frequency, planner_tolerance and max_recoveries must be >= 0")
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "NavigatorSettings":
+        unknown = set(d) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise ValueError(f"navigator: unknown parameters {sorted(unknown)}")
+        s = cls(**d)
+        s.validate()
+        return s
+
+
+@dataclass
+class Observation:
+    """What the navigator sees each control cycle (map frame)."""
+    pose: Tuple[float, float, float]       # estimated pose (localizer)
+    velocity: Tuple[float, float]          # measured (v, w)
+    scan: np.ndarray                       # ranges, REP 117
+    angle_min: float = -math.pi
+    angle_increment: float = 2 * math.pi / 360
+    time: float = 0.0                      # [s]
+    localization_doubtful: bool = False    # the mode switcher's verdict (baseline: rotate)
+
+
+class LocalPlanner(Protocol):
+    name: str
+
+    def reset(self, path: np.ndarray) -> None: ...
+
+    def compute(self, obs: Observation, subgoal: Tuple[float, float], costmap: "_core.Costmap") -> Tuple[float, float, str]:
+        """-> (v, w, error text or '')."""
+
+
+class DwaLocalPlanner:
+    name = "dwa"
+
+    def __init__(self, settings: Optional["_core.DwaSettings"] = None):
+        self.dwa = _core.DwaPlanner(settings or _core.DwaSettings())
+
+    def reset(self, path: np.ndarray) -> None:
+        self.dwa.set_plan(path)
+
+    def compute(self, obs, subgoal, costmap):
+        ok, v, w, err = self.dwa.compute_velocity(costmap, obs.pose, obs.velocity[0], obs.velocity[1])
+        return (v, w, "") if ok else (0.0, 0.0, err)
+
+
+@dataclass
+class _Goal:
+    x: float
+    y: float
+    yaw: float
+    start_time: float
+    path: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    last_plan_time: float = -math.inf
+    progress_pose: Tuple[float, float] = (math.nan, math.nan)
+    progress_time: float = 0.0
+    recoveries: int = 0
+    rotated: float = 0.0
+
+
+class Navigator:
+    def __init__(self, grid: "_core.OccupancyGrid", settings: Optional[NavigatorSettings] = None,
+                 local_planner: Optional[LocalPlanner] = None,
+                 costmap_settings: Optional["_core.CostmapSettings"] = None,
+                 planner_settings: Optional["_core.PlannerSettings"] = None):
+        self.s = settings or NavigatorSettings()
+        self.s.validate()
+        self.grid = grid
+        cs = costmap_settings or _core.CostmapSettings()
+        self.global_costmap = _core.Costmap(grid, cs)
+        self.local_costmap = _core.Costmap(grid, self.s.local_window, cs)
+        self.planner = _core.GlobalPlanner(planner_settings or _core.PlannerSettings())
+        self.local = local_planner or DwaLocalPlanner()
+        self.status = Status.IDLE
+        self.text = ""
+        self.goal: Optional[_Goal] = None
+        self.subgoal: Optional[Tuple[float, float]] = None
+        self.mode = "idle"
+
+    # --- goals ------------------------------------------------------------------------
+    def set_goal(self, x: float, y: float, yaw: float = 0.0, now: float = 0.0) -> bool:
+        """Accepts a goal (replacing any active one). Returns False and sets ABORTED with
+        the reason for goals that are not finite or outside the map; goals inside
+        obstacles are checked at the first plan (planner tolerance)."""
+        self.subgoal = None
+        if not all(math.isfinite(v) for v in (x, y, yaw)):
+            return self._end(Status.ABORTED, f"goal ({x}, {y}, {yaw}) is not finite")
+        cell = self.grid.world_to_cell(np.array([[x, y]]))[0]
+        if not self.grid.in_bounds(int(cell[0]), int(cell[1])):
+            return self._end(Status.ABORTED, f"goal ({x:.2f}, {y:.2f}) is outside the map")
+        self.goal = _Goal(x, y, yaw, now, progress_time=now)
+        self.status, self.text, self.mode = Status.ACTIVE, "", "normal"
+        return True
+
+    def cancel(self) -> None:
+        if self.status in (Status.ACTIVE, Status.RECOVERING):
+            self._end(Status.PREEMPTED, "goal cancelled")
+
+    def _end(self, status: Status, text: str) -> bool:
+        self.status, self.text, self.mode = status, text, "idle"
+        self.goal = None
+        return status == Status.SUCCEEDED
+
+    # --- control ----------------------------------------------------------------------
+    def step(self, obs: Observation) -> Tuple[float, float]:
+        """One control cycle: returns the (v, w) command (zero when not active)."""
+        if self.status not in (Status.ACTIVE, Status.RECOVERING) or self.goal is None:
+            return 0.0, 0.0
+        x, y, yaw = obs.pose
+        if not all(math.isfinite(v) for v in (x, y, yaw)):
+            return self._stop("pose estimate is not finite; stopping")
+        g = self.goal
+        self.local_costmap.recentre(x, y)
+        scan = np.asarray(obs.scan, dtype=np.float32)
+        self.local_costmap.update_with_scan(obs.pose, scan, obs.angle_min, obs.angle_increment)
+        self.global_costmap.update_with_scan(obs.pose, scan, obs.angle_min, obs.angle_increment)
+        if math.hypot(g.x - x, g.y - y) <= self.s.xy_goal_tolerance:
+            self._end(Status.SUCCEEDED, f"goal reached in {obs.time - g.start_time:.1f} s")
+            return 0.0, 0.0
+        # Progress watchdog (move_base's oscillation / planner patience, in one).
+        if not math.isfinite(g.progress_pose[0]) or math.hypot(x - g.progress_pose[0], y - g.progress_pose[1]) > self.s.stuck_progress:
+            g.progress_pose, g.progress_time = (x, y), obs.time
+        if self.status == Status.ACTIVE and (obs.localization_doubtful or obs.time - g.progress_time > self.s.stuck_timeout):
+            if g.recoveries >= self.s.max_recoveries:
+                self._end(Status.ABORTED, f"no progress after {g.recoveries} rotate recoveries")
+                return 0.0, 0.0
+            g.recoveries += 1
+            g.rotated = 0.0
+            self.status, self.mode = Status.RECOVERING, "recovery: rotate"
+        if self.status == Status.RECOVERING:
+            g.rotated += abs(self.s.rotate_speed) / self.s.controller_frequency
+            if g.rotated >= 2 * math.pi:
+                self.status, self.mode = Status.ACTIVE, "normal"
+                g.progress_pose, g.progress_time = (x, y), obs.time
+                g.last_plan_time = -math.inf  # re-plan after looking around
+            return 0.0, self.s.rotate_speed
+        # Global plan at planner_frequency (and whenever there is none).
+        due = len(g.path) == 0 or (self.s.planner_frequency > 0 and
+                                   obs.time - g.last_plan_time >= 1.0 / self.s.planner_frequency)
+        if due:
+            r = self.planner.plan(self.global_costmap, (x, y), (g.x, g.y), self.s.planner_tolerance)
+            g.last_plan_time = obs.time
+            if not r["ok"]:
+                if len(g.path) == 0:
+                    self._end(Status.ABORTED, r["error"])
+                    return 0.0, 0.0
+            else:
+                g.path = r["path"]
+                self.local.reset(g.path)
+        self.subgoal = _core.look_ahead(g.path, x, y, self.s.subgoal_lookahead)
+        v, w, err = self.local.compute(obs, self.subgoal, self.local_costmap)
+        self.text = err
+        return v, w
+
+    def _stop(self, text: str) -> Tuple[float, float]:
+        self.text = text
+        return 0.0, 0.0
+
+    @property
+    def path(self) -> np.ndarray:
+        return self.goal.path if self.goal is not None else np.zeros((0, 2))

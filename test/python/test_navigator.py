@@ -1,0 +1,109 @@
+"""The ROS-free navigator driving the simulated robot in-process with DWA."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rl2 import _core
+from rl2.localization import Tracker
+from rl2.navigator import Navigator, NavigatorSettings, Observation, Status
+from rl2.world import World
+
+
+def drive(world, nav, steps, tracker=None):
+    for _ in range(steps):
+        pose = tracker.pf.mean if tracker else tuple(world.true_poses[0])
+        obs = Observation(pose=pose, velocity=tuple(world.core.velocities[0]), scan=world.scans[0],
+                          angle_min=world.settings.lidar.angle_min, angle_increment=world.settings.lidar.angle_increment,
+                          time=world.time)
+        v, w = nav.step(obs)
+        world.step([[v, w]])
+        if tracker:
+            tracker.update()
+        if nav.status not in (Status.ACTIVE, Status.RECOVERING):
+            return
+
+
+def dwa_for(world):
+    s = _core.DwaSettings()
+    s.acc_lim_x, s.acc_lim_theta = world.settings.robot.acc_v, world.settings.robot.acc_w
+    s.controller_frequency = 1.0 / world.dt
+    return s
+
+
+def test_reaches_goal_in_empty_supermarket_with_localizer():
+    from rl2.navigator import DwaLocalPlanner
+    w = World.from_scenario("supermarket", pedestrians=0, seed=1)
+    nav = Navigator(w.scenario.grid, local_planner=DwaLocalPlanner(dwa_for(w)))
+    goal = w.scenario.goal.center
+    assert nav.set_goal(goal[0], goal[1], 0.0, now=w.time)
+    tr = Tracker(w)
+    drive(w, nav, 1500, tracker=tr)
+    assert nav.status == Status.SUCCEEDED, (nav.status, nav.text, w.true_poses[0])
+    assert math.hypot(*(w.true_poses[0][:2] - np.array(goal))) < 0.6
+    assert "goal reached" in nav.text
+
+
+@pytest.mark.parametrize("goal,reason", [((float("nan"), 1.0), "not finite"), ((500.0, 3.0), "outside the map")])
+def test_bad_goals_abort_with_reason(goal, reason):
+    w = World.from_scenario("corridor", pedestrians=0, seed=1)
+    nav = Navigator(w.scenario.grid)
+    assert not nav.set_goal(*goal)
+    assert nav.status == Status.ABORTED and reason in nav.text
+
+
+def test_goal_in_obstacle_and_unreachable_goal():
+    w = World.from_scenario("supermarket", pedestrians=0, seed=1)
+    nav = Navigator(w.scenario.grid)
+    nav.set_goal(4.5, 12.0)  # in the middle of a shelf, beyond the 0.5 m tolerance
+    drive(w, nav, 3)
+    assert nav.status == Status.ABORTED and "inside an obstacle" in nav.text
+    nav.set_goal(0.5, 0.5)  # outside the building (unknown space behind the wall)
+    drive(w, nav, 3)
+    assert nav.status == Status.ABORTED and ("unreachable" in nav.text or "obstacle" in nav.text)
+
+
+def test_cancel_preempts_and_nan_pose_stops():
+    w = World.from_scenario("corridor", pedestrians=0, seed=1)
+    nav = Navigator(w.scenario.grid)
+    nav.set_goal(*w.scenario.goal.center)
+    drive(w, nav, 5)
+    obs = Observation(pose=(math.nan, 0.0, 0.0), velocity=(0.0, 0.0), scan=w.scans[0], time=w.time)
+    assert nav.step(obs) == (0.0, 0.0) and "not finite" in nav.text
+    nav.cancel()
+    assert nav.status == Status.PREEMPTED
+
+
+def test_stuck_triggers_rotate_recovery_then_abort():
+    w = World.from_scenario("corridor", pedestrians=0, seed=1)
+    s = NavigatorSettings(stuck_timeout=1.0, max_recoveries=1)
+
+    class Frozen:  # a local planner that never moves
+        name = "frozen"
+
+        def reset(self, path):
+            pass
+
+        def compute(self, obs, subgoal, costmap):
+            return 0.0, 0.0, ""
+
+    nav = Navigator(w.scenario.grid, s, local_planner=Frozen())
+    nav.set_goal(*w.scenario.goal.center)
+    modes = set()
+    for _ in range(400):
+        obs = Observation(pose=tuple(w.true_poses[0]), velocity=(0.0, 0.0), scan=w.scans[0], time=w.time)
+        v, om = nav.step(obs)
+        modes.add(nav.mode)
+        w.step([[v, om]])
+        if nav.status == Status.ABORTED:
+            break
+    assert "recovery: rotate" in modes
+    assert nav.status == Status.ABORTED and "rotate recoveries" in nav.text
+
+
+def test_settings_validation():
+    with pytest.raises(ValueError, match="xy_goal_tolerance"):
+        NavigatorSettings(xy_goal_tolerance=-1).validate()
+    with pytest.raises(ValueError, match="unknown"):
+        NavigatorSettings.from_dict({"colour": 1})
