@@ -1,0 +1,12 @@
+<!-- rl2's move_base equivalent: the navigator node (action server move_base,
+     /move_base_simple/goal), parameters from config/navigation.yaml. -->
+<launch>
+  <arg name="planner" default="dwa" doc="dwa (rl arrives with the RL planner)"/>
+  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
+  <node pkg="rl2" type="navigator" name="move_base" output="screen" respawn="true">
+    <rosparam file="$(find rl2)/config/navigation.yaml" command="load"/>
+    <param name="planner" value="$(arg planner)"/>
+    <!-- DWA limits = the simulated Turtlebot's (acc 1.0 m/s^2, 3.0 rad/s^2). -->
+    <rosparam param="dwa">{acc_lim_x: 1.0, acc_lim_theta: 3.0, max_vel_x: 0.55, max_vel_theta: 1.0, min_vel_theta: -1.0}</rosparam>
+  </node>
+</launch>

@@ -1,0 +1,86 @@
+#!/usr/bin/env python3
+"""rostest: a MoveBase goal through actionlib succeeds; cancel preempts; bad goals abort
+with a reason; /move_base_simple/goal drives the robot."""
+
+import math
+import sys
+import threading
+import time
+import unittest
+
+import actionlib
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import PoseStamped
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from nav_msgs.msg import Odometry
+
+
+def goal_at(x, y):
+    g = MoveBaseGoal()
+    g.target_pose.header.frame_id = "map"
+    g.target_pose.header.stamp = rospy.Time.now()
+    g.target_pose.pose.position.x, g.target_pose.pose.position.y = x, y
+    g.target_pose.pose.orientation.w = 1.0
+    return g
+
+
+class NavigationTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.truth = None
+        cls.lock = threading.Lock()
+        rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=1)
+        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        assert cls.client.wait_for_server(rospy.Duration(60)), "no move_base action server"
+        end = time.monotonic() + 60
+        while cls.truth is None and time.monotonic() < end:
+            time.sleep(0.1)
+
+    @classmethod
+    def on_truth(cls, msg):
+        cls.truth = msg.pose.pose.position
+
+    def wait(self, seconds):
+        return self.client.wait_for_result(rospy.Duration(seconds))
+
+    def test_1_goal_succeeds(self):
+        self.client.send_goal(goal_at(16.0, 6.0))
+        self.assertTrue(self.wait(150), "no result in 150 s of simulation")
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED, self.client.get_goal_status_text())
+        self.assertLess(math.hypot(self.truth.x - 16.0, self.truth.y - 6.0), 0.7)
+
+    def test_2_cancel_preempts(self):
+        self.client.send_goal(goal_at(30.0, 6.0))
+        rospy.sleep(3.0)
+        self.client.cancel_goal()
+        self.assertTrue(self.wait(10))
+        self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
+
+    def test_3_bad_goals_abort_with_reason(self):
+        # (A goal inside a thick obstacle, beyond the planner tolerance, is covered in-process in
+        # test_navigator.py: the corridor has no obstacle thicker than twice the tolerance.)
+        for (x, y), words in (((500.0, 6.0), "outside the map"), ((30.0, 10.5), "unreachable")):
+            self.client.send_goal(goal_at(x, y))
+            self.assertTrue(self.wait(20))
+            self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+            self.assertIn(words, self.client.get_goal_status_text())
+
+    def test_4_simple_goal(self):
+        pub = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
+        start = self.truth
+        g = PoseStamped()
+        g.header.frame_id = "map"
+        g.pose.position.x, g.pose.position.y = start.x - 4.0, 6.0
+        g.pose.orientation.w = 1.0
+        pub.publish(g)
+        end = rospy.get_time() + 80
+        while rospy.get_time() < end and math.hypot(self.truth.x - g.pose.position.x, self.truth.y - 6.0) > 0.7:
+            rospy.sleep(0.5)
+        self.assertLess(math.hypot(self.truth.x - g.pose.position.x, self.truth.y - 6.0), 0.7)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_navigation")
+    rostest.rosrun("rl2", "test_navigation", NavigationTest, sys.argv)
