@@ -75,7 +75,8 @@ add_library(rl2_ros
   src/ros/conversions.cpp
   src/ros/map_publisher.cpp
   src/ros/scan_simulator.cpp
-  src/ros/localizer.cpp)
+  src/ros/localizer.cpp
+  src/ros/costmap_server.cpp)
 target_include_directories(rl2_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(rl2_ros PUBLIC rl2_core ${catkin_LIBRARIES})
 add_dependencies(rl2_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
@@ -83,7 +84,8 @@ add_dependencies(rl2_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_mes
 add_library(rl2_nodelets
   src/nodelets/map_publisher_nodelet.cpp
   src/nodelets/scan_simulator_nodelet.cpp
-  src/nodelets/localizer_nodelet.cpp)
+  src/nodelets/localizer_nodelet.cpp
+  src/nodelets/costmap_nodelet.cpp)
 target_link_libraries(rl2_nodelets PRIVATE rl2_ros)
 
 add_executable(map_server src/nodes/map_server_node.cpp)

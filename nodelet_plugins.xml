@@ -8,4 +8,7 @@
   <class name="rl2/Localizer" type="rl2::LocalizerNodelet" base_class_type="nodelet::Nodelet">
     <description>AMCL-like particle-filter localizer: scan + tf -> amcl_pose, particlecloud, match_score, tf map->odom; initialpose; global_localization.</description>
   </class>
+  <class name="rl2/Costmap" type="rl2::CostmapNodelet" base_class_type="nodelet::Nodelet">
+    <description>Global and rolling local costmaps (costmap_2d costs) from map + scan, published as OccupancyGrid; nav_msgs/GetPlan make_plan with the A*/Dijkstra planner.</description>
+  </class>
 </library>

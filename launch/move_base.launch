@@ -2,7 +2,10 @@
      /move_base_simple/goal), parameters from config/navigation.yaml. -->
 <launch>
   <arg name="planner" default="dwa" doc="dwa (rl arrives with the RL planner)"/>
+  <arg name="manager" default="rl2_manager" doc="nodelet manager for the costmap nodelet"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
+  <!-- Costmaps for rviz and nav_msgs/GetPlan on /costmap/make_plan (the C++ core). -->
+  <node pkg="nodelet" type="nodelet" name="costmap" args="load rl2/Costmap $(arg manager)" output="screen"/>
   <node pkg="rl2" type="navigator" name="move_base" output="screen" respawn="true">
     <rosparam file="$(find rl2)/config/navigation.yaml" command="load"/>
     <param name="planner" value="$(arg planner)"/>

@@ -81,6 +81,25 @@ class NavigationTest(unittest.TestCase):
         self.assertLess(math.hypot(self.truth.x - g.pose.position.x, self.truth.y - 6.0), 0.7)
 
 
+    def test_5_costmap_nodelet(self):
+        from nav_msgs.msg import OccupancyGrid
+        from nav_msgs.srv import GetPlan
+        grid = rospy.wait_for_message("/costmap/global_costmap", OccupancyGrid, timeout=30)
+        self.assertEqual((grid.info.width, grid.info.height), (1280, 240))
+        values = set(grid.data)
+        self.assertIn(100, values)  # lethal walls
+        self.assertIn(99, values)   # inscribed band
+        rospy.wait_for_service("/costmap/make_plan", 10)
+        req_start, req_goal = PoseStamped(), PoseStamped()
+        req_start.header.frame_id = req_goal.header.frame_id = "map"
+        req_start.pose.position.x, req_start.pose.position.y = self.truth.x, self.truth.y
+        req_goal.pose.position.x, req_goal.pose.position.y = 40.0, 6.0
+        plan = rospy.ServiceProxy("/costmap/make_plan", GetPlan)(req_start, req_goal, 0.5).plan
+        self.assertGreater(len(plan.poses), 100)
+        end = plan.poses[-1].pose.position
+        self.assertLess(math.hypot(end.x - 40.0, end.y - 6.0), 0.1)
+
+
 if __name__ == "__main__":
     rospy.init_node("test_navigation")
     rostest.rosrun("rl2", "test_navigation", NavigationTest, sys.argv)
