@@ -1,25 +1,11 @@
-// Nodelet rl2/Localizer: a few lines around rl2::ros_glue::Localizer.
-#include <nodelet/nodelet.h>
+// Nodelet rl2/Localizer: rl2::ros_glue::Localizer in the shared nodelet shape.
 #include <pluginlib/class_list_macros.hpp>
 
-#include <memory>
-
+#include "rl2/ros/glue_nodelet.h"
 #include "rl2/ros/localizer.h"
 
 namespace rl2 {
-
-class LocalizerNodelet : public nodelet::Nodelet {
- private:
-  void onInit() override {
-    try {
-      impl_ = std::make_unique<ros_glue::Localizer>(getNodeHandle(), getPrivateNodeHandle());
-    } catch (const std::exception& e) {
-      NODELET_FATAL("%s: not localizing: %s", getName().c_str(), e.what());
-    }
-  }
-  std::unique_ptr<ros_glue::Localizer> impl_;
-};
-
+using LocalizerNodelet = GlueNodelet<ros_glue::Localizer>;
 }  // namespace rl2
 
 PLUGINLIB_EXPORT_CLASS(rl2::LocalizerNodelet, nodelet::Nodelet)

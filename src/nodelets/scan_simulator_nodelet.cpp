@@ -1,25 +1,11 @@
-// Nodelet rl2/ScanSimulator: a few lines around rl2::ros_glue::ScanSimulator.
-#include <nodelet/nodelet.h>
+// Nodelet rl2/ScanSimulator: rl2::ros_glue::ScanSimulator in the shared nodelet shape.
 #include <pluginlib/class_list_macros.hpp>
 
-#include <memory>
-
+#include "rl2/ros/glue_nodelet.h"
 #include "rl2/ros/scan_simulator.h"
 
 namespace rl2 {
-
-class ScanSimulatorNodelet : public nodelet::Nodelet {
- private:
-  void onInit() override {
-    try {
-      impl_ = std::make_unique<ros_glue::ScanSimulator>(getNodeHandle(), getPrivateNodeHandle());
-    } catch (const std::exception& e) {
-      NODELET_FATAL("%s: not simulating scans: %s", getName().c_str(), e.what());
-    }
-  }
-  std::unique_ptr<ros_glue::ScanSimulator> impl_;
-};
-
+using ScanSimulatorNodelet = GlueNodelet<ros_glue::ScanSimulator>;
 }  // namespace rl2
 
 PLUGINLIB_EXPORT_CLASS(rl2::ScanSimulatorNodelet, nodelet::Nodelet)

@@ -25,15 +25,6 @@ rl2::ScanData scanFrom(const FArray& ranges, double angle_min, double angle_incr
   return s;
 }
 
-template <typename Fn>
-auto valueErrors(Fn&& fn) -> decltype(fn()) {
-  try {
-    return fn();
-  } catch (const std::invalid_argument& e) {
-    throw py::value_error(e.what());
-  }
-}
-
 }  // namespace
 
 void bindLocalization(py::module_& m) {

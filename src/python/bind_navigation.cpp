@@ -27,15 +27,6 @@ rl2::Pose2D poseFrom(const py::sequence& s) {
   return rl2::Pose2D{s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>()};
 }
 
-template <typename Fn>
-auto valueErrors(Fn&& fn) -> decltype(fn()) {
-  try {
-    return fn();
-  } catch (const std::invalid_argument& e) {
-    throw py::value_error(e.what());
-  }
-}
-
 }  // namespace
 
 void bindNavigation(py::module_& m) {

@@ -31,15 +31,6 @@ void stepWorld(World& w, const DArray& cmds) {
   w.step(c);
 }
 
-template <typename Fn>
-void invalidArgToValueError(Fn&& fn) {
-  try {
-    fn();
-  } catch (const std::invalid_argument& e) {
-    throw py::value_error(e.what());
-  }
-}
-
 }  // namespace
 
 void bindWorld(py::module_& m) {
@@ -89,7 +80,7 @@ void bindWorld(py::module_& m) {
       .def_readwrite("crowd", &rl2::WorldSettings::crowd)
       .def_readwrite("robot", &rl2::WorldSettings::robot)
       .def_readwrite("odometry", &rl2::WorldSettings::odometry)
-      .def("validate", [](const rl2::WorldSettings& s) { invalidArgToValueError([&] { s.validate(); }); });
+      .def("validate", [](const rl2::WorldSettings& s) { valueErrors([&] { s.validate(); }); });
 
   py::enum_<rl2::FlowMode>(m, "FlowMode")
       .value("LOOP", rl2::FlowMode::kLoop)
@@ -122,7 +113,7 @@ void bindWorld(py::module_& m) {
              auto g = std::make_shared<const rl2::OccupancyGrid>(grid);
              const auto starts = posesFrom(robot_starts, "robot_starts");
              std::unique_ptr<World> w;
-             invalidArgToValueError([&] {
+             valueErrors([&] {
                py::gil_scoped_release release;
                w = std::make_unique<World>(g, settings, std::move(flows), pedestrians, starts, seed);
              });
@@ -135,7 +126,7 @@ void bindWorld(py::module_& m) {
            [](World& w, int i, DArray pose) {
              if (pose.size() != 3) throw py::value_error("pose must be (x, y, yaw)");
              const double* p = pose.data();
-             invalidArgToValueError([&] { w.resetRobot(i, rl2::Pose2D{p[0], p[1], p[2]}); });
+             valueErrors([&] { w.resetRobot(i, rl2::Pose2D{p[0], p[1], p[2]}); });
            },
            py::arg("robot"), py::arg("pose"))
       .def("hits_wall", &World::hitsWall, py::arg("x"), py::arg("y"), py::arg("radius"))
@@ -226,7 +217,7 @@ void bindWorld(py::module_& m) {
   py::class_<rl2::NavigationField>(m, "NavigationField", "Geodesic distance / direction to a goal region")
       .def(py::init([](const rl2::DistanceField& df, double x, double y, double radius, double clearance, double cell) {
              std::unique_ptr<rl2::NavigationField> f;
-             invalidArgToValueError([&] { f = std::make_unique<rl2::NavigationField>(df, x, y, radius, clearance, cell); });
+             valueErrors([&] { f = std::make_unique<rl2::NavigationField>(df, x, y, radius, clearance, cell); });
              return f;
            }),
            py::arg("distance_field"), py::arg("x"), py::arg("y"), py::arg("radius"), py::arg("clearance"),

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <stdexcept>
 #include <vector>
 
 namespace py = pybind11;
@@ -20,4 +21,14 @@ void bindNavigation(py::module_& m);
 template <typename T>
 py::array_t<T> vector1d(py::ssize_t n) {
   return py::array_t<T>(std::vector<py::ssize_t>{n}, std::vector<py::ssize_t>{static_cast<py::ssize_t>(sizeof(T))});
+}
+
+/// Runs fn, turning std::invalid_argument (the core's "bad input" error) into ValueError.
+template <typename Fn>
+auto valueErrors(Fn&& fn) -> decltype(fn()) {
+  try {
+    return fn();
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(e.what());
+  }
 }
