@@ -1,0 +1,146 @@
+"""The actor-critic of the RL local planner (after Long et al., ICRA 2018), in torch.
+
+Input: the last 3 lidar scans (360 beams each, +inf -> max range, scaled to [0, 1]), the
+robot's velocity (v, w) and the (sub-)goal in the robot frame (x, y). Towers (one for the
+actor, one for the critic): Conv1d(3->32, k5, s2) -> ReLU -> Conv1d(32->32, k3, s2) -> ReLU
+-> FC 256 -> ReLU -> concat(goal, velocity) -> FC 128 -> ReLU -> head. The actor's means are
+v = v_max * sigmoid(.), w = w_max * tanh(.), with a state-independent learned log-std; the
+critic gives a scalar value. `critic_goals` scores many candidate goals for one
+observation with one pass through the convolutions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+
+@dataclass
+class PolicyConfig:
+    beams: int = 360           # lidar beams per scan
+    frames: int = 3            # stacked scans
+    max_range: float = 6.0     # [m] readings are clipped here (REP 117 +inf -> max_range)
+    v_max: float = 1.0         # [m/s] actor's forward speed limit
+    w_max: float = 1.0         # [rad/s] actor's turn-rate limit
+    goal_scale: float = 3.0    # [m] goal coordinates are divided by this (sub-goals are ~3 m ahead)
+    goal_clip: float = 3.0     # after scaling, coordinates are clipped to [-goal_clip, goal_clip]
+    init_log_std: float = -0.5  # initial log-std of both action dimensions
+
+
+def preprocess_scans(scans: np.ndarray, max_range: float) -> np.ndarray:
+    """[..., beams] raw readings -> [0, 1] floats (+inf / NaN / > max -> 1, -inf -> 0)."""
+    s = np.asarray(scans, dtype=np.float32)
+    s = np.where(np.isnan(s) | (s > max_range), max_range, s)
+    s = np.where(s < 0, 0.0, s)  # -inf (too close) reads as touching
+    return s / max_range
+
+
+def goal_in_robot_frame(pose: np.ndarray, goal_xy: np.ndarray) -> np.ndarray:
+    """[N, 3] poses and [N, 2] world goals -> [N, 2] goals in the robot frame [m]."""
+    pose = np.atleast_2d(pose)
+    goal_xy = np.atleast_2d(goal_xy)
+    dx, dy = goal_xy[:, 0] - pose[:, 0], goal_xy[:, 1] - pose[:, 1]
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)
+
+
+class _Tower(nn.Module):
+    def __init__(self, cfg: PolicyConfig, out: int):
+        super().__init__()
+        self.conv1 = nn.Conv1d(cfg.frames, 32, kernel_size=5, stride=2)
+        self.conv2 = nn.Conv1d(32, 32, kernel_size=3, stride=2)
+        n = cfg.beams
+        n = (n - 5) // 2 + 1
+        n = (n - 3) // 2 + 1
+        self.fc1 = nn.Linear(32 * n, 256)
+        self.fc2 = nn.Linear(256 + 4, 128)
+        self.head = nn.Linear(128, out)
+
+    def features(self, scans: torch.Tensor) -> torch.Tensor:
+        x = torch.relu(self.conv1(scans))
+        x = torch.relu(self.conv2(x))
+        return torch.relu(self.fc1(x.flatten(1)))
+
+    def forward_features(self, feat: torch.Tensor, goal: torch.Tensor, vel: torch.Tensor) -> torch.Tensor:
+        x = torch.relu(self.fc2(torch.cat([feat, goal, vel], dim=1)))
+        return self.head(x)
+
+
+class ActorCritic(nn.Module):
+    def __init__(self, cfg: PolicyConfig = PolicyConfig()):
+        super().__init__()
+        self.cfg = cfg
+        self.actor = _Tower(cfg, 2)
+        self.critic = _Tower(cfg, 1)
+        self.log_std = nn.Parameter(torch.full((2,), float(cfg.init_log_std)))
+        self.register_buffer("limits", torch.tensor([cfg.v_max, cfg.w_max], dtype=torch.float32))
+
+    # --- inputs -----------------------------------------------------------------------
+    def normalize_goal(self, goal: torch.Tensor) -> torch.Tensor:
+        return torch.clamp(goal / self.cfg.goal_scale, -self.cfg.goal_clip, self.cfg.goal_clip)
+
+    def normalize_vel(self, vel: torch.Tensor) -> torch.Tensor:
+        return vel / self.limits
+
+    # --- actor ------------------------------------------------------------------------
+    def mean(self, scans, goal, vel) -> torch.Tensor:
+        raw = self.actor.forward_features(self.actor.features(scans), self.normalize_goal(goal), self.normalize_vel(vel))
+        return torch.stack([self.cfg.v_max * torch.sigmoid(raw[:, 0]), self.cfg.w_max * torch.tanh(raw[:, 1])], dim=1)
+
+    def distribution(self, scans, goal, vel) -> torch.distributions.Normal:
+        return torch.distributions.Normal(self.mean(scans, goal, vel), self.log_std.exp().expand(scans.shape[0], 2))
+
+    def value(self, scans, goal, vel) -> torch.Tensor:
+        return self.critic.forward_features(self.critic.features(scans), self.normalize_goal(goal),
+                                            self.normalize_vel(vel)).squeeze(1)
+
+    def act(self, scans, goal, vel, deterministic: bool = False):
+        """-> (actions [N, 2] clipped to the limits, log-probs of the raw samples, raw samples, values)."""
+        dist = self.distribution(scans, goal, vel)
+        raw = dist.mean if deterministic else dist.sample()
+        logp = dist.log_prob(raw).sum(1)
+        lo = torch.tensor([0.0, -self.cfg.w_max])
+        return torch.max(torch.min(raw, self.limits), lo), logp, raw, self.value(scans, goal, vel)
+
+    def evaluate(self, scans, goal, vel, raw_actions):
+        """-> (log-probs, entropies, values) for PPO."""
+        dist = self.distribution(scans, goal, vel)
+        return dist.log_prob(raw_actions).sum(1), dist.entropy().sum(1), self.value(scans, goal, vel)
+
+    # --- critic over candidate goals (the recovery selector) ----------------------------
+    def critic_goals(self, scans: torch.Tensor, vel: torch.Tensor, goals: torch.Tensor) -> torch.Tensor:
+        """One observation ([1, frames, beams], [1, 2]) and K goals [K, 2] in the robot
+        frame -> [K] values; the convolutional features are computed once."""
+        feat = self.critic.features(scans)
+        k = goals.shape[0]
+        out = self.critic.forward_features(feat.expand(k, -1), self.normalize_goal(goals),
+                                           self.normalize_vel(vel).expand(k, -1))
+        return out.squeeze(1)
+
+
+def save(model: ActorCritic, path: str, meta: dict) -> None:
+    """State dict + config as plain tensors / numbers (loadable with weights_only=True)."""
+    torch.save({"state_dict": model.state_dict(), "config": asdict(model.cfg), "meta": meta}, path)
+
+
+def load(path: str) -> ActorCritic:
+    """Loads a checkpoint written by save(); never unpickles arbitrary objects."""
+    try:
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"model file '{path}' does not exist") from None
+    except Exception as e:  # corrupt, truncated or not a torch file
+        raise ValueError(f"model file '{path}' cannot be loaded: {e}") from None
+    if not isinstance(blob, dict) or "state_dict" not in blob or "config" not in blob:
+        raise ValueError(f"model file '{path}' is not an rl2 policy checkpoint")
+    model = ActorCritic(PolicyConfig(**blob["config"]))
+    try:
+        model.load_state_dict(blob["state_dict"])
+    except RuntimeError as e:
+        raise ValueError(f"model file '{path}' does not match the network: {e}") from None
+    model.eval()
+    return model
