@@ -1,0 +1,38 @@
+"""What the RL planner sees and commands, in numpy (no torch): the network's input/output
+configuration, scan preprocessing and goals in the robot frame. Shared by the training
+environment, the evaluation and the ROS node."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class PolicyConfig:
+    beams: int = 360           # lidar beams per scan
+    frames: int = 3            # stacked scans
+    max_range: float = 6.0     # [m] readings are clipped here (REP 117 +inf -> max_range)
+    v_max: float = 1.0         # [m/s] actor's forward speed limit
+    w_max: float = 1.0         # [rad/s] actor's turn-rate limit
+    goal_scale: float = 3.0    # [m] goal coordinates are divided by this (sub-goals are ~3 m ahead)
+    goal_clip: float = 3.0     # after scaling, coordinates are clipped to [-goal_clip, goal_clip]
+    init_log_std: float = -0.5  # initial log-std of both action dimensions
+
+
+def preprocess_scans(scans: np.ndarray, max_range: float) -> np.ndarray:
+    """[..., beams] raw readings -> [0, 1] floats (+inf / NaN / > max -> 1, -inf -> 0)."""
+    s = np.asarray(scans, dtype=np.float32)
+    s = np.where(np.isnan(s) | (s > max_range), max_range, s)
+    s = np.where(s < 0, 0.0, s)  # -inf (too close) reads as touching
+    return s / max_range
+
+
+def goal_in_robot_frame(pose: np.ndarray, goal_xy: np.ndarray) -> np.ndarray:
+    """[N, 3] poses and [N, 2] world goals -> [N, 2] goals in the robot frame [m]."""
+    pose = np.atleast_2d(pose)
+    goal_xy = np.atleast_2d(goal_xy)
+    dx, dy = goal_xy[:, 0] - pose[:, 0], goal_xy[:, 1] - pose[:, 1]
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)

@@ -1,0 +1,254 @@
+"""PPO training of the RL local planner in the in-process crowd world.
+
+    python -m rl2.train --seed 1 --total-steps 3000000 --out runs/ppo1      (or: rosrun rl2 train ...)
+    python -m rl2.train --resume runs/ppo1/checkpoint.pt                    (continue a run)
+
+Every field of TrainConfig is a command-line flag (--horizon 128, --lr 3e-4, ...). A run
+writes progress.csv (one row per update: env steps, env steps/s, episodes, success /
+collision / timeout rates, return, losses, curriculum stage), checkpoint.pt (model,
+optimizer, curriculum position, counters; loadable with weights_only=True) and
+model.pt + model.json (the policy and how it was made) at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import time
+from collections import deque
+from dataclasses import asdict, dataclass, field, fields
+from typing import List
+
+import numpy as np
+import torch
+
+from rl2.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
+from rl2.policy import ActorCritic, PolicyConfig, save
+from rl2.ppo import PPOConfig, compute_gae, ppo_update
+
+DEFAULT_CURRICULUM = [
+    StageConfig("open_arena", "arena", robots=16, pedestrians=0, goal_distance=(3.0, 8.0), max_steps=200),
+    StageConfig("arena_crowd", "arena", robots=16, pedestrians=30, goal_distance=(4.0, 10.0), max_steps=250),
+    StageConfig("corridor", "corridor", robots=12, pedestrians=100, goal_distance=(8.0, 20.0), max_steps=400),
+    StageConfig("supermarket", "supermarket", robots=12, pedestrians=100, goal_distance=(8.0, 20.0), max_steps=400),
+    StageConfig("airport", "airport", robots=16, pedestrians=150, goal_distance=(8.0, 20.0), max_steps=400),
+]
+
+
+@dataclass
+class TrainConfig:
+    seed: int = 1
+    """Seeds the worlds, the network initialization and PPO's minibatch order."""
+    total_steps: int = 3_000_000
+    """Environment steps (robot-steps) to train for."""
+    worlds: int = 2
+    """Worlds stepped side by side (each with the stage's number of robots)."""
+    horizon: int = 128
+    """Steps per rollout before each PPO update (Long et al.: 128)."""
+    gamma: float = 0.99
+    """Discount."""
+    lam: float = 0.95
+    """GAE lambda."""
+    clip: float = 0.1
+    """PPO ratio clip."""
+    epochs: int = 4
+    """PPO epochs per update."""
+    minibatch: int = 1024
+    """PPO minibatch size."""
+    lr: float = 3e-4
+    """Adam learning rate."""
+    advance_success: float = 0.85
+    """Curriculum: move to the next stage when the recent success rate reaches this ..."""
+    advance_window: int = 200
+    """... over this many recent episodes (and at least that many were played)."""
+    stages: str = "open_arena,arena_crowd,corridor,supermarket,airport"
+    """Comma-separated names from DEFAULT_CURRICULUM, in order."""
+    out: str = "runs/ppo"
+    """Output folder (progress.csv, checkpoint.pt, model.pt, model.json)."""
+    checkpoint_every: int = 20
+    """Updates between checkpoints."""
+    resume: str = ""
+    """Path of a checkpoint.pt to continue from (its config wins, except total_steps)."""
+    threads: int = 1
+    """torch intra-op threads (the C++ world uses the other core's time between updates)."""
+    progress: bool = True
+    """Show a tqdm progress bar."""
+
+
+def parse_args(argv: List[str]) -> TrainConfig:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    for f in fields(TrainConfig):
+        flag = "--" + f.name.replace("_", "-")
+        if f.type in ("bool", bool):
+            ap.add_argument(flag, type=lambda s: s.lower() in ("1", "true", "yes"), default=f.default)
+        else:
+            ap.add_argument(flag, type=type(f.default), default=f.default)
+    return TrainConfig(**vars(ap.parse_args(argv)))
+
+
+def to_tensors(obs: dict) -> tuple:
+    return torch.from_numpy(obs["scans"]), torch.from_numpy(obs["goal"]), torch.from_numpy(obs["vel"])
+
+
+class Trainer:
+    def __init__(self, cfg: TrainConfig):
+        self.cfg = cfg
+        torch.set_num_threads(cfg.threads)
+        torch.manual_seed(cfg.seed)
+        self.rng = np.random.default_rng(cfg.seed)
+        by_name = {s.name: s for s in DEFAULT_CURRICULUM}
+        unknown = [n for n in cfg.stages.split(",") if n not in by_name]
+        if unknown:
+            raise ValueError(f"unknown curriculum stages {unknown} (known: {', '.join(by_name)})")
+        self.stages = [by_name[n] for n in cfg.stages.split(",")]
+        self.policy_cfg = PolicyConfig()
+        self.model = ActorCritic(self.policy_cfg)
+        self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr)
+        self.ppo = PPOConfig(clip=cfg.clip, epochs=cfg.epochs, minibatch=cfg.minibatch, lr=cfg.lr)
+        self.stage_idx, self.steps, self.updates, self.episodes = 0, 0, 0, 0
+        self.recent = deque(maxlen=cfg.advance_window)
+        self.wall_start = time.time()
+        self.wall_before = 0.0
+        os.makedirs(cfg.out, exist_ok=True)
+        if cfg.resume:
+            self._load(cfg.resume)
+        self._build_envs()
+
+    def _build_envs(self):
+        st = self.stages[self.stage_idx]
+        seed0 = self.cfg.seed * 1000 + self.stage_idx * 100 + self.updates
+        self.envs = [CrowdNavEnv(st, seed=seed0 + k, policy=self.policy_cfg, reward=RewardConfig())
+                     for k in range(self.cfg.worlds)]
+        self.obs = [e.reset() for e in self.envs]
+
+    # --- checkpoints --------------------------------------------------------------------
+    def _save_checkpoint(self):
+        blob = {"model": self.model.state_dict(), "optimizer": self.opt.state_dict(), "config": asdict(self.cfg),
+                "stage_idx": self.stage_idx, "steps": self.steps, "updates": self.updates,
+                "episodes": self.episodes, "wall": self.wall_before + time.time() - self.wall_start,
+                "recent": [1.0 if r else 0.0 for r in self.recent]}
+        tmp = os.path.join(self.cfg.out, "checkpoint.pt.tmp")
+        torch.save(blob, tmp)
+        os.replace(tmp, os.path.join(self.cfg.out, "checkpoint.pt"))
+
+    def _load(self, path):
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+        self.model.load_state_dict(blob["model"])
+        self.opt.load_state_dict(blob["optimizer"])
+        self.stage_idx, self.steps = int(blob["stage_idx"]), int(blob["steps"])
+        self.updates, self.episodes = int(blob["updates"]), int(blob["episodes"])
+        self.wall_before = float(blob["wall"])
+        self.recent.extend(bool(r) for r in blob["recent"])
+
+    # --- one update -----------------------------------------------------------------------
+    def collect(self):
+        T, cfg = self.cfg.horizon, self.cfg
+        n = sum(e.n for e in self.envs)
+        beams, frames = self.policy_cfg.beams, self.policy_cfg.frames
+        buf = {"scans": np.zeros((T, n, frames, beams), np.float32), "goal": np.zeros((T, n, 2), np.float32),
+               "vel": np.zeros((T, n, 2), np.float32), "raw": np.zeros((T, n, 2), np.float32),
+               "logp": np.zeros((T, n), np.float32), "val": np.zeros((T, n), np.float32),
+               "rew": np.zeros((T, n), np.float32), "done": np.zeros((T, n), np.float32)}
+        outcomes = []
+        for t in range(T):
+            obs = {k: np.concatenate([o[k] for o in self.obs]) for k in ("scans", "goal", "vel")}
+            with torch.no_grad():
+                act, logp, raw, val = self.model.act(*to_tensors(obs))
+            for k in ("scans", "goal", "vel"):
+                buf[k][t] = obs[k]
+            buf["raw"][t], buf["logp"][t], buf["val"][t] = raw.numpy(), logp.numpy(), val.numpy()
+            a = act.numpy().astype(np.float64)
+            off = 0
+            for j, env in enumerate(self.envs):
+                o, r, d, info = env.step(a[off:off + env.n])
+                self.obs[j] = o
+                buf["rew"][t, off:off + env.n], buf["done"][t, off:off + env.n] = r, d
+                outcomes += info
+                off += env.n
+        obs = {k: np.concatenate([o[k] for o in self.obs]) for k in ("scans", "goal", "vel")}
+        with torch.no_grad():
+            last = self.model.value(*to_tensors(obs)).numpy()
+        adv, ret = compute_gae(buf["rew"], buf["val"], buf["done"], last, cfg.gamma, cfg.lam)
+        flat = {k: torch.from_numpy(buf[k].reshape((T * n,) + buf[k].shape[2:])) for k in ("scans", "goal", "vel", "raw", "logp")}
+        flat["adv"] = torch.from_numpy(adv.reshape(-1).astype(np.float32))
+        flat["ret"] = torch.from_numpy(ret.reshape(-1).astype(np.float32))
+        return flat, outcomes, T * n
+
+    def run(self):
+        cfg = self.cfg
+        bar = None
+        if cfg.progress:
+            try:
+                from tqdm import tqdm
+                bar = tqdm(total=cfg.total_steps, initial=self.steps, unit="step", dynamic_ncols=True)
+            except ImportError:
+                bar = None
+        log_path = os.path.join(cfg.out, "progress.csv")
+        new_log = not os.path.exists(log_path)
+        with open(log_path, "a", newline="") as f:
+            writer = csv.writer(f)
+            if new_log:
+                writer.writerow(["update", "env_steps", "env_steps_per_s", "wall_s", "stage", "episodes", "success",
+                                 "collision", "timeout", "mean_return", "mean_speed", "policy_loss", "value_loss",
+                                 "entropy", "approx_kl", "clip_frac", "log_std_v", "log_std_w"])
+            while self.steps < cfg.total_steps:
+                t0 = time.time()
+                batch, outcomes, n = self.collect()
+                t_collect = time.time() - t0
+                stats = ppo_update(self.model, self.opt, batch, self.ppo, self.rng)
+                self.steps += n
+                self.updates += 1
+                self.episodes += len(outcomes)
+                for o in outcomes:
+                    self.recent.append(o["outcome"] == "success")
+                rate = lambda k: sum(o["outcome"] == k for o in outcomes) / max(len(outcomes), 1)  # noqa: E731
+                mean = lambda k: float(np.mean([o[k] for o in outcomes])) if outcomes else float("nan")  # noqa: E731
+                sps = n / max(t_collect, 1e-9)
+                stage = self.stages[self.stage_idx].name
+                ls = self.model.log_std.detach().numpy()
+                writer.writerow([self.updates, self.steps, round(sps), round(self.wall_before + time.time() - self.wall_start, 1),
+                                 stage, len(outcomes), rate("success"), rate("collision"), rate("timeout"),
+                                 mean("return"), mean("speed"), stats["policy_loss"], stats["value_loss"],
+                                 stats["entropy"], stats["approx_kl"], stats["clip_frac"], ls[0], ls[1]])
+                f.flush()
+                if bar is not None:
+                    bar.update(n)
+                    bar.set_postfix(stage=stage, succ=f"{np.mean(self.recent) if self.recent else 0:.2f}", sps=f"{sps:.0f}")
+                if (len(self.recent) == self.recent.maxlen and np.mean(self.recent) >= cfg.advance_success
+                        and self.stage_idx + 1 < len(self.stages)):
+                    self.stage_idx += 1
+                    self.recent.clear()
+                    self._build_envs()
+                if self.updates % cfg.checkpoint_every == 0:
+                    self._save_checkpoint()
+        if bar is not None:
+            bar.close()
+        self._save_checkpoint()
+        meta = {"command": " ".join(["python", "-m", "rl2.train"] + sys.argv[1:]), "seed": cfg.seed,
+                "env_steps": self.steps, "updates": self.updates, "episodes": self.episodes,
+                "wall_s": round(self.wall_before + time.time() - self.wall_start, 1),
+                "final_stage": self.stages[self.stage_idx].name, "config": asdict(cfg)}
+        save(self.model, os.path.join(cfg.out, "model.pt"), meta)
+        with open(os.path.join(cfg.out, "model.json"), "w") as f:
+            json.dump(meta, f, indent=2)
+        return meta
+
+
+def main(argv=None) -> int:
+    cfg = parse_args(sys.argv[1:] if argv is None else argv)
+    if cfg.resume:
+        blob = torch.load(cfg.resume, map_location="cpu", weights_only=True)
+        saved = dict(blob["config"])
+        saved.update(total_steps=cfg.total_steps, resume=cfg.resume)
+        cfg = TrainConfig(**saved)
+    meta = Trainer(cfg).run()
+    print(json.dumps({k: meta[k] for k in ("env_steps", "updates", "episodes", "wall_s", "final_stage")}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
