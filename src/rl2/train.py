@@ -31,6 +31,9 @@ from rl2.policy import ActorCritic, PolicyConfig, save
 from rl2.ppo import PPOConfig, compute_gae, ppo_update
 
 DEFAULT_CURRICULUM = [
+    # A trivial task for smoke tests: short hops in an empty room.
+    StageConfig("trivial", "arena", robots=16, pedestrians=0, goal_distance=(1.0, 2.5), max_steps=60,
+                arena_size=8.0, arena_boxes=0),
     StageConfig("open_arena", "arena", robots=16, pedestrians=0, goal_distance=(3.0, 8.0), max_steps=200),
     StageConfig("arena_crowd", "arena", robots=16, pedestrians=30, goal_distance=(4.0, 10.0), max_steps=250),
     StageConfig("corridor", "corridor", robots=12, pedestrians=100, goal_distance=(8.0, 20.0), max_steps=400),
@@ -73,8 +76,8 @@ class TrainConfig:
     """Updates between checkpoints."""
     resume: str = ""
     """Path of a checkpoint.pt to continue from (its config wins, except total_steps)."""
-    threads: int = 1
-    """torch intra-op threads (the C++ world uses the other core's time between updates)."""
+    threads: int = 2
+    """torch intra-op threads for the PPO update (rollouts run one thread)."""
     progress: bool = True
     """Show a tqdm progress bar."""
 
@@ -97,7 +100,7 @@ def to_tensors(obs: dict) -> tuple:
 class Trainer:
     def __init__(self, cfg: TrainConfig):
         self.cfg = cfg
-        torch.set_num_threads(cfg.threads)
+        torch.set_num_threads(1)
         torch.manual_seed(cfg.seed)
         self.rng = np.random.default_rng(cfg.seed)
         by_name = {s.name: s for s in DEFAULT_CURRICULUM}
@@ -199,7 +202,9 @@ class Trainer:
                 t0 = time.time()
                 batch, outcomes, n = self.collect()
                 t_collect = time.time() - t0
+                torch.set_num_threads(cfg.threads)
                 stats = ppo_update(self.model, self.opt, batch, self.ppo, self.rng)
+                torch.set_num_threads(1)
                 self.steps += n
                 self.updates += 1
                 self.episodes += len(outcomes)

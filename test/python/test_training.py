@@ -1,0 +1,71 @@
+"""The training environment, the Gymnasium wrapper and a short PPO smoke run."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from rl2.crowd_env import CrowdNavEnv, StageConfig
+
+
+def test_env_shapes_rewards_and_resets():
+    env = CrowdNavEnv(StageConfig(robots=6, pedestrians=10, goal_distance=(2.0, 5.0), max_steps=40), seed=3)
+    obs = env.reset()
+    assert obs["scans"].shape == (6, 3, 360) and obs["scans"].dtype == np.float32
+    assert np.all((obs["scans"] >= 0) & (obs["scans"] <= 1))
+    assert obs["goal"].shape == (6, 2) and np.all(np.hypot(*obs["goal"].T) <= 3.1)
+    outcomes = []
+    for _ in range(120):
+        obs, r, d, info = env.step(np.c_[np.full(6, 0.6), np.zeros(6)])
+        outcomes += [i["outcome"] for i in info]
+        assert r.shape == (6,) and d.shape == (6,) and np.all(np.isfinite(r))
+    assert outcomes and set(outcomes) <= {"success", "collision", "timeout"}
+    assert "timeout" in outcomes or "collision" in outcomes  # episodes end and robots are reset
+
+
+def test_progress_reward_is_positive_toward_goal():
+    env = CrowdNavEnv(StageConfig(robots=1, pedestrians=0, goal_distance=(3.0, 6.0), arena_boxes=0), seed=1)
+    env.reset()
+    # Face the sub-goal, then drive straight at it: 2.5 x the progress, no turn penalty.
+    pose = env.world.true_poses[0]
+    sub = env.subgoals()[0]
+    env.world.reset_robot(0, np.array([pose[0], pose[1], np.arctan2(sub[1] - pose[1], sub[0] - pose[0])]))
+    d0 = env.episodes[0].nav.distance(pose[0], pose[1])
+    env.episodes[0].prev_dist = d0
+    total = 0.0
+    for _ in range(10):
+        obs, r, d, info = env.step(np.array([[0.5, 0.0]]))
+        total += r[0]
+    p = env.world.true_poses[0]
+    progress = d0 - env.episodes[0].nav.distance(p[0], p[1])
+    assert progress > 0.2
+    assert total == pytest.approx(2.5 * progress, rel=1e-4)
+
+
+def test_gymnasium_wrapper():
+    from gymnasium.utils.env_checker import check_env
+
+    from rl2.gym_env import CrowdNavGymEnv
+    env = CrowdNavGymEnv(StageConfig(robots=1, pedestrians=5, max_steps=30))
+    check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert env.observation_space.contains(obs)
+    with pytest.raises(ValueError, match="one robot"):
+        CrowdNavGymEnv(StageConfig(robots=2))
+
+
+def test_ppo_smoke_run_improves_return(tmp_path):
+    from rl2.policy import load
+    from rl2.train import main
+    out = tmp_path / "run"
+    assert main(["--total-steps", "40000", "--stages", "trivial", "--out", str(out), "--progress", "false",
+                 "--seed", "3"]) == 0
+    rows = list(csv.DictReader(open(out / "progress.csv")))
+    first = np.mean([float(r["mean_return"]) for r in rows[:3]])
+    last = np.mean([float(r["mean_return"]) for r in rows[-3:]])
+    assert last > first + 1.5, (first, last)
+    model = load(str(out / "model.pt"))  # weights_only=True
+    assert model.cfg.beams == 360
+    meta = __import__("json").load(open(out / "model.json"))
+    assert meta["seed"] == 3 and meta["env_steps"] >= 40000 and "rl2.train" in meta["command"]
