@@ -2,6 +2,7 @@
 
     python -m rl2.train --seed 1 --total-steps 3000000 --out runs/ppo1      (or: rosrun rl2 train ...)
     python -m rl2.train --resume runs/ppo1/checkpoint.pt                    (continue a run)
+    python -m rl2.train --export runs/ppo1/checkpoint.pt models/ppo1        (model.pt + model.json now)
 
 Every field of TrainConfig is a command-line flag (--horizon 128, --lr 3e-4, ...). A run
 writes progress.csv (one row per update: env steps, env steps/s, episodes, success /
@@ -243,8 +244,33 @@ class Trainer:
         return meta
 
 
+def export_checkpoint(checkpoint: str, out_dir: str) -> dict:
+    """Writes model.pt + model.json from a (possibly unfinished) run's checkpoint.pt."""
+    blob = torch.load(checkpoint, map_location="cpu", weights_only=True)
+    model = ActorCritic(PolicyConfig())
+    model.load_state_dict(blob["model"])
+    cfg = blob["config"]
+    meta = {"command": f"python -m rl2.train --seed {cfg['seed']} --total-steps {cfg['total_steps']} --out {cfg['out']}",
+            "seed": cfg["seed"], "env_steps": int(blob["steps"]), "updates": int(blob["updates"]),
+            "episodes": int(blob["episodes"]), "wall_s": round(float(blob["wall"]), 1),
+            "stage": cfg["stages"].split(",")[int(blob["stage_idx"])], "finished": int(blob["steps"]) >= cfg["total_steps"],
+            "config": cfg}
+    os.makedirs(out_dir, exist_ok=True)
+    save(model, os.path.join(out_dir, "model.pt"), meta)
+    with open(os.path.join(out_dir, "model.json"), "w") as f:
+        json.dump(meta, f, indent=2)
+    return meta
+
+
 def main(argv=None) -> int:
-    cfg = parse_args(sys.argv[1:] if argv is None else argv)
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["--export"]:
+        if len(argv) != 3:
+            print("usage: python -m rl2.train --export RUN/checkpoint.pt OUT_DIR", file=sys.stderr)
+            return 2
+        print(json.dumps({k: v for k, v in export_checkpoint(argv[1], argv[2]).items() if k != "config"}))
+        return 0
+    cfg = parse_args(argv)
     if cfg.resume:
         blob = torch.load(cfg.resume, map_location="cpu", weights_only=True)
         saved = dict(blob["config"])

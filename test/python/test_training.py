@@ -69,3 +69,11 @@ def test_ppo_smoke_run_improves_return(tmp_path):
     assert model.cfg.beams == 360
     meta = __import__("json").load(open(out / "model.json"))
     assert meta["seed"] == 3 and meta["env_steps"] >= 40000 and "rl2.train" in meta["command"]
+    # A checkpoint exports to a loadable model with its provenance.
+    from rl2.train import export_checkpoint
+    exported = export_checkpoint(str(out / "checkpoint.pt"), str(tmp_path / "exported"))
+    assert exported["finished"] and exported["seed"] == 3
+    import torch
+    again = load(str(tmp_path / "exported" / "model.pt"))
+    for a, b in zip(model.state_dict().values(), again.state_dict().values()):
+        torch.testing.assert_close(a, b)
