@@ -183,8 +183,10 @@ class CrowdNavEnv:
         self.frames[:, :-1] = self.frames[:, 1:]
         self.frames[:, -1] = scans
         collided = np.zeros(self.n, dtype=bool)
+        hit = [""] * self.n
         for c in self.world.collisions:
             collided[c["robot"]] = True
+            hit[c["robot"]] = c["kind"]
         rewards = np.zeros(self.n, dtype=np.float32)
         dones = np.zeros(self.n, dtype=bool)
         infos = []
@@ -214,6 +216,6 @@ class CrowdNavEnv:
             if outcome:
                 dones[i] = True
                 infos.append({"robot": i, "outcome": outcome, "steps": ep.steps, "return": ep.ret,
-                              "speed": ep.dist_travelled / (ep.steps * self.dt)})
+                              "speed": ep.dist_travelled / (ep.steps * self.dt), "hit": hit[i]})
                 self._reset_robot(i)
         return self._observe(), rewards, dones, infos
