@@ -33,6 +33,7 @@ struct Collision {
   Kind kind = kWall;
   int other = -1;     ///< pedestrian id or robot index; -1 for walls
   double x = 0, y = 0;  ///< robot position [m]
+  bool by_robot = true; ///< the robot's own move caused it (false: a pedestrian walked into the robot)
 };
 
 class World {

@@ -123,7 +123,10 @@ void World::step(const double* cmds) {
     for (const auto& c : collisions_) already |= c.robot == i;
     if (already) continue;
     Collision col;
-    if (robotHitsSomething(i, robots_[i].pose, &col) && col.kind == Collision::kPedestrian) collisions_.push_back(col);
+    if (robotHitsSomething(i, robots_[i].pose, &col) && col.kind == Collision::kPedestrian) {
+      col.by_robot = false;
+      collisions_.push_back(col);
+    }
   }
   time_ += dt;
   ++steps_;

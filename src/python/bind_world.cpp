@@ -209,10 +209,12 @@ void bindWorld(py::module_& m) {
           d["other"] = c.other;
           d["x"] = c.x;
           d["y"] = c.y;
+          d["by_robot"] = c.by_robot;
           out.append(d);
         }
         return out;
-      }, "collisions of the last step: dicts with robot, kind (wall|pedestrian|robot), other, x, y");
+      }, "collisions of the last step: dicts with robot, kind (wall|pedestrian|robot), other, x, y, by_robot "
+         "(False when a pedestrian walked into the robot)");
 
   py::class_<rl2::NavigationField>(m, "NavigationField", "Geodesic distance / direction to a goal region")
       .def(py::init([](const rl2::DistanceField& df, double x, double y, double radius, double clearance, double cell) {

@@ -184,9 +184,11 @@ class CrowdNavEnv:
         self.frames[:, -1] = scans
         collided = np.zeros(self.n, dtype=bool)
         hit = [""] * self.n
+        by_robot = [False] * self.n
         for c in self.world.collisions:
             collided[c["robot"]] = True
             hit[c["robot"]] = c["kind"]
+            by_robot[c["robot"]] = c["by_robot"]
         rewards = np.zeros(self.n, dtype=np.float32)
         dones = np.zeros(self.n, dtype=bool)
         infos = []
@@ -216,6 +218,7 @@ class CrowdNavEnv:
             if outcome:
                 dones[i] = True
                 infos.append({"robot": i, "outcome": outcome, "steps": ep.steps, "return": ep.ret,
-                              "speed": ep.dist_travelled / (ep.steps * self.dt), "hit": hit[i]})
+                              "speed": ep.dist_travelled / (ep.steps * self.dt), "hit": hit[i],
+                              "by_robot": by_robot[i]})
                 self._reset_robot(i)
         return self._observe(), rewards, dones, infos

@@ -127,7 +127,7 @@ def test_robot_limits_bad_commands_and_collision():
         hit += out.collisions
         if hit:
             break
-    assert hit and hit[0]["kind"] == "wall"
+    assert hit and hit[0]["kind"] == "wall" and hit[0]["by_robot"] is True
     y = w.true_poses[0, 1]
     assert y < 8.0 - lim.radius + 1e-6  # stopped before entering the wall
     assert w.core.velocities[0, 0] == 0.0
@@ -136,10 +136,18 @@ def test_robot_limits_bad_commands_and_collision():
 def test_pedestrian_collision_reported():
     sc = load_scenario("corridor", pedestrians=80, seed=5)
     w = World(sc, np.array([[9.0, 6.0, 0.0]]), seed=5)
-    kinds = set()
+    kinds, causes = set(), set()
     for _ in range(400):
-        kinds |= {c["kind"] for c in w.step([[1.0, 0.0]]).collisions}  # plough down the corridor
+        cs = w.step([[1.0, 0.0]]).collisions  # plough down the corridor
+        kinds |= {c["kind"] for c in cs}
+        causes |= {c["by_robot"] for c in cs if c["kind"] == "pedestrian"}
     assert "pedestrian" in kinds
+    assert causes  # each pedestrian collision says who moved into whom
+    # A robot standing still can only be walked into.
+    still = World(sc, np.array([[30.0, 6.0, 0.0]]), seed=5)
+    for _ in range(600):
+        for c in still.step([[0.0, 0.0]]).collisions:
+            assert c["kind"] == "pedestrian" and c["by_robot"] is False
 
 
 def test_odometry_drifts_with_motion_only():
