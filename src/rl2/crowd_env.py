@@ -20,6 +20,7 @@ import numpy as np
 from rl2 import _core
 from rl2.map_drawing import FREE, OCCUPIED, MapCanvas
 from rl2.observation import PolicyConfig, goal_in_robot_frame, preprocess_scans
+from rl2.sampling import sample_points
 from rl2.scenario import load_scenario
 
 
@@ -101,24 +102,13 @@ class CrowdNavEnv:
 
     # --- geometry helpers -------------------------------------------------------------
     def _free_points(self, n: int, clearance: float, separation: float, avoid: Optional[np.ndarray] = None):
-        out: List[Tuple[float, float]] = []
-        h, w = self.grid.height, self.grid.width
-        res = self.grid.resolution
+        w, h = self.grid.width * self.grid.resolution, self.grid.height * self.grid.resolution
         ox, oy, _ = self.grid.origin
-        for _ in range(20000):
-            if len(out) == n:
-                break
-            x = ox + self.rng.uniform(0, w * res)
-            y = oy + self.rng.uniform(0, h * res)
-            if self.df.at(np.array([[x, y]]))[0] < clearance:
-                continue
-            pts = out + ([] if avoid is None else [tuple(p) for p in avoid])
-            if any(math.hypot(x - a, y - b) < separation for a, b in pts):
-                continue
-            out.append((x, y))
-        if len(out) < n:
-            raise RuntimeError(f"only {len(out)} of {n} free start points found")
-        return np.asarray(out)
+        pts = sample_points(self.df, lambda: (ox + self.rng.uniform(0, w), oy + self.rng.uniform(0, h)), n,
+                            clearance, separation, avoid=avoid, tries=20000)
+        if len(pts) < n:
+            raise RuntimeError(f"only {len(pts)} of {n} free points found")
+        return pts
 
     def _arena_flows(self):
         flows = []

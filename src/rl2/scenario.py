@@ -19,6 +19,7 @@ import numpy as np
 import yaml
 
 from rl2 import _core
+from rl2.sampling import sample_points
 
 PACKAGE_DIR = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 SCENARIO_DIR = os.path.join(PACKAGE_DIR, "config", "scenarios")
@@ -227,17 +228,7 @@ def _check_regions(sc: Scenario, check_routes: bool) -> None:
 def sample_free_points(sc: Scenario, region: Region, n: int, clearance: float, separation: float,
                        rng: np.random.Generator, tries: int = 5000) -> np.ndarray:
     """n points in `region` with `clearance` to walls and `separation` between them."""
-    df = _core.DistanceField(sc.grid)
-    out: List[Tuple[float, float]] = []
-    for _ in range(tries):
-        if len(out) == n:
-            break
-        x, y = region.sample(rng)
-        if df.at(np.array([[x, y]]))[0] < clearance:
-            continue
-        if any(math.hypot(x - a, y - b) < separation for a, b in out):
-            continue
-        out.append((x, y))
-    if len(out) < n:
-        raise ScenarioError(f"{sc.path}: only {len(out)} of {n} free points fit in region {region}")
-    return np.asarray(out)
+    pts = sample_points(_core.DistanceField(sc.grid), lambda: region.sample(rng), n, clearance, separation, tries=tries)
+    if len(pts) < n:
+        raise ScenarioError(f"{sc.path}: only {len(pts)} of {n} free points fit in region {region}")
+    return pts
