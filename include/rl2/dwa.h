@@ -55,7 +55,7 @@ class DwaPlanner {
   const DwaSettings& settings() const { return s_; }
 
  private:
-  void buildMaps(const Costmap& cm, const Pose2D& pose);
+  void buildMaps(const Costmap& cm);
   double score(const Costmap& cm, const Pose2D& pose, double v, double w, bool* valid) const;
 
   DwaSettings s_;

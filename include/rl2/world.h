@@ -48,7 +48,7 @@ class World {
   void step(const double* cmds);
 
   /// Teleports robot i (training resets): zero velocity, odometry restarted at `pose`,
-  /// a fresh scan. Throws std::invalid_argument if the pose is in collision.
+  /// a fresh scan for robot i (the other robots' scans are left as they were). Throws std::invalid_argument if the pose is in collision.
   void resetRobot(int i, const Pose2D& pose);
 
   int numRobots() const { return static_cast<int>(robots_.size()); }
@@ -80,6 +80,7 @@ class World {
 
  private:
   void scanAll();
+  void scanRobot(int i, size_t n_peds);
   bool robotHitsSomething(int i, const Pose2D& p, Collision* c) const;
 
   std::shared_ptr<const OccupancyGrid> grid_;

@@ -25,7 +25,7 @@ void DwaPlanner::setPlan(const std::vector<double>& path) {
   last_w_sign_ = 0;
 }
 
-void DwaPlanner::buildMaps(const Costmap& cm, const Pose2D& pose) {
+void DwaPlanner::buildMaps(const Costmap& cm) {
   w_ = cm.width();
   h_ = cm.height();
   const size_t n = static_cast<size_t>(w_) * h_;
@@ -68,7 +68,6 @@ void DwaPlanner::buildMaps(const Costmap& cm, const Pose2D& pose) {
     goal_dist_[static_cast<size_t>(gy) * w_ + gx] = 0.0f;
     grow(goal_dist_);
   }
-  (void)pose;
 }
 
 double DwaPlanner::score(const Costmap& cm, const Pose2D& pose, double v, double w, bool* valid) const {
@@ -140,7 +139,7 @@ DwaResult DwaPlanner::computeVelocity(const Costmap& cm, const Pose2D& pose, dou
     r.ok = true;  // arrived: stop
     return r;
   }
-  buildMaps(cm, pose);
+  buildMaps(cm);
   const double to_goal = std::hypot(gx - pose.x, gy - pose.y);
   // The forward point shrinks with the remaining distance, so that near the goal turning
   // toward it still pays off (dwa switches its forward-point critics off instead and

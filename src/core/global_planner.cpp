@@ -45,9 +45,8 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, double sx, double sy, double g
     return r;
   }
   const bool unk = s_.allow_unknown;
-  if (!traversable(cm.cost(scx, scy), unk)) {
-    // Start in inflation (e.g. pushed by a pedestrian): plan from it anyway, as navfn does.
-  }
+  // A start in an untraversable cell (e.g. pushed into inflation by a pedestrian) is
+  // planned from anyway, as navfn does: only the goal is checked.
   if (!traversable(cm.cost(gcx, gcy), unk)) {
     const double tol = tolerance < 0.0 ? s_.default_tolerance : tolerance;
     const int rad = static_cast<int>(std::ceil(tol / cm.resolution()));

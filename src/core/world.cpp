@@ -137,17 +137,19 @@ void World::step(const double* cmds) {
 void World::scanAll() {
   crowd_->circles(&circles_);
   const size_t n_peds = circles_.size();
-  for (int i = 0; i < numRobots(); ++i) {
-    // Other robots are obstacles too.
-    circles_.resize(n_peds);
-    for (int j = 0; j < numRobots(); ++j) {
-      if (j != i) circles_.push_back(Circle{robots_[j].pose.x, robots_[j].pose.y, settings_.robot.radius});
-    }
-    float* out = scans_.data() + static_cast<size_t>(i) * geom_.beams;
-    caster_.castScan(robots_[i].pose, geom_, out);
-    RayCaster::castCircles(robots_[i].pose, geom_, circles_.data(), static_cast<int>(circles_.size()), out);
-    applyLidarNoise(settings_.lidar, rng_, out, geom_.beams);
+  for (int i = 0; i < numRobots(); ++i) scanRobot(i, n_peds);
+}
+
+void World::scanRobot(int i, size_t n_peds) {
+  // circles_ holds the pedestrians in [0, n_peds); the other robots are obstacles too.
+  circles_.resize(n_peds);
+  for (int j = 0; j < numRobots(); ++j) {
+    if (j != i) circles_.push_back(Circle{robots_[j].pose.x, robots_[j].pose.y, settings_.robot.radius});
   }
+  float* out = scans_.data() + static_cast<size_t>(i) * geom_.beams;
+  caster_.castScan(robots_[i].pose, geom_, out);
+  RayCaster::castCircles(robots_[i].pose, geom_, circles_.data(), static_cast<int>(circles_.size()), out);
+  applyLidarNoise(settings_.lidar, rng_, out, geom_.beams);
 }
 
 void World::resetRobot(int i, const Pose2D& pose) {
@@ -158,7 +160,9 @@ void World::resetRobot(int i, const Pose2D& pose) {
   robots_[i] = RobotState{pose, 0.0, 0.0};
   odom_[i].reset(pose);
   odom_v_[i] = odom_w_[i] = 0.0;
-  scanAll();
+  // Only this robot's scan is new (the others still see the old pose until the next step).
+  crowd_->circles(&circles_);
+  scanRobot(i, circles_.size());
 }
 
 size_t World::memoryBytes() const {

@@ -65,10 +65,7 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   initial_cov_[0] = pnh.param("initial_cov_xx", 0.5 * 0.5);
   initial_cov_[4] = pnh.param("initial_cov_yy", 0.5 * 0.5);
   initial_cov_[8] = pnh.param("initial_cov_aa", (M_PI / 12.0) * (M_PI / 12.0));
-  if (pnh.param("use_initial_pose", true)) {
-    pending_pose_ = std::make_pair(initial_pose_, std::array<double, 9>{});
-    std::copy(initial_cov_, initial_cov_ + 9, pending_pose_->second.begin());
-  }
+  if (pnh.param("use_initial_pose", true)) pending_pose_ = std::make_pair(initial_pose_, initial_cov_);
 
   pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 2, true);
   cloud_pub_ = nh.advertise<geometry_msgs::PoseArray>("particlecloud", 2, true);
@@ -90,10 +87,7 @@ void Localizer::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
     ROS_ERROR("rl2 localizer: cannot use the map: %s", e.what());
     return;
   }
-  if (have_estimate_) {  // new map, same robot: keep tracking from the last estimate
-    pending_pose_ = std::make_pair(initial_pose_, std::array<double, 9>{});
-    std::copy(initial_cov_, initial_cov_ + 9, pending_pose_->second.begin());
-  }
+  if (have_estimate_) pending_pose_ = std::make_pair(initial_pose_, initial_cov_);  // new map: restart there
   force_update_ = true;
   ROS_INFO("rl2 localizer: map %u x %u at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
 }
@@ -126,17 +120,21 @@ void Localizer::onInitialPose(const geometry_msgs::PoseWithCovarianceStamped::Co
   pending_global_ = false;
 }
 
+void Localizer::startGlobalLocalization() {
+  pf_->globalLocalization();
+  pf_->resetOdometry();
+  pending_global_ = false;
+  force_update_ = true;
+  have_estimate_ = true;
+}
+
 bool Localizer::onGlobalLocalization(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
   std::lock_guard<std::mutex> lock(mutex_);
-  pending_global_ = true;
   pending_pose_.reset();
+  pending_global_ = true;  // without a map yet: done on the first scan after it
   if (pf_) {
-    pf_->globalLocalization();
-    pf_->resetOdometry();
-    pending_global_ = false;
-    force_update_ = true;
-    have_estimate_ = true;
-    publish(ros::Time::now(), false);
+    startGlobalLocalization();
+    publish(ros::Time::now(), true);  // show the spread cloud right away
   }
   ROS_INFO("rl2 localizer: global localization (%d particles over the free space)", settings_.max_particles);
   return true;
@@ -152,12 +150,7 @@ void Localizer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     applyInitialPose(pending_pose_->first, pending_pose_->second.data());
     pending_pose_.reset();
   }
-  if (pending_global_) {
-    pf_->globalLocalization();
-    pf_->resetOdometry();
-    pending_global_ = false;
-    have_estimate_ = true;
-  }
+  if (pending_global_) startGlobalLocalization();
   // Malformed scans.
   if (msg->ranges.empty() || !(msg->angle_increment > 0.0f) || !std::isfinite(msg->angle_min) ||
       !std::isfinite(msg->angle_max)) {
@@ -176,7 +169,7 @@ void Localizer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     ROS_WARN("rl2 localizer: time went backwards (%.3f -> %.3f s); resetting the filter to the initial pose",
              last_scan_stamp_.toSec(), msg->header.stamp.toSec());
     tf_buffer_.clear();
-    applyInitialPose(initial_pose_, initial_cov_);
+    applyInitialPose(initial_pose_, initial_cov_.data());
     last_scan_stamp_ = msg->header.stamp;
     return;
   }
@@ -219,7 +212,7 @@ void Localizer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
 
 void Localizer::publish(const ros::Time& stamp, bool updated) {
   const PoseEstimate& e = pf_->estimate();
-  if (updated || pose_pub_.getNumSubscribers() == 0) {
+  if (updated) {
     geometry_msgs::PoseWithCovarianceStamped pose;
     pose.header.stamp = stamp;
     pose.header.frame_id = global_frame_;

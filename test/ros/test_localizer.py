@@ -2,9 +2,9 @@
 """rostest: the localizer nodelet's outputs and inputs."""
 
 import math
+import os
 import sys
 import threading
-import time
 import unittest
 
 import rospy
@@ -18,6 +18,9 @@ from std_msgs.msg import Float32
 from std_srvs.srv import Empty
 
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from wait_util import wait_until  # noqa: E402
+
 class Latest:
     def __init__(self, topic, cls):
         self.msg, self.count = None, 0
@@ -27,15 +30,6 @@ class Latest:
     def cb(self, m):
         with self.lock:
             self.msg, self.count = m, self.count + 1
-
-
-def wait_for(pred, timeout, what):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end and not rospy.is_shutdown():
-        if pred():
-            return
-        time.sleep(0.02)
-    raise AssertionError("timed out waiting for " + what)
 
 
 def yaw(q):
@@ -70,7 +64,7 @@ class LocalizerTest(unittest.TestCase):
         return math.hypot(p.x - t.x, p.y - t.y)
 
     def test_1_publishes_and_tracks(self):
-        wait_for(lambda: self.pose.msg is not None and self.truth.msg is not None, 60, "first /amcl_pose")
+        wait_until(lambda: self.pose.msg is not None and self.truth.msg is not None, 60, "first /amcl_pose")
         self.drive(0.4, 6.0)
         n = self.pose.count
         self.drive(0.4, 2.0)
@@ -90,7 +84,7 @@ class LocalizerTest(unittest.TestCase):
         self.assertLess(math.hypot(mb.transform.translation.x - p.x, mb.transform.translation.y - p.y), 0.3)
 
     def test_2_initialpose_honoured(self):
-        wait_for(lambda: self.truth.msg is not None, 30, "ground truth")
+        wait_until(lambda: self.truth.msg is not None, 30, "ground truth")
         t = self.truth.msg.pose.pose
         m = PoseWithCovarianceStamped()
         m.header.frame_id = "map"
@@ -101,7 +95,7 @@ class LocalizerTest(unittest.TestCase):
         m.pose.covariance[35] = 0.01
         n = self.pose.count
         self.initial.publish(m)
-        wait_for(lambda: self.pose.count > n, 30, "amcl_pose after /initialpose")
+        wait_until(lambda: self.pose.count > n, 30, "amcl_pose after /initialpose")
         p = self.pose.msg.pose.pose.position
         self.assertLess(math.hypot(p.x - m.pose.pose.position.x, p.y - m.pose.pose.position.y), 0.4)
 
@@ -109,13 +103,13 @@ class LocalizerTest(unittest.TestCase):
         rospy.wait_for_service("/global_localization", 10)
         n = self.cloud.count
         rospy.ServiceProxy("/global_localization", Empty)()
-        wait_for(lambda: self.cloud.count > n and len(self.cloud.msg.poses) == 5000, 30, "spread cloud")
+        wait_until(lambda: self.cloud.count > n and len(self.cloud.msg.poses) == 5000, 30, "spread cloud")
         xs = [q.position.x for q in self.cloud.msg.poses]
         self.assertGreater(max(xs) - min(xs), 30.0, "particles spread over the corridor")
 
 
     def wait_log(self, text, timeout=20):
-        wait_for(lambda: any(text in m for m in self.logs), timeout, "log line containing '%s'" % text)
+        wait_until(lambda: any(text in m for m in self.logs), timeout, "log line containing '%s'" % text)
 
     def bad_scan(self, n=360, stamp=None, value=float("nan")):
         m = LaserScan()
@@ -128,7 +122,7 @@ class LocalizerTest(unittest.TestCase):
         return m
 
     def test_4_bad_input_is_survived(self):
-        wait_for(lambda: self.pose.msg is not None, 30, "amcl_pose")
+        wait_until(lambda: self.pose.msg is not None, 30, "amcl_pose")
         for _ in range(3):
             self.scan_pub.publish(self.bad_scan(n=100))  # size disagrees with the angles
             rospy.sleep(0.1)
@@ -160,7 +154,7 @@ class LocalizerTest(unittest.TestCase):
         self.assertLess(self.error(), 0.5)
 
     def test_5_time_going_backwards_resets(self):
-        wait_for(lambda: self.pose.msg is not None, 30, "amcl_pose")
+        wait_until(lambda: self.pose.msg is not None, 30, "amcl_pose")
         past = rospy.Time.now() - rospy.Duration(5.0)
         self.scan_pub.publish(self.bad_scan(stamp=past, value=3.0))
         self.wait_log("time went backwards")

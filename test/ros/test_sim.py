@@ -2,9 +2,9 @@
 """rostest: crowd_sim + ScanSimulator wiring, rates and the cmd_vel watchdog."""
 
 import math
+import os
 import sys
 import threading
-import time
 import unittest
 
 import rospy
@@ -16,6 +16,9 @@ from sensor_msgs.msg import LaserScan
 
 from rl2.msg import PedestrianArray
 
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from wait_util import wait_until  # noqa: E402
 
 class Recorder:
     def __init__(self, topic, cls):
@@ -34,15 +37,6 @@ class Recorder:
     def since(self, t):
         with self.lock:
             return [m for m in self.msgs if m.header.stamp.to_sec() >= t]
-
-
-def wait_until(pred, timeout, what):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end and not rospy.is_shutdown():
-        if pred():
-            return
-        time.sleep(0.02)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def sim_sleep(seconds):

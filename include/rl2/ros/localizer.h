@@ -14,6 +14,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <array>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -34,6 +35,7 @@ class Localizer {
   void onInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
   bool onGlobalLocalization(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
   void applyInitialPose(const Pose2D& mean, const double cov[9]);
+  void startGlobalLocalization();
   void publish(const ros::Time& stamp, bool updated);
 
   ros::NodeHandle nh_, pnh_;
@@ -43,7 +45,7 @@ class Localizer {
   double laser_max_range_ = -1.0, laser_min_range_ = -1.0;
   bool tf_broadcast_ = true;
   Pose2D initial_pose_{};
-  double initial_cov_[9] = {0};
+  std::array<double, 9> initial_cov_{};
 
   std::mutex mutex_;
   std::unique_ptr<ParticleFilter> pf_;
