@@ -1,7 +1,8 @@
 <!-- rl2's move_base equivalent: the navigator node (action server move_base,
      /move_base_simple/goal), parameters from config/navigation.yaml. -->
 <launch>
-  <arg name="planner" default="dwa" doc="dwa (rl arrives with the RL planner)"/>
+  <arg name="planner" default="dwa" doc="dwa | rl (the RL actor in the local_planner node)"/>
+  <arg name="model" default="$(find rl2)/models/ppo/model.pt" doc="RL policy for planner:=rl"/>
   <arg name="manager" default="rl2_manager" doc="nodelet manager for the costmap nodelet"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
   <!-- Costmaps for rviz and nav_msgs/GetPlan on /costmap/make_plan (the C++ core). -->
@@ -11,5 +12,12 @@
     <param name="planner" value="$(arg planner)"/>
     <!-- DWA limits = the simulated Turtlebot's (acc 1.0 m/s^2, 3.0 rad/s^2). -->
     <rosparam param="dwa">{acc_lim_x: 1.0, acc_lim_theta: 3.0, max_vel_x: 0.55, max_vel_theta: 1.0, min_vel_theta: -1.0}</rosparam>
+  </node>
+  <!-- planner:=rl: the actor drives /cmd_vel toward the navigator's sub-goal; its critic
+       scores candidate goals on /local_planner/score_goals. -->
+  <node if="$(eval planner == 'rl')" pkg="rl2" type="local_planner" name="local_planner" output="screen"
+        respawn="true">
+    <param name="model" value="$(arg model)"/>
+    <remap from="subgoal" to="move_base/subgoal"/>
   </node>
 </launch>

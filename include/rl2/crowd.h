@@ -6,7 +6,10 @@
 /// direction to its next waypoint) and is pushed by exponential repulsion from other
 /// pedestrians (anisotropic: people mind what is in front more), from walls (through the
 /// map's distance field) and from robots (people react to robots, weighted by
-/// robot_weight), plus a body force on contact. Neighbours come from a uniform spatial
+/// robot_weight, and anticipate them: the repulsion uses the closest approach within
+/// robot_anticipation seconds at current velocities, as in Zanlungo et al. 2011's
+/// collision-predicting social force, so people step aside before a robot or a
+/// stopped robot is reached), plus a body force on contact. Neighbours come from a uniform spatial
 /// grid, so a step is O(N). Moves that would enter or cross a wall are cut short, so
 /// pedestrians never pass through walls. Deterministic for a given seed.
 #pragma once
@@ -38,6 +41,8 @@ struct CrowdSettings {
   double robot_strength = 3.0;     ///< [m/s^2] robot repulsion A_r (before robot_weight)
   double robot_range = 0.4;        ///< [m] robot range B_r
   double robot_weight = 1.0;       ///< how much people mind robots (0 = ignore them)
+  double robot_anticipation = 1.0; ///< [s] people judge a robot by the closest approach within
+                                   ///< this horizon at current velocities (0 = distance now only)
   double body_stiffness = 120.0;   ///< [1/s^2] contact force per metre of overlap
   double cutoff = 2.0;             ///< [m] interactions beyond this are ignored (A e^{-5.7} ~ 0)
   double waypoint_tolerance = 0.5; ///< [m] a waypoint counts as reached this close to its region

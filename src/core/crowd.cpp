@@ -37,6 +37,7 @@ void CrowdSettings::validate() const {
   requireNonNegative(robot_strength, "robot_strength");
   requirePositive(robot_range, "robot_range");
   requireNonNegative(robot_weight, "robot_weight");
+  requireNonNegative(robot_anticipation, "robot_anticipation");
   requireNonNegative(body_stiffness, "body_stiffness");
   requirePositive(cutoff, "cutoff");
   requirePositive(waypoint_tolerance, "waypoint_tolerance");
@@ -297,13 +298,31 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
       const double dx = p.x - r.x, dy = p.y - r.y;
       const double d2 = dx * dx + dy * dy;
       if (d2 > cutoff2 || d2 < 1e-12) continue;
-      const double d = std::sqrt(d2), nx = dx / d, ny = dy / d, rr = p.radius + r.radius;
-      const double cos_phi = -(nx * ex + ny * ey);
+      const double d = std::sqrt(d2), rr = p.radius + r.radius;
+      // Closest approach within the anticipation horizon at current velocities; the push
+      // points from the robot's to the person's position at that moment (sideways for a
+      // head-on approach, which is what makes people step aside). If the pair would pass
+      // through each other, the current direction is kept.
+      double cx = dx, cy = dy;
+      const double rvx = p.vx - r.vx, rvy = p.vy - r.vy, rv2 = rvx * rvx + rvy * rvy;
+      if (s.robot_anticipation > 0.0 && rv2 > 1e-12) {
+        const double t = std::clamp(-(dx * rvx + dy * rvy) / rv2, 0.0, s.robot_anticipation);
+        cx = dx + t * rvx;
+        cy = dy + t * rvy;
+      }
+      double dc = std::sqrt(cx * cx + cy * cy);
+      double nx = dx / d, ny = dy / d;
+      if (dc > 1e-6) {
+        nx = cx / dc;
+        ny = cy / dc;
+      }
+      dc = std::min(dc, d);
+      const double cos_phi = -(dx / d * ex + dy / d * ey);
       const double w = s.anisotropy + (1.0 - s.anisotropy) * 0.5 * (1.0 + cos_phi);
-      double mag = s.robot_weight * s.robot_strength * fastExp((rr - d) / s.robot_range) * w;
-      if (d < rr) mag += s.body_stiffness * (rr - d);
-      fx += mag * nx;
-      fy += mag * ny;
+      const double mag = s.robot_weight * s.robot_strength * fastExp((rr - dc) / s.robot_range) * w;
+      const double body = d < rr ? s.body_stiffness * (rr - d) : 0.0;
+      fx += mag * nx + body * dx / d;
+      fy += mag * ny + body * dy / d;
     }
     double gx = 0.0, gy = 0.0;
     const double dw = df_->interpolate(p.x, p.y, &gx, &gy) - half_cell;

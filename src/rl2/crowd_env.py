@@ -44,6 +44,7 @@ class StageConfig:
     max_steps: int = 300        # episode timeout [steps of dt]
     arena_size: float = 16.0    # [m] side of the generated arena
     arena_boxes: int = 8
+    arena_flows: int = 4        # ping-pong pedestrian flows between random spots of the arena
 
 
 def make_arena(size: float, boxes: int, rng: np.random.Generator) -> "_core.OccupancyGrid":
@@ -113,16 +114,17 @@ class CrowdNavEnv:
     def _arena_flows(self):
         flows = []
         s = self.stage.arena_size
-        for k in range(4):
+        for k in range(self.stage.arena_flows):
             pts = self._free_points(2, clearance=0.8, separation=s / 2)
             flows.append(_core.Flow(pts, spread=1.0, weight=1.0, mode=_core.FlowMode.PINGPONG, name=f"flow{k}"))
         return flows
 
-    def _new_episode(self, i: int) -> None:
-        """Picks a goal for robot i at a geodesic distance within the stage's range."""
+    def _new_episode(self, i: int, tries: int = 200) -> bool:
+        """Picks a goal for robot i at a geodesic distance within the stage's range; False
+        when none is found (the start is in a pocket of the map: pick another start)."""
         pose = self.world.true_poses[i]
         lo, hi = self.stage.goal_distance
-        for _ in range(200):
+        for _ in range(tries):
             goal = self._free_points(1, clearance=0.5, separation=0.0)[0]
             if not lo <= math.hypot(goal[0] - pose[0], goal[1] - pose[1]) <= hi:
                 continue
@@ -134,20 +136,26 @@ class CrowdNavEnv:
             if not (math.isfinite(d) and lo <= d <= hi * 1.5):
                 continue
             self.episodes[i] = _Episode(goal=(goal[0], goal[1]), nav=nav, path=r["path"], prev_dist=d)
-            return
-        raise RuntimeError("no reachable goal found for a robot")
+            return True
+        return False
 
     def _reset_robot(self, i: int) -> None:
-        others = np.delete(self.world.true_poses[:, :2], i, axis=0)
-        p = self._free_points(1, clearance=0.6, separation=1.2, avoid=others)[0]
-        self.world.reset_robot(i, np.array([p[0], p[1], self.rng.uniform(-math.pi, math.pi)]))
-        self._new_episode(i)
-        self.frames[i] = preprocess_scans(self.world.scans[i], self.policy.max_range)[None, :]
+        """A new start (away from the other robots and the pedestrians) and goal for robot i."""
+        for _ in range(20):
+            others = np.delete(self.world.true_poses[:, :2], i, axis=0)
+            peds = self.world.pedestrians[:, :2] if self.stage.pedestrians > 0 else np.zeros((0, 2))
+            p = self._free_points(1, clearance=0.6, separation=1.0, avoid=np.r_[others, peds])[0]
+            self.world.reset_robot(i, np.array([p[0], p[1], self.rng.uniform(-math.pi, math.pi)]))
+            if self._new_episode(i, tries=50):
+                self.frames[i] = preprocess_scans(self.world.scans[i], self.policy.max_range)[None, :]
+                return
+        raise RuntimeError(f"no start with a reachable goal found for robot {i} on map '{self.stage.map}'")
 
     # --- API ----------------------------------------------------------------------------
     def reset(self) -> dict:
         for i in range(self.n):
-            self._new_episode(i)
+            if not self._new_episode(i):
+                self._reset_robot(i)
         scans = preprocess_scans(self.world.scans, self.policy.max_range)
         self.frames[:] = scans[:, None, :]
         return self._observe()

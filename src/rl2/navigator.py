@@ -3,8 +3,9 @@ planner frequency, sub-goals, a pluggable local planner, rotate-in-place recover
 stuck or when localization is doubtful, and the result with a reason).
 
 The rospy node `scripts/navigator` wraps it as the `move_base` action server; the
-benchmark and tests drive it in-process. Local planners implement `LocalPlanner`
-(`DwaLocalPlanner` here; the RL actor arrives with its own issue).
+benchmark and tests drive it in-process. Local planners implement `LocalPlanner`:
+`DwaLocalPlanner` here, `rl2.rl_planner.RlLocalPlanner` (the RL actor in-process), or
+`ExternalLocalPlanner` (the RL actor in the `local_planner` node).
 """
 
 from __future__ import annotations
@@ -94,6 +95,20 @@ class DwaLocalPlanner:
     def compute(self, obs, subgoal, costmap):
         ok, v, w, err = self.dwa.compute_velocity(costmap, obs.pose, obs.velocity[0], obs.velocity[1])
         return (v, w, "") if ok else (0.0, 0.0, err)
+
+
+class ExternalLocalPlanner:
+    """The local planner runs in another process: the `local_planner` node (the RL actor)
+    drives /cmd_vel toward the sub-goal the navigator publishes, so the navigator sends no
+    command of its own in normal mode (it still plans, checks goals and rotates in recovery)."""
+    name = "rl"
+    external = True
+
+    def reset(self, path: np.ndarray) -> None:
+        pass
+
+    def compute(self, obs, subgoal, costmap):
+        return 0.0, 0.0, ""
 
 
 @dataclass

@@ -37,8 +37,11 @@ class _Tower(nn.Module):
         return torch.relu(self.fc1(x.flatten(1)))
 
     def forward_features(self, feat: torch.Tensor, goal: torch.Tensor, vel: torch.Tensor) -> torch.Tensor:
-        x = torch.relu(self.fc2(torch.cat([feat, goal, vel], dim=1)))
-        return self.head(x)
+        # The small layers after the scan features always run in float32, so log-probs and
+        # values stay exact when training autocasts the towers to bfloat16.
+        with torch.autocast("cpu", enabled=False):
+            x = torch.relu(self.fc2(torch.cat([feat.float(), goal.float(), vel.float()], dim=1)))
+            return self.head(x)
 
 
 class ActorCritic(nn.Module):

@@ -41,6 +41,7 @@ class PPOConfig:
     value_coef: float = 0.5      # weight of the value loss
     entropy_coef: float = 0.0    # entropy bonus (0: the learned log-std does the exploring)
     max_grad_norm: float = 0.5   # gradient clipping
+    bf16: bool = False           # autocast the scan towers to bfloat16 (fast on AMX / AVX512-BF16 CPUs)
 
 
 def ppo_update(model, optimizer, batch: dict, cfg: PPOConfig, rng: np.random.Generator) -> dict:
@@ -55,7 +56,9 @@ def ppo_update(model, optimizer, batch: dict, cfg: PPOConfig, rng: np.random.Gen
         order = torch.from_numpy(rng.permutation(n))
         for start in range(0, n, cfg.minibatch):
             idx = order[start:start + cfg.minibatch]
-            logp, ent, val = model.evaluate(batch["scans"][idx], batch["goal"][idx], batch["vel"][idx], batch["raw"][idx])
+            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=cfg.bf16):
+                logp, ent, val = model.evaluate(batch["scans"][idx], batch["goal"][idx], batch["vel"][idx],
+                                                batch["raw"][idx])
             ratio = torch.exp(logp - batch["logp"][idx])
             a = adv[idx]
             pg = -torch.min(ratio * a, torch.clamp(ratio, 1 - cfg.clip, 1 + cfg.clip) * a).mean()

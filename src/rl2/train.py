@@ -37,10 +37,17 @@ DEFAULT_CURRICULUM = [
                 arena_size=8.0, arena_boxes=0),
     StageConfig("open_arena", "arena", robots=16, pedestrians=0, goal_distance=(3.0, 8.0), max_steps=200),
     StageConfig("arena_crowd", "arena", robots=16, pedestrians=30, goal_distance=(4.0, 10.0), max_steps=250),
-    StageConfig("corridor", "corridor", robots=12, pedestrians=100, goal_distance=(8.0, 20.0), max_steps=400),
-    StageConfig("supermarket", "supermarket", robots=12, pedestrians=100, goal_distance=(8.0, 20.0), max_steps=400),
-    StageConfig("airport", "airport", robots=16, pedestrians=150, goal_distance=(8.0, 20.0), max_steps=400),
+    # The issue's open-area task: 12 m across an empty 14 m room through 50 pedestrians.
+    StageConfig("open_crossing", "arena", robots=8, pedestrians=50, goal_distance=(10.0, 12.5), max_steps=300,
+                arena_size=14.0, arena_boxes=0, arena_flows=8),
+    StageConfig("corridor", "corridor", robots=8, pedestrians=100, goal_distance=(8.0, 20.0), max_steps=400),
+    StageConfig("supermarket", "supermarket", robots=8, pedestrians=100, goal_distance=(8.0, 20.0), max_steps=400),
+    StageConfig("airport", "airport", robots=8, pedestrians=100, goal_distance=(8.0, 20.0), max_steps=400),
 ]
+
+# A curriculum step may mix stages: "a+b" builds worlds round-robin from a and b, so the
+# policy keeps every skill while it learns the next one.
+DEFAULT_STAGES = "open_arena,arena_crowd+open_crossing,open_crossing+corridor+supermarket+airport"
 
 
 @dataclass
@@ -65,12 +72,17 @@ class TrainConfig:
     """PPO minibatch size."""
     lr: float = 3e-4
     """Adam learning rate."""
-    advance_success: float = 0.85
+    advance_success: float = 0.8
     """Curriculum: move to the next stage when the recent success rate reaches this ..."""
     advance_window: int = 200
     """... over this many recent episodes (and at least that many were played)."""
-    stages: str = "open_arena,arena_crowd,corridor,supermarket,airport"
-    """Comma-separated names from DEFAULT_CURRICULUM, in order."""
+    stages: str = DEFAULT_STAGES
+    """Curriculum: comma-separated steps, each a '+'-joined mix of DEFAULT_CURRICULUM names."""
+    max_hours: float = 0.0
+    """Stop (and write the model) after this much wall time, resumed runs included (0 = no limit)."""
+    bf16: bool = True
+    """Autocast the PPO update's scan towers to bfloat16 (2.2x faster on AMX / AVX512-BF16 CPUs;
+    rollouts and the small layers stay float32)."""
     out: str = "runs/ppo"
     """Output folder (progress.csv, checkpoint.pt, model.pt, model.json)."""
     checkpoint_every: int = 20
@@ -94,6 +106,16 @@ def parse_args(argv: List[str]) -> TrainConfig:
     return TrainConfig(**vars(ap.parse_args(argv)))
 
 
+def bf16_is_fast() -> bool:
+    """bfloat16 matmuls beat float32 only with AMX or AVX512-BF16 (x86 Linux: /proc/cpuinfo)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = f.read()
+    except OSError:
+        return False
+    return "amx_bf16" in flags or "avx512_bf16" in flags
+
+
 def to_tensors(obs: dict) -> tuple:
     return torch.from_numpy(obs["scans"]), torch.from_numpy(obs["goal"]), torch.from_numpy(obs["vel"])
 
@@ -105,14 +127,17 @@ class Trainer:
         torch.manual_seed(cfg.seed)
         self.rng = np.random.default_rng(cfg.seed)
         by_name = {s.name: s for s in DEFAULT_CURRICULUM}
-        unknown = [n for n in cfg.stages.split(",") if n not in by_name]
+        steps = [step.split("+") for step in cfg.stages.split(",")]
+        unknown = [n for step in steps for n in step if n not in by_name]
         if unknown:
             raise ValueError(f"unknown curriculum stages {unknown} (known: {', '.join(by_name)})")
-        self.stages = [by_name[n] for n in cfg.stages.split(",")]
+        self.stages = [[by_name[n] for n in step] for step in steps]
+        self.stage_names = [s for s in cfg.stages.split(",")]
         self.policy_cfg = PolicyConfig()
         self.model = ActorCritic(self.policy_cfg)
         self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr)
-        self.ppo = PPOConfig(clip=cfg.clip, epochs=cfg.epochs, minibatch=cfg.minibatch, lr=cfg.lr)
+        self.ppo = PPOConfig(clip=cfg.clip, epochs=cfg.epochs, minibatch=cfg.minibatch, lr=cfg.lr,
+                             bf16=cfg.bf16 and bf16_is_fast())
         self.stage_idx, self.steps, self.updates, self.episodes = 0, 0, 0, 0
         self.recent = deque(maxlen=cfg.advance_window)
         self.wall_start = time.time()
@@ -123,11 +148,17 @@ class Trainer:
         self._build_envs()
 
     def _build_envs(self):
-        st = self.stages[self.stage_idx]
+        mix = self.stages[self.stage_idx]
         seed0 = self.cfg.seed * 1000 + self.stage_idx * 100 + self.updates
-        self.envs = [CrowdNavEnv(st, seed=seed0 + k, policy=self.policy_cfg, reward=RewardConfig())
-                     for k in range(self.cfg.worlds)]
+        self.envs = [CrowdNavEnv(mix[k % len(mix)], seed=seed0 + k, policy=self.policy_cfg, reward=RewardConfig())
+                     for k in range(max(self.cfg.worlds, len(mix)))]
         self.obs = [e.reset() for e in self.envs]
+
+    def wall(self) -> float:
+        return self.wall_before + time.time() - self.wall_start
+
+    def _out_of_time(self) -> bool:
+        return self.cfg.max_hours > 0 and self.wall() >= 3600.0 * self.cfg.max_hours
 
     # --- checkpoints --------------------------------------------------------------------
     def _save_checkpoint(self):
@@ -199,7 +230,7 @@ class Trainer:
                 writer.writerow(["update", "env_steps", "env_steps_per_s", "wall_s", "stage", "episodes", "success",
                                  "collision", "timeout", "mean_return", "mean_speed", "policy_loss", "value_loss",
                                  "entropy", "approx_kl", "clip_frac", "log_std_v", "log_std_w"])
-            while self.steps < cfg.total_steps:
+            while self.steps < cfg.total_steps and not self._out_of_time():
                 t0 = time.time()
                 batch, outcomes, n = self.collect()
                 t_collect = time.time() - t0
@@ -214,7 +245,7 @@ class Trainer:
                 rate = lambda k: sum(o["outcome"] == k for o in outcomes) / max(len(outcomes), 1)  # noqa: E731
                 mean = lambda k: float(np.mean([o[k] for o in outcomes])) if outcomes else float("nan")  # noqa: E731
                 sps = n / max(t_collect, 1e-9)
-                stage = self.stages[self.stage_idx].name
+                stage = self.stage_names[self.stage_idx]
                 ls = self.model.log_std.detach().numpy()
                 writer.writerow([self.updates, self.steps, round(sps), round(self.wall_before + time.time() - self.wall_start, 1),
                                  stage, len(outcomes), rate("success"), rate("collision"), rate("timeout"),
@@ -237,7 +268,7 @@ class Trainer:
         meta = {"command": " ".join(["python", "-m", "rl2.train"] + sys.argv[1:]), "seed": cfg.seed,
                 "env_steps": self.steps, "updates": self.updates, "episodes": self.episodes,
                 "wall_s": round(self.wall_before + time.time() - self.wall_start, 1),
-                "final_stage": self.stages[self.stage_idx].name, "config": asdict(cfg)}
+                "final_stage": self.stage_names[self.stage_idx], "config": asdict(cfg)}
         save(self.model, os.path.join(cfg.out, "model.pt"), meta)
         with open(os.path.join(cfg.out, "model.json"), "w") as f:
             json.dump(meta, f, indent=2)

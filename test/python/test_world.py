@@ -135,7 +135,11 @@ def test_robot_limits_bad_commands_and_collision():
 
 def test_pedestrian_collision_reported():
     sc = load_scenario("corridor", pedestrians=80, seed=5)
-    w = World(sc, np.array([[9.0, 6.0, 0.0]]), seed=5)
+    st = sc.world_settings()
+    crowd = st.crowd
+    crowd.robot_anticipation = 0.0  # people who do not see the robot coming (they dodge it otherwise)
+    st.crowd = crowd
+    w = World(sc, np.array([[9.0, 6.0, 0.0]]), seed=5, settings=st)
     kinds, causes = set(), set()
     for _ in range(400):
         cs = w.step([[1.0, 0.0]]).collisions  # plough down the corridor
@@ -208,3 +212,27 @@ def test_reset_robot(airport250):
 
 def test_memory_of_airport_world(airport250):
     assert airport250.core.memory_bytes < 100e6
+
+
+def test_people_anticipate_robots():
+    """Pedestrians judging the robot by its closest approach within 1 s (the default) walk
+    into a standing robot far less often than people who only see the distance now."""
+    def contacts(anticipation):
+        n = 0
+        for seed in range(3):
+            sc = load_scenario("corridor", pedestrians=100, seed=seed)
+            st = sc.world_settings()
+            crowd = st.crowd
+            crowd.robot_anticipation = anticipation
+            st.crowd = crowd
+            w = World(sc, np.array([[20.0, 6.0, 0.0], [40.0, 5.5, 0.0]]), seed=seed, settings=st)
+            last = set()
+            for _ in range(300):
+                now = {(c["robot"], c["other"]) for c in w.step([[0.0, 0.0], [0.0, 0.0]]).collisions}
+                n += len(now - last)
+                last = now
+        return n
+
+    blind, seeing = contacts(0.0), contacts(1.0)
+    assert blind >= 5, blind
+    assert seeing * 3 <= blind, (seeing, blind)

@@ -1,0 +1,114 @@
+"""The RL local planner at run time: the trained actor drives toward the sub-goal, the
+critic scores candidate goals. Used in-process (the benchmark and the evaluation plug
+`RlLocalPlanner` into rl2.navigator.Navigator) and by the `local_planner` ROS node.
+
+    from rl2.rl_planner import RlPolicy
+    pol = RlPolicy.from_file("models/ppo/model.pt")
+    pol.push_scan(ranges, angle_min, angle_increment)       # every scan (10 Hz)
+    v, w = pol.act(goal_in_robot_frame_xy, (v_now, w_now))
+    values = pol.score_goals(goals_in_robot_frame_xy, (v_now, w_now))
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+import torch
+
+from rl2.observation import goal_in_robot_frame, preprocess_scans
+from rl2.policy import ActorCritic, load
+
+_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+DEFAULT_MODEL = os.path.join(_PACKAGE_DIR, "models", "ppo", "model.pt")
+
+
+class RlPolicy:
+    """One robot's actor-critic with its scan history (the last `frames` scans)."""
+
+    def __init__(self, model: ActorCritic, deterministic: bool = True):
+        self.model = model.eval()
+        self.cfg = model.cfg
+        self.deterministic = deterministic
+        self.frames: Optional[np.ndarray] = None  # [frames, beams] in [0, 1]
+        n = self.cfg.beams
+        self._angles = -math.pi + (2 * math.pi / n) * np.arange(n)  # the training lidar layout
+
+    @classmethod
+    def from_file(cls, path: str = DEFAULT_MODEL, deterministic: bool = True) -> "RlPolicy":
+        return cls(load(path), deterministic)
+
+    def reset(self) -> None:
+        self.frames = None
+
+    def push_scan(self, ranges: np.ndarray, angle_min: float = -math.pi,
+                  angle_increment: float = 2 * math.pi / 360) -> None:
+        """Adds one scan (REP 117 ranges). Scans with another beam count or start angle are
+        resampled to the training layout (nearest beam by angle); angles the scan does
+        not cover read as max range."""
+        r = np.asarray(ranges, dtype=np.float32).ravel()
+        if r.size == 0 or not (math.isfinite(angle_min) and math.isfinite(angle_increment) and angle_increment != 0):
+            raise ValueError(f"bad scan: {r.size} beams, angle_min {angle_min}, angle_increment {angle_increment}")
+        n = self.cfg.beams
+        if r.size != n or abs(angle_min + math.pi) > 1e-3 or abs(angle_increment - 2 * math.pi / n) > 1e-5:
+            idx = np.round(((self._angles - angle_min) / angle_increment)) % round(2 * math.pi / abs(angle_increment))
+            idx = idx.astype(np.int64)
+            covered = (idx >= 0) & (idx < r.size)
+            out = np.full(n, np.inf, dtype=np.float32)
+            out[covered] = r[idx[covered]]
+            r = out
+        scan = preprocess_scans(r, self.cfg.max_range)
+        if self.frames is None:
+            self.frames = np.repeat(scan[None, :], self.cfg.frames, axis=0)
+        else:
+            self.frames = np.concatenate([self.frames[1:], scan[None, :]], axis=0)
+
+    def _inputs(self, vel: Sequence[float]):
+        if self.frames is None:
+            raise RuntimeError("no scan yet: call push_scan first")
+        v = np.asarray(vel, dtype=np.float32).reshape(1, 2)
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"velocity {vel} is not finite")
+        return torch.from_numpy(self.frames[None].copy()), torch.from_numpy(v)
+
+    def act(self, goal_xy: Sequence[float], vel: Sequence[float]) -> Tuple[float, float]:
+        """Goal in the robot frame [m] and the measured (v, w) -> command (v, w)."""
+        g = np.asarray(goal_xy, dtype=np.float32).reshape(1, 2)
+        if not np.all(np.isfinite(g)):
+            raise ValueError(f"goal {goal_xy} is not finite")
+        scans, v = self._inputs(vel)
+        with torch.no_grad():
+            a, _, _, _ = self.model.act(scans, torch.from_numpy(g), v, deterministic=self.deterministic)
+        return float(a[0, 0]), float(a[0, 1])
+
+    def score_goals(self, goals_xy: np.ndarray, vel: Sequence[float]) -> np.ndarray:
+        """[K, 2] candidate goals in the robot frame [m] -> [K] critic values (higher: the
+        robot is more likely to get there soon from what it sees now)."""
+        g = np.asarray(goals_xy, dtype=np.float32).reshape(-1, 2)
+        if not np.all(np.isfinite(g)):
+            raise ValueError("candidate goals must be finite")
+        if len(g) == 0:
+            return np.zeros(0, dtype=np.float32)
+        scans, v = self._inputs(vel)
+        with torch.no_grad():
+            return self.model.critic_goals(scans, v, torch.from_numpy(g)).numpy()
+
+
+class RlLocalPlanner:
+    """rl2.navigator.LocalPlanner over RlPolicy: the sub-goal (map frame) goes to the actor
+    in the robot frame of the navigator's pose estimate."""
+    name = "rl"
+
+    def __init__(self, policy: RlPolicy):
+        self.policy = policy
+
+    def reset(self, path: np.ndarray) -> None:
+        pass  # the scan history carries over re-plans
+
+    def compute(self, obs, subgoal, costmap) -> Tuple[float, float, str]:
+        self.policy.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
+        goal = goal_in_robot_frame(np.asarray(obs.pose, dtype=float), np.asarray(subgoal, dtype=float))[0]
+        v, w = self.policy.act(goal, obs.velocity)
+        return v, w, ""

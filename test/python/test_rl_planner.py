@@ -1,0 +1,101 @@
+"""The RL planner at run time: scan history and resampling, action bounds, critic
+scoring of candidate goals, errors on bad input, and the in-process navigator plug-in."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from rl2.navigator import ExternalLocalPlanner, Observation
+from rl2.observation import preprocess_scans
+from rl2.policy import ActorCritic, PolicyConfig
+from rl2.rl_planner import RlLocalPlanner, RlPolicy
+
+
+@pytest.fixture
+def policy():
+    torch.manual_seed(0)
+    return RlPolicy(ActorCritic(PolicyConfig()))
+
+
+def test_history_keeps_the_last_frames(policy):
+    scans = [np.full(360, r, dtype=np.float32) for r in (1.0, 2.0, 3.0, 4.0)]
+    policy.push_scan(scans[0])
+    assert np.allclose(policy.frames, 1.0 / 6.0)  # the first scan fills every frame
+    for s in scans[1:]:
+        policy.push_scan(s)
+    assert np.allclose(policy.frames[:, 0], [2 / 6, 3 / 6, 4 / 6])
+
+
+def test_other_scan_layouts_are_resampled_by_angle(policy):
+    ref = np.linspace(0.5, 5.5, 360).astype(np.float32)
+    policy.push_scan(ref)
+    expect = policy.frames[-1].copy()
+    # 720 beams at half the increment, same start: every other beam is the reference's
+    fine = np.repeat(ref, 2)
+    policy.reset()
+    policy.push_scan(fine, -math.pi, math.pi / 360)
+    assert np.allclose(policy.frames[-1], expect)
+    # the same scan starting at 0 rad instead of -pi (rolled by half a turn)
+    policy.reset()
+    policy.push_scan(np.roll(ref, -180), 0.0, 2 * math.pi / 360)
+    assert np.allclose(policy.frames[-1], expect)
+    # a 180-degree scan covering the front only: the back reads as max range
+    policy.reset()
+    policy.push_scan(ref[90:270], -math.pi / 2, 2 * math.pi / 360)
+    assert np.allclose(policy.frames[-1][90:270], expect[90:270])
+    assert np.allclose(policy.frames[-1][:90], 1.0) and np.allclose(policy.frames[-1][270:], 1.0)
+
+
+def test_actions_within_limits_and_deterministic(policy):
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        policy.push_scan(rng.uniform(0.2, 8.0, 360))
+        g = rng.uniform(-5, 5, 2)
+        v, w = policy.act(g, (0.3, 0.1))
+        assert 0.0 <= v <= 1.0 and -1.0 <= w <= 1.0
+        assert (v, w) == policy.act(g, (0.3, 0.1))  # mean action: repeatable
+
+
+def test_score_goals_matches_the_value_of_each_goal(policy):
+    rng = np.random.default_rng(2)
+    policy.push_scan(rng.uniform(0.2, 8.0, 360))
+    goals = rng.uniform(-4, 4, size=(7, 2))
+    vals = policy.score_goals(goals, (0.5, 0.0))
+    assert vals.shape == (7,)
+    scans = torch.from_numpy(np.repeat(policy.frames[None], 7, axis=0))
+    with torch.no_grad():
+        direct = policy.model.value(scans, torch.from_numpy(goals.astype(np.float32)),
+                                    torch.tensor([[0.5, 0.0]]).expand(7, 2)).numpy()
+    assert np.allclose(vals, direct, atol=1e-5)
+    assert policy.score_goals(np.zeros((0, 2)), (0.0, 0.0)).shape == (0,)
+
+
+def test_bad_inputs_raise_clear_errors(policy):
+    with pytest.raises(RuntimeError, match="no scan"):
+        policy.act((1.0, 0.0), (0.0, 0.0))
+    with pytest.raises(ValueError, match="bad scan"):
+        policy.push_scan(np.zeros(0))
+    with pytest.raises(ValueError, match="bad scan"):
+        policy.push_scan(np.ones(360), float("nan"), 0.01)
+    policy.push_scan(np.full(360, np.nan))  # REP 117 invalid readings: max range, no error
+    assert np.allclose(policy.frames, 1.0)
+    with pytest.raises(ValueError, match="goal"):
+        policy.act((float("nan"), 0.0), (0.0, 0.0))
+    with pytest.raises(ValueError, match="velocity"):
+        policy.act((1.0, 0.0), (float("inf"), 0.0))
+    with pytest.raises(ValueError, match="finite"):
+        policy.score_goals(np.array([[np.inf, 0.0]]), (0.0, 0.0))
+
+
+def test_local_planner_plugin_uses_the_robot_frame(policy):
+    lp = RlLocalPlanner(policy)
+    scan = np.full(360, 5.0, dtype=np.float32)
+    # robot at (2, 1) facing +y; a sub-goal 2 m ahead is (0, 2)... in the robot frame (2, 0)
+    obs = Observation(pose=(2.0, 1.0, math.pi / 2), velocity=(0.0, 0.0), scan=scan)
+    v, w, err = lp.compute(obs, (2.0, 3.0), None)
+    assert err == ""
+    assert (v, w) == policy.act((2.0, 0.0), (0.0, 0.0))
+    ext = ExternalLocalPlanner()
+    assert ext.compute(obs, (2.0, 3.0), None) == (0.0, 0.0, "") and ext.external

@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""rostest: the local_planner node drives toward a sub-goal on /cmd_vel at the scan rate,
+stops on the NaN "stop" sub-goal and when sub-goals go stale, and its critic service
+scores goals (and rejects bad requests)."""
+
+import math
+import sys
+import threading
+import unittest
+
+import rospy
+import rostest
+from geometry_msgs.msg import Point, PointStamped, Twist
+from nav_msgs.msg import Odometry
+
+from rl2.srv import ScoreGoals, ScoreGoalsRequest
+from wait_util import wait_until
+
+
+class LocalPlannerTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.lock = threading.Lock()
+        cls.cmds = []   # (sim time, v, w)
+        cls.truth = None
+        rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=50)
+        rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=1)
+        cls.pub = rospy.Publisher("/subgoal", PointStamped, queue_size=1)
+        rospy.wait_for_service("/local_planner/score_goals", timeout=60)
+        cls.score = rospy.ServiceProxy("/local_planner/score_goals", ScoreGoals)
+        wait_until(lambda: cls.truth is not None, 60, "ground truth")
+
+    @classmethod
+    def on_cmd(cls, msg):
+        with cls.lock:
+            cls.cmds.append((rospy.get_time(), msg.linear.x, msg.angular.z))
+
+    @classmethod
+    def on_truth(cls, msg):
+        p = msg.pose.pose
+        cls.truth = (p.position.x, p.position.y)
+
+    def send(self, x, y):
+        m = PointStamped()
+        m.header.stamp, m.header.frame_id = rospy.Time.now(), "map"
+        m.point.x, m.point.y = x, y
+        self.pub.publish(m)
+
+    def drive_to(self, x, y, seconds):
+        """Publishes the sub-goal at 10 Hz (sim time) for `seconds`."""
+        end = rospy.get_time() + seconds
+        while rospy.get_time() < end and not rospy.is_shutdown():
+            self.send(x, y)
+            rospy.sleep(0.1)
+
+    def test_1_drives_toward_subgoal(self):
+        start = self.truth
+        with self.lock:
+            self.cmds.clear()
+        t0 = rospy.get_time()
+        self.drive_to(start[0] + 3.0, start[1], 8.0)
+        with self.lock:
+            cmds = [c for c in self.cmds if c[0] >= t0 + 1.0]
+        rate = len(cmds) / (rospy.get_time() - t0 - 1.0)
+        self.assertGreater(rate, 7.0, f"cmd_vel at {rate:.1f} Hz (scans come at 10 Hz)")
+        self.assertTrue(all(0.0 <= v <= 1.0 + 1e-6 and abs(w) <= 1.0 + 1e-6 for _, v, w in cmds))
+        moved = self.truth[0] - start[0]
+        self.assertGreater(moved, 1.5, f"robot moved only {moved:.2f} m toward a sub-goal 3 m ahead")
+
+    def test_2_nan_subgoal_stops_at_once(self):
+        self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
+        self.send(float("nan"), float("nan"))
+        rospy.sleep(0.05)
+        with self.lock:
+            self.cmds.clear()
+        rospy.sleep(1.0)
+        with self.lock:
+            cmds = list(self.cmds)
+        self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"commands after stop: {cmds[:5]}")
+
+    def test_3_stale_subgoal_stops(self):
+        self.drive_to(self.truth[0] - 3.0, self.truth[1], 1.0)
+        rospy.sleep(1.0)  # > subgoal_timeout 0.5 s
+        with self.lock:
+            self.cmds.clear()
+        rospy.sleep(1.0)
+        with self.lock:
+            self.assertEqual([c for c in self.cmds if c[1] != 0.0 or c[2] != 0.0], [])
+
+    def test_4_critic_scores_goals(self):
+        req = ScoreGoalsRequest()
+        req.header.frame_id = "map"
+        x, y = self.truth
+        # ahead along the free corridor vs. deep inside the wall below it
+        req.goals = [Point(x + 2.0, y, 0), Point(x + 4.0, y, 0), Point(x, y - 30.0, 0)]
+        res = self.score(req)
+        self.assertEqual(len(res.values), 3)
+        self.assertTrue(all(math.isfinite(v) for v in res.values))
+        empty = ScoreGoalsRequest()
+        self.assertEqual(len(self.score(empty).values), 0)
+
+    def test_5_bad_score_requests_fail_clearly(self):
+        req = ScoreGoalsRequest()
+        req.header.frame_id = "map"
+        req.goals = [Point(float("nan"), 0.0, 0.0)]
+        with self.assertRaises(rospy.ServiceException):
+            self.score(req)
+        req = ScoreGoalsRequest()
+        req.header.frame_id = "no_such_frame"
+        req.goals = [Point(1.0, 0.0, 0.0)]
+        with self.assertRaises(rospy.ServiceException):
+            self.score(req)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_local_planner")
+    rostest.rosrun("rl2", "local_planner_node", LocalPlannerTest, sys.argv)
