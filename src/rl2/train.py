@@ -1,14 +1,16 @@
 """PPO training of the RL local planner in the in-process crowd world.
 
-    python -m rl2.train --seed 1 --total-steps 3000000 --out runs/ppo1      (or: rosrun rl2 train ...)
+    python -m rl2.train --seed 1 --total-steps 20000000 --max-hours 2 --worlds 4 --out runs/ppo1
+                                                                            (or: rosrun rl2 train ...)
     python -m rl2.train --resume runs/ppo1/checkpoint.pt                    (continue a run)
     python -m rl2.train --export runs/ppo1/checkpoint.pt models/ppo1        (model.pt + model.json now)
 
 Every field of TrainConfig is a command-line flag (--horizon 128, --lr 3e-4, ...). A run
 writes progress.csv (one row per update: env steps, env steps/s, episodes, success /
 collision / timeout rates, return, losses, curriculum stage), checkpoint.pt (model,
-optimizer, curriculum position, counters; loadable with weights_only=True) and
-model.pt + model.json (the policy and how it was made) at the end.
+optimizer, curriculum position, counters; loadable with weights_only=True),
+model.pt + model.json (the policy and how it was made) at the end, and TensorBoard
+scalars under tb/ when the tensorboard package is installed.
 """
 
 from __future__ import annotations
@@ -222,6 +224,12 @@ class Trainer:
                 bar = tqdm(total=cfg.total_steps, initial=self.steps, unit="step", dynamic_ncols=True)
             except ImportError:
                 bar = None
+        tb = None
+        try:  # TensorBoard logs when the tensorboard package is installed (progress.csv always)
+            from torch.utils.tensorboard import SummaryWriter
+            tb = SummaryWriter(os.path.join(cfg.out, "tb"))
+        except ImportError:
+            pass
         log_path = os.path.join(cfg.out, "progress.csv")
         new_log = not os.path.exists(log_path)
         with open(log_path, "a", newline="") as f:
@@ -252,6 +260,11 @@ class Trainer:
                                  mean("return"), mean("speed"), stats["policy_loss"], stats["value_loss"],
                                  stats["entropy"], stats["approx_kl"], stats["clip_frac"], ls[0], ls[1]])
                 f.flush()
+                if tb is not None:
+                    for k, v in (("env_steps_per_s", sps), ("success", rate("success")), ("collision", rate("collision")),
+                                 ("timeout", rate("timeout")), ("return", mean("return")), ("speed", mean("speed")),
+                                 ("value_loss", stats["value_loss"]), ("approx_kl", stats["approx_kl"])):
+                        tb.add_scalar(k, v, self.steps)
                 if bar is not None:
                     bar.update(n)
                     bar.set_postfix(stage=stage, succ=f"{np.mean(self.recent) if self.recent else 0:.2f}", sps=f"{sps:.0f}")
@@ -264,6 +277,8 @@ class Trainer:
                     self._save_checkpoint()
         if bar is not None:
             bar.close()
+        if tb is not None:
+            tb.close()
         self._save_checkpoint()
         meta = {"command": " ".join(["python", "-m", "rl2.train"] + sys.argv[1:]), "seed": cfg.seed,
                 "env_steps": self.steps, "updates": self.updates, "episodes": self.episodes,
