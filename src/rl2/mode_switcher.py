@@ -1,0 +1,124 @@
+"""(RL)^2's mode switcher (ROS-free state machine): normal <-> recovery.
+
+Signals, per localizer update (time t, odometry pose, localizer pose, its covariance and
+match score):
+- deviation [m]: distance between the localizer's pose and the pose predicted from the
+  last trusted fix by odometry (fix ⊕ (odom_at_fix⁻¹ ⊕ odom_now)). Odometry drifts slowly
+  but never jumps; a localizer that locks onto the wrong place does.
+- covariance [m²]: the trace of the localizer's x/y covariance (σx² + σy²).
+
+Enter recovery when deviation > eta or covariance > eta_c has held for `enter_hold`
+seconds; on entering, the localizer should restart from `restart_pose` (the odometry
+prediction from the last trusted fix). Leave recovery when covariance < eta_rc and the
+match score >= min_match have held for `leave_hold` seconds. A fix is trusted (it becomes
+the anchor of the odometry prediction) in normal mode when covariance < eta_rc and the
+match score agrees. Holds and the gap between the enter and leave thresholds keep the
+mode from flapping at a threshold. Defaults eta 3.0, eta_c 0.2, eta_rc 0.08: the paper's
+Table I.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+Pose = Tuple[float, float, float]
+
+
+@dataclass
+class SwitcherSettings:
+    eta: float = 3.0          # [m] deviation between localizer and odometry prediction -> recovery
+    eta_c: float = 0.2        # [m^2] x/y covariance trace -> recovery
+    eta_rc: float = 0.08      # [m^2] x/y covariance trace below which recovery ends
+    min_match: float = 0.5    # localizer match score needed to trust a fix / end recovery
+    enter_hold: float = 0.5   # [s] an enter condition must hold this long
+    leave_hold: float = 1.0   # [s] the leave condition must hold this long
+
+    def validate(self) -> None:
+        for name in ("eta", "eta_c", "eta_rc"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"mode switcher: {name} must be positive, got {v!r}")
+        if not self.eta_rc < self.eta_c:
+            raise ValueError(f"mode switcher: eta_rc ({self.eta_rc}) must be below eta_c ({self.eta_c})")
+        if not (0 <= self.min_match <= 1 and self.enter_hold >= 0 and self.leave_hold >= 0):
+            raise ValueError("mode switcher: min_match must be in [0, 1] and the holds >= 0")
+
+
+def compose(a: Pose, b: Pose) -> Pose:
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], _wrap(a[2] + b[2]))
+
+
+def inverse(a: Pose) -> Pose:
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (-c * a[0] - s * a[1], s * a[0] - c * a[1], -a[2])
+
+
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class ModeSwitcher:
+    NORMAL, RECOVERY = "normal", "recovery"
+
+    def __init__(self, settings: Optional[SwitcherSettings] = None):
+        self.s = settings or SwitcherSettings()
+        self.s.validate()
+        self.mode = self.NORMAL
+        self.reason = "start"
+        self.anchor: Optional[Tuple[Pose, Pose]] = None  # (localizer pose, odometry pose) of the last trusted fix
+        self.restart_pose: Optional[Pose] = None
+        self.deviation = 0.0
+        self.covariance = 0.0
+        self._enter_since: Optional[float] = None
+        self._leave_since: Optional[float] = None
+
+    def predicted(self, odom: Pose) -> Optional[Pose]:
+        """The pose odometry predicts from the last trusted fix (None before the first)."""
+        if self.anchor is None:
+            return None
+        fix, odom_fix = self.anchor
+        return compose(fix, compose(inverse(odom_fix), odom))
+
+    def update(self, t: float, odom: Pose, pose: Pose, cov_xx: float, cov_yy: float, match: float = 1.0) -> bool:
+        """Feeds one localizer update; returns True when the mode changed (see .mode, .reason)."""
+        vals = (t, *odom, *pose, cov_xx, cov_yy, match)
+        if not all(math.isfinite(v) for v in vals):
+            raise ValueError(f"mode switcher: non-finite input {vals}")
+        s = self.s
+        self.covariance = max(cov_xx, 0.0) + max(cov_yy, 0.0)
+        pred = self.predicted(odom)
+        self.deviation = math.hypot(pose[0] - pred[0], pose[1] - pred[1]) if pred is not None else 0.0
+        if self.mode == self.NORMAL:
+            why = []
+            if self.deviation > s.eta:
+                why.append(f"localizer is {self.deviation:.2f} m from the odometry prediction (> {s.eta})")
+            if self.covariance > s.eta_c:
+                why.append(f"covariance {self.covariance:.3f} m^2 (> {s.eta_c})")
+            if why:
+                self._enter_since = t if self._enter_since is None else self._enter_since
+                if t - self._enter_since >= s.enter_hold - 1e-9:
+                    self.mode, self.reason = self.RECOVERY, "; ".join(why)
+                    self.restart_pose = pred if pred is not None else pose
+                    self._enter_since = self._leave_since = None
+                    return True
+            else:
+                self._enter_since = None
+                if self.covariance < s.eta_rc and match >= s.min_match:
+                    self.anchor = (pose, odom)
+            return False
+        # recovery
+        if self.covariance < s.eta_rc and match >= s.min_match:
+            self._leave_since = t if self._leave_since is None else self._leave_since
+            if t - self._leave_since >= s.leave_hold - 1e-9:
+                self.mode = self.NORMAL
+                self.reason = f"re-localized: covariance {self.covariance:.3f} m^2 (< {s.eta_rc}), match {match:.2f}"
+                self.anchor = (pose, odom)
+                self.restart_pose = None
+                self._leave_since = None
+                return True
+        else:
+            self._leave_since = None
+        return False

@@ -1,0 +1,122 @@
+"""The recovery-point selector on constructed critic values and distances, and the mode
+switcher on synthetic pose / covariance streams."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rl2.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inverse
+from rl2.recovery_selector import SelectorSettings, distance_term, normalize_critic, select
+
+POINTS = np.array([[0.0, 0.0], [10.0, 0.0], [20.0, 0.0]])
+GOAL = (20.0, 0.0)
+
+
+def test_terms_and_normalizations():
+    np.testing.assert_allclose(distance_term(POINTS, GOAL), [-20 / 30, -10 / 30, 0.0])
+    v = np.array([-30.0, -10.0, 10.0])
+    np.testing.assert_allclose(normalize_critic(v, "share"), [0.0, 20 / 60, 40 / 60])
+    np.testing.assert_allclose(normalize_critic(v, "minmax"), [0.0, 0.5, 1.0])
+    np.testing.assert_allclose(normalize_critic(v, "none"), v)
+    np.testing.assert_allclose(normalize_critic(np.full(4, 7.0), "share"), 0.25)  # all equal: no preference
+
+
+def test_distance_wins_when_the_critic_has_no_preference():
+    sel = select(np.zeros(3), np.full(3, 1 / 3), POINTS, GOAL)
+    assert sel.index == 2  # the point at the goal
+
+
+def test_critic_overrides_distance_when_the_near_point_is_blocked():
+    # the point at the goal is unreachable through the crowd (very low value), the middle one is open
+    sel = select(np.array([0.0, 20.0, -60.0]), np.full(3, 1 / 3), POINTS, GOAL, SelectorSettings(w_rl=2.0))
+    assert sel.index == 1
+    # with the paper's weights, the same values: 0.5 * share vs 1.0 * distance share
+    s = select(np.array([0.0, 20.0, -60.0]), np.full(3, 1 / 3), POINTS, GOAL)
+    expect = 0.5 * normalize_critic(np.array([0.0, 20.0, -60.0]), "share") + 0.2 / 3 + distance_term(POINTS, GOAL)
+    np.testing.assert_allclose(s.scores, expect)
+    assert s.index == int(np.argmax(expect))
+
+
+def test_corner_share_breaks_ties():
+    pts = np.array([[0.0, 5.0], [0.0, -5.0]])
+    sel = select(np.zeros(2), np.array([0.3, 0.7]), pts, (10.0, 0.0))
+    assert sel.index == 1
+
+
+def test_selector_rejects_bad_input():
+    with pytest.raises(ValueError, match="no candidate"):
+        select(np.zeros(0), np.zeros(0), np.zeros((0, 2)), GOAL)
+    with pytest.raises(ValueError, match="finite"):
+        select(np.array([np.nan, 0, 0]), np.full(3, 1 / 3), POINTS, GOAL)
+    with pytest.raises(ValueError, match="weights"):
+        select(np.zeros(3), np.full(2, 0.5), POINTS, GOAL)
+    with pytest.raises(ValueError, match="normalization"):
+        SelectorSettings(normalization="softmax").validate()
+
+
+def test_pose_algebra():
+    a, b = (1.0, 2.0, 0.5), (-0.3, 0.7, -1.2)
+    np.testing.assert_allclose(compose(inverse(a), compose(a, b)), b, atol=1e-12)
+
+
+def stream(sw, t0, t1, odom_fn, pose_fn, cov_fn, match=0.9, dt=0.1):
+    changes = []
+    for i in range(round((t1 - t0) / dt)):
+        t = t0 + i * dt
+        if sw.update(t, odom_fn(t), pose_fn(t), cov_fn(t), cov_fn(t), match):
+            changes.append((round(t, 2), sw.mode))
+    return changes
+
+
+def test_jump_enters_recovery_and_restarts_from_odometry():
+    sw = ModeSwitcher()
+    odom = lambda t: (0.5 * t + 100.0, 50.0, 0.0)   # noqa: E731  (odom frame offset from the map)
+    good = lambda t: (0.5 * t, 0.0, 0.0)             # noqa: E731
+    assert stream(sw, 0, 5, odom, good, lambda t: 0.01) == []
+    assert sw.mode == "normal" and sw.deviation < 1e-9
+    # the localizer jumps 4 m sideways (locked onto a look-alike aisle) at t = 5
+    jumped = lambda t: (0.5 * t, 4.0, 0.0)           # noqa: E731
+    ch = stream(sw, 5, 6, odom, jumped, lambda t: 0.01)
+    assert ch == [(5.5, "recovery")]                 # after the 0.5 s hold
+    assert "odometry prediction" in sw.reason
+    np.testing.assert_allclose(sw.restart_pose[:2], (0.5 * 5.5, 0.0), atol=1e-9)
+    # restarted there, the localizer is uncertain for a while, then converges on the truth
+    assert stream(sw, 6, 8, odom, good, lambda t: 0.3) == []
+    ch = stream(sw, 8, 10, odom, good, lambda t: 0.01)
+    assert [m for _, m in ch] == ["normal"]
+
+
+def test_covariance_hysteresis_does_not_flap():
+    sw = ModeSwitcher()
+    odom = lambda t: (t, 0.0, 0.0)  # noqa: E731
+    pose = odom
+    # normal mode, covariance hovering about eta_c (0.19 .. 0.21) in bursts shorter than enter_hold: no entry
+    hover_c = lambda t: 0.5 * (0.2 + 0.01 * math.sin(7 * t))  # each axis; the trace oscillates about 0.2  # noqa: E731
+    assert stream(sw, 0, 3, odom, pose, hover_c) == []
+    # clearly above eta_c: one entry after the hold
+    ch = stream(sw, 3, 4, odom, pose, lambda t: 0.15)
+    assert len(ch) == 1 and ch[0][1] == "recovery" and 3.0 <= ch[0][0] <= 3.5 and "covariance" in sw.reason
+    # hovering about eta_c or about eta_rc (dips shorter than leave_hold): stays in recovery
+    assert stream(sw, 4, 6, odom, pose, hover_c) == []
+    hover_rc = lambda t: 0.5 * (0.08 + 0.01 * math.sin(9 * t))  # noqa: E731
+    assert stream(sw, 6, 9, odom, pose, hover_rc) == []
+    # clearly below eta_rc for > 1 s: back to normal, once
+    ch = stream(sw, 9, 11, odom, pose, lambda t: 0.01)
+    assert [m for _, m in ch] == ["normal"] and "re-localized" in sw.reason
+
+
+def test_low_match_score_keeps_recovery():
+    sw = ModeSwitcher()
+    odom = lambda t: (t, 0.0, 0.0)  # noqa: E731
+    stream(sw, 0, 1, odom, odom, lambda t: 0.2)
+    assert sw.mode == "recovery"
+    assert stream(sw, 1, 4, odom, odom, lambda t: 0.01, match=0.2) == []  # confident but matching badly
+    assert stream(sw, 4, 6, odom, odom, lambda t: 0.01, match=0.8)[0][1] == "normal"
+
+
+def test_switcher_rejects_bad_settings_and_input():
+    with pytest.raises(ValueError, match="eta_rc"):
+        SwitcherSettings(eta_rc=0.3, eta_c=0.2).validate()
+    with pytest.raises(ValueError, match="non-finite"):
+        ModeSwitcher().update(0.0, (0, 0, 0), (math.nan, 0, 0), 0.01, 0.01)
