@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Optional, Protocol, Sequence, Tuple
+from typing import Callable, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 
@@ -42,6 +42,7 @@ class NavigatorSettings:
     rotate_speed: float = 1.0           # [rad/s] rotate-in-place recovery
     max_recoveries: int = 3             # recoveries per goal before ABORTED
     planner: str = "dwa"                # local planner name
+    recovery: str = "rotate"            # when localization is doubtful: rotate (in place) | rl2 | none
 
     def validate(self) -> None:
         for name in ("controller_frequency", "xy_goal_tolerance", "subgoal_lookahead", "local_window",
@@ -49,6 +50,8 @@ class NavigatorSettings:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"navigator: {name} must be positive, got {v!r}")
+        if self.recovery not in ("rotate", "rl2", "none"):
+            raise ValueError(f"navigator: recovery must be rotate, rl2 or none, got {self.recovery!r}")
         if not (self.planner_frequency >= 0 and self.planner_tolerance >= 0 and self.max_recoveries >= 0):
             raise ValueError("navigator: planner_frequency, planner_tolerance and max_recoveries must be >= 0")
 
@@ -129,9 +132,16 @@ class Navigator:
     def __init__(self, grid: "_core.OccupancyGrid", settings: Optional[NavigatorSettings] = None,
                  local_planner: Optional[LocalPlanner] = None,
                  costmap_settings: Optional["_core.CostmapSettings"] = None,
-                 planner_settings: Optional["_core.PlannerSettings"] = None):
+                 planner_settings: Optional["_core.PlannerSettings"] = None,
+                 recovery_target: Optional[Callable[[Observation, Tuple[float, float]], Tuple[float, float]]] = None):
+        """recovery_target(obs, goal) -> the point to drive to while localization is doubtful
+        (recovery rl2: the (RL)^2 selector; called every control cycle, it may change)."""
         self.s = settings or NavigatorSettings()
         self.s.validate()
+        if self.s.recovery == "rl2" and recovery_target is None:
+            raise ValueError("navigator: recovery rl2 needs a recovery_target (the recovery-point selector)")
+        self.recovery_target = recovery_target
+        self.recovery_point: Optional[Tuple[float, float]] = None
         self.grid = grid
         cs = costmap_settings or _core.CostmapSettings()
         self.global_costmap = _core.Costmap(grid, cs)
@@ -187,7 +197,10 @@ class Navigator:
         # Progress watchdog (move_base's oscillation / planner patience, in one).
         if not math.isfinite(g.progress_pose[0]) or math.hypot(x - g.progress_pose[0], y - g.progress_pose[1]) > self.s.stuck_progress:
             g.progress_pose, g.progress_time = (x, y), obs.time
-        if self.status == Status.ACTIVE and (obs.localization_doubtful or obs.time - g.progress_time > self.s.stuck_timeout):
+        doubtful = obs.localization_doubtful and self.s.recovery != "none"
+        if self.s.recovery == "rl2" and (doubtful or self.mode == "recovery: rl2"):
+            return self._rl2_step(obs, g, doubtful)
+        if self.status == Status.ACTIVE and (doubtful or obs.time - g.progress_time > self.s.stuck_timeout):
             if g.recoveries >= self.s.max_recoveries:
                 self._end(Status.ABORTED, f"no progress after {g.recoveries} rotate recoveries")
                 return 0.0, 0.0
@@ -214,6 +227,31 @@ class Navigator:
             else:
                 g.path = r["path"]
                 self.local.reset(g.path)
+        self.subgoal = _core.look_ahead(g.path, x, y, self.s.subgoal_lookahead)
+        v, w, err = self.local.compute(obs, self.subgoal, self.local_costmap)
+        self.text = err
+        return v, w
+
+    def _rl2_step(self, obs: Observation, g: _Goal, doubtful: bool) -> Tuple[float, float]:
+        """(RL)^2 recovery: drive (global plan + local planner) toward the selected recovery
+        point, re-selected every cycle, until localization is trusted again."""
+        x, y, _ = obs.pose
+        if not doubtful:  # re-localized: back to the goal
+            self.status, self.mode, self.recovery_point = Status.ACTIVE, "normal", None
+            g.last_plan_time = -math.inf
+            g.progress_pose, g.progress_time = (x, y), obs.time
+            return self.step(obs)
+        target = tuple(self.recovery_target(obs, (g.x, g.y)))
+        if self.mode != "recovery: rl2" or target != self.recovery_point or \
+                obs.time - g.last_plan_time >= 1.0 / max(self.s.planner_frequency, 1e-9):
+            r = self.planner.plan(self.global_costmap, (x, y), target, self.s.planner_tolerance)
+            g.last_plan_time = obs.time
+            if r["ok"]:
+                g.path = r["path"]
+                self.local.reset(g.path)
+        self.status, self.mode, self.recovery_point = Status.RECOVERING, "recovery: rl2", target
+        if len(g.path) == 0:
+            return 0.0, 0.0
         self.subgoal = _core.look_ahead(g.path, x, y, self.s.subgoal_lookahead)
         v, w, err = self.local.compute(obs, self.subgoal, self.local_costmap)
         self.text = err

@@ -82,3 +82,30 @@ def select(critic_values: np.ndarray, weights: np.ndarray, points: np.ndarray, g
     v_d = distance_term(p, goal)
     scores = s.w_rl * v_rl + s.w_cp * w + s.w_d * v_d
     return Selection(int(np.argmax(scores)), scores, v_rl, w, v_d)
+
+
+class RecoveryTargetSelector:
+    """The navigator's `recovery_target` for recovery rl2: candidate points + weights, and
+    a critic scorer `score(goals_in_robot_frame [K, 2], velocity) -> [K]` (e.g.
+    rl2.rl_planner.RlPolicy.score_goals, or the local_planner node's ~score_goals service).
+    `last` keeps the latest Selection (for publishing the scores)."""
+
+    def __init__(self, points: np.ndarray, weights: np.ndarray, score, settings: Optional[SelectorSettings] = None):
+        self.points = np.asarray(points, dtype=float).reshape(-1, 2)
+        self.weights = np.asarray(weights, dtype=float).ravel()
+        if len(self.points) == 0 or len(self.points) != len(self.weights):
+            raise ValueError(f"recovery selector: {len(self.points)} points and {len(self.weights)} weights")
+        self.score = score
+        self.settings = settings or SelectorSettings()
+        self.settings.validate()
+        self.last: Optional[Selection] = None
+
+    def __call__(self, obs, goal: Tuple[float, float]) -> Tuple[float, float]:
+        x, y, yaw = obs.pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        d = self.points - (x, y)
+        in_robot = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
+        values = np.asarray(self.score(in_robot, obs.velocity), dtype=float)
+        self.last = select(values, self.weights, self.points, goal, self.settings)
+        p = self.points[self.last.index]
+        return float(p[0]), float(p[1])

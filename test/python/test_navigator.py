@@ -8,6 +8,7 @@ import pytest
 from rl2 import _core
 from rl2.localization import Tracker
 from rl2.navigator import Navigator, NavigatorSettings, Observation, Status
+from rl2.scenario import load_scenario
 from rl2.world import World
 
 
@@ -107,3 +108,34 @@ def test_settings_validation():
         NavigatorSettings(xy_goal_tolerance=-1).validate()
     with pytest.raises(ValueError, match="unknown"):
         NavigatorSettings.from_dict({"colour": 1})
+
+
+def test_rl2_recovery_drives_to_the_selected_point_and_returns_to_the_goal():
+    from rl2.recovery_selector import RecoveryTargetSelector
+    grid = load_scenario("supermarket", pedestrians=0).grid
+    points = np.array([[5.0, 5.0], [20.0, 15.0], [35.0, 25.0]])
+    # a critic that only likes the middle point
+    sel = RecoveryTargetSelector(points, np.full(3, 1 / 3), lambda g, v: np.array([0.0, 50.0, 0.0]))
+    with pytest.raises(ValueError, match="recovery_target"):
+        Navigator(grid, NavigatorSettings(recovery="rl2"))
+    nav = Navigator(grid, NavigatorSettings(recovery="rl2"), recovery_target=sel)
+    assert nav.set_goal(33.0, 24.0)
+    scan = np.full(360, np.inf, dtype=np.float32)
+    obs = lambda t, doubtful: Observation(pose=(18.0, 3.0, 0.0), velocity=(0.0, 0.0), scan=scan, time=t,  # noqa: E731
+                                          localization_doubtful=doubtful)
+    nav.step(obs(0.0, False))
+    assert nav.mode == "normal"
+    to_goal = nav.path.copy()
+    nav.step(obs(0.1, True))
+    assert nav.status == Status.RECOVERING and nav.mode == "recovery: rl2"
+    assert nav.recovery_point == (20.0, 15.0)
+    assert np.hypot(*(nav.path[-1] - [20.0, 15.0])) < 0.3  # planning to the recovery point
+    assert sel.last.index == 1 and sel.last.scores.shape == (3,)
+    nav.step(obs(0.2, False))
+    assert nav.status == Status.ACTIVE and nav.mode == "normal" and nav.recovery_point is None
+    assert np.hypot(*(nav.path[-1] - to_goal[-1])) < 0.3  # back to the goal
+    # recovery none ignores the doubt (plain RL)
+    plain = Navigator(grid, NavigatorSettings(recovery="none"))
+    plain.set_goal(33.0, 24.0)
+    plain.step(obs(0.0, True))
+    assert plain.status == Status.ACTIVE and plain.mode == "normal"
