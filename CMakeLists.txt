@@ -13,7 +13,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(RL2_CATKIN_COMPONENTS
   roscpp rospy std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs
   move_base_msgs actionlib actionlib_msgs nodelet pluginlib tf2 tf2_ros tf2_geometry_msgs
-  laser_geometry pcl_conversions std_srvs)
+  laser_geometry pcl_conversions std_srvs dynamic_reconfigure)
 find_package(catkin REQUIRED COMPONENTS ${RL2_CATKIN_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -27,6 +27,7 @@ catkin_python_setup()
 add_message_files(FILES Pedestrian.msg PedestrianArray.msg WorldState.msg)
 add_service_files(FILES ScoreGoals.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+generate_dynamic_reconfigure_options(cfg/ModeSwitcher.cfg cfg/RecoverySelector.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -129,4 +130,5 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/navigation.test ARGS pedestrians:=30)
   add_rostest(test/ros/navigation.test ARGS planner:=rl pedestrians:=30)
   add_rostest(test/ros/local_planner.test)
+  add_rostest(test/ros/recovery.test)
 endif()

@@ -12,3 +12,4 @@ stuck_progress: 0.3           # [m] progress that counts
 rotate_speed: 1.0             # [rad/s] rotate-in-place recovery
 max_recoveries: 3             # then ABORTED
 planner: dwa                  # dwa | rl
+recovery: rotate              # rotate (in place) | rl2 (selector + mode switcher) | none

@@ -3,6 +3,8 @@
 <launch>
   <arg name="planner" default="dwa" doc="dwa | rl (the RL actor in the local_planner node)"/>
   <arg name="model" default="$(find rl2)/models/ppo/model.pt" doc="RL policy for planner:=rl"/>
+  <arg name="recovery" default="rotate" doc="rotate | rl2 (needs planner:=rl: the critic) | none"/>
+  <arg name="map_file" default="" doc="map YAML for the recovery-point cache (empty: computed from /map)"/>
   <arg name="manager" default="rl2_manager" doc="nodelet manager for the costmap nodelet"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
   <!-- Costmaps for rviz and nav_msgs/GetPlan on /costmap/make_plan (the C++ core). -->
@@ -10,6 +12,7 @@
   <node pkg="rl2" type="navigator" name="move_base" output="screen" respawn="true">
     <rosparam file="$(find rl2)/config/navigation.yaml" command="load"/>
     <param name="planner" value="$(arg planner)"/>
+    <param name="recovery" value="$(arg recovery)"/>
     <!-- DWA limits = the simulated Turtlebot's (acc 1.0 m/s^2, 3.0 rad/s^2). -->
     <rosparam param="dwa">{acc_lim_x: 1.0, acc_lim_theta: 3.0, max_vel_x: 0.55, max_vel_theta: 1.0, min_vel_theta: -1.0}</rosparam>
   </node>
@@ -20,4 +23,12 @@
     <param name="model" value="$(arg model)"/>
     <remap from="subgoal" to="move_base/subgoal"/>
   </node>
+  <!-- recovery:=rl2: the mode switcher (normal <-> recovery, restarts the localizer) and the
+       critic-based recovery-point selector. -->
+  <group if="$(eval recovery == 'rl2')">
+    <node pkg="rl2" type="mode_switcher" name="mode_switcher" output="screen" respawn="true"/>
+    <node pkg="rl2" type="recovery_selector" name="recovery_selector" output="screen" respawn="true">
+      <param name="map_file" value="$(arg map_file)"/>
+    </node>
+  </group>
 </launch>

@@ -250,7 +250,8 @@ class Navigator:
                 g.path = r["path"]
                 self.local.reset(g.path)
         self.status, self.mode, self.recovery_point = Status.RECOVERING, "recovery: rl2", target
-        if len(g.path) == 0:
+        if len(g.path) == 0 or math.hypot(target[0] - x, target[1] - y) <= self.s.xy_goal_tolerance:
+            self.text = "at the recovery point: waiting for re-localization" if len(g.path) else self.text
             return 0.0, 0.0
         self.subgoal = _core.look_ahead(g.path, x, y, self.s.subgoal_lookahead)
         v, w, err = self.local.compute(obs, self.subgoal, self.local_costmap)

@@ -86,3 +86,19 @@ def test_bad_parameters_and_maps():
     empty = _core.OccupancyGrid(np.zeros((100, 100), np.int8), 0.05, (0.0, 0.0, 0.0))
     with pytest.raises(ValueError, match="no corners"):
         compute_recovery_points(empty)
+
+
+@pytest.mark.parametrize("name", ["corridor", "supermarket", "airport"])
+def test_committed_caches_are_current(name):
+    """maps/<name>.recovery.yaml must be what the current code and config/recovery.yaml give."""
+    import yaml
+    from rl2.recovery_points import map_digest
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "maps", f"{name}.yaml")
+    with open(cache_path(path)) as f:
+        cached = yaml.safe_load(f)
+    grid = _core.load_map(path)
+    s = load_settings()
+    assert cached["map_digest"] == map_digest(grid) and cached["parameters"] == s.__dict__
+    fresh = compute_recovery_points(grid, s)
+    np.testing.assert_allclose(np.asarray(cached["points"]), fresh.points, atol=1e-3)
+    assert cached["counts"] == fresh.counts.tolist()

@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""rostest: the mode switcher enters recovery on a localizer jump (and restarts the
+localizer from the odometry prediction), its thresholds follow dynamic_reconfigure, and
+the recovery selector publishes markers and chooses the point the critic favours."""
+
+import math
+import sys
+import threading
+import unittest
+
+import dynamic_reconfigure.client
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Float32, Float32MultiArray, String
+from visualization_msgs.msg import MarkerArray
+
+from rl2.recovery_points import load_settings, recovery_points_for_map
+from rl2.recovery_selector import SelectorSettings, select
+from rl2.srv import ScoreGoals, ScoreGoalsResponse
+from wait_util import wait_until
+
+FAVOURED = 3  # index of the recovery point the stand-in critic likes
+
+
+class RecoveryNodesTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        import rospkg
+        path = rospkg.RosPack().get_path("rl2") + "/maps/corridor.yaml"
+        cls.map_path = path
+        cls.points = recovery_points_for_map(path, load_settings()).points
+        cls.lock = threading.Lock()
+        cls.mode, cls.initialpose, cls.target, cls.markers, cls.scores = None, None, None, None, None
+        rospy.Subscriber("/mode_switcher/mode", String, lambda m: setattr(cls, "mode", m.data))
+        rospy.Subscriber("/initialpose", PoseWithCovarianceStamped, lambda m: setattr(cls, "initialpose", m))
+        rospy.Subscriber("/recovery_selector/target", PointStamped, lambda m: setattr(cls, "target", m))
+        rospy.Subscriber("/recovery_selector/markers", MarkerArray, lambda m: setattr(cls, "markers", m))
+        rospy.Subscriber("/recovery_selector/scores", Float32MultiArray, lambda m: setattr(cls, "scores", m))
+        cls.odom_pub = rospy.Publisher("/odom", Odometry, queue_size=5)
+        cls.pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=5)
+        cls.match_pub = rospy.Publisher("/match_score", Float32, queue_size=5)
+        cls.goal_pub = rospy.Publisher("/move_base/current_goal", PoseStamped, queue_size=1, latch=True)
+        cls.critic_calls = 0
+        rospy.Service("/local_planner/score_goals", ScoreGoals, cls.fake_critic)
+        wait_until(lambda: cls.mode is not None, 30, "the switcher's mode")
+        cls.t = 0.0
+
+    @classmethod
+    def fake_critic(cls, req):
+        cls.critic_calls += 1
+        v = [0.0] * len(req.goals)
+        v[FAVOURED] = 100.0
+        return ScoreGoalsResponse(values=v)
+
+    def feed(self, seconds, offset=(0.0, 0.0), cov=0.01):
+        """Robot driving along x at 0.5 m/s; the localizer reports truth + offset."""
+        for _ in range(int(seconds * 10)):
+            self.__class__.t += 0.1
+            t = self.t
+            o = Odometry()
+            o.header.stamp = rospy.Time.from_sec(1000 + t)
+            o.pose.pose.position.x, o.pose.pose.position.y = 0.5 * t + 7.0, 1.0  # the odom frame is shifted
+            o.pose.pose.orientation.w = 1.0
+            self.odom_pub.publish(o)
+            p = PoseWithCovarianceStamped()
+            p.header.stamp, p.header.frame_id = rospy.Time.from_sec(1000 + t), "map"
+            p.pose.pose.position.x, p.pose.pose.position.y = 10.0 + 0.5 * t + offset[0], 6.0 + offset[1]
+            p.pose.pose.orientation.w = 1.0
+            p.pose.covariance[0] = p.pose.covariance[7] = cov / 2
+            self.match_pub.publish(Float32(0.9))
+            rospy.sleep(0.02)
+            self.pose_pub.publish(p)
+            rospy.sleep(0.03)
+
+    def test_1_markers_for_every_point(self):
+        wait_until(lambda: self.markers is not None, 30, "recovery point markers")
+        spheres = [m for m in self.markers.markers if m.ns == "recovery_points"][0]
+        self.assertEqual(len(spheres.points), len(self.points))
+
+    def test_2_jump_enters_recovery_and_restarts_localizer(self):
+        self.feed(2.0)
+        self.assertEqual(self.mode, "normal")
+        truth_x = 10.0 + 0.5 * self.t
+        self.feed(1.5, offset=(0.0, 5.0))  # locked onto a wrong place 5 m away
+        wait_until(lambda: self.mode == "recovery", 5, "recovery mode")
+        wait_until(lambda: self.initialpose is not None, 5, "a localizer restart on /initialpose")
+        ip = self.initialpose.pose.pose.position
+        self.assertAlmostEqual(ip.y, 6.0, delta=0.05)   # the odometry prediction, not the jumped pose
+        self.assertLess(abs(ip.x - truth_x), 1.5)
+
+    def test_3_selector_follows_the_critic_when_weighted_up(self):
+        client = dynamic_reconfigure.client.Client("/recovery_selector", timeout=10)
+        client.update_configuration({"w_rl": 10.0})
+        g = PoseStamped()
+        g.header.frame_id = "map"
+        g.pose.position.x, g.pose.position.y = 59.0, 6.0
+        self.goal_pub.publish(g)
+        self.__class__.target = None
+        wait_until(lambda: self.target is not None, 10, "a recovery target")
+        wait_until(lambda: self.target is not None and
+                   math.hypot(self.target.point.x - self.points[FAVOURED][0],
+                              self.target.point.y - self.points[FAVOURED][1]) < 1e-3, 5, "the favoured point")
+        self.assertGreater(self.critic_calls, 0)
+        self.assertEqual(len(self.scores.data), len(self.points))
+        # without the critic's weight, corner shares and the distance to the goal decide
+        client.update_configuration({"w_rl": 0.0})
+        rp = recovery_points_for_map(self.map_path, load_settings())
+        best = select(np.zeros(len(rp.points)), rp.weights, rp.points, (59.0, 6.0), SelectorSettings(w_rl=0.0)).index
+        self.assertNotEqual(best, FAVOURED)
+        wait_until(lambda: math.hypot(self.target.point.x - self.points[best][0],
+                                      self.target.point.y - self.points[best][1]) < 1e-3, 5, "the critic-free choice")
+
+    def test_4_recovery_ends_once_confident_and_thresholds_reconfigure(self):
+        self.feed(2.0, cov=0.01)  # confident, good match: back to normal after leave_hold
+        wait_until(lambda: self.mode == "normal", 5, "normal mode")
+        client = dynamic_reconfigure.client.Client("/mode_switcher", timeout=10)
+        client.update_configuration({"eta": 10.0})
+        self.feed(1.5, offset=(0.0, 5.0))  # the same 5 m jump is now below eta
+        self.assertEqual(self.mode, "normal")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_recovery")
+    rostest.rosrun("rl2", "recovery_nodes", RecoveryNodesTest, sys.argv)
