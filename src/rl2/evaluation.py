@@ -7,8 +7,11 @@ initial world (same seed); the worlds then differ as the pedestrians react to th
 
 Outcomes, first that applies: success (within the navigator's xy_goal_tolerance, the
 paper's r_arrive 0.5 m), collision (any contact with a wall, pedestrian or robot; the
-episode ends there), frozen (the paper's definition: forward speed below v_frozen 0.2 m/s
-for all of dt_frozen 10 s), aborted (the navigator gave up), timeout. Speed is the mean
+episode ends there), lost (with the particle filter in the loop: estimate more than 3 m
+from the truth for all of 10 s, the paper's definition), wrong_place (the navigator
+believed it arrived but the robot is elsewhere), frozen (the paper's definition: forward
+speed below v_frozen 0.2 m/s for all of dt_frozen 10 s), aborted (the navigator gave up),
+timeout. Speed is the mean
 velocity (path length / time) of successful episodes, as in the paper's table.
 
 Tasks: `open_crossing` (12 m across an empty 14 m room through 50 pedestrians on 8
@@ -19,12 +22,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
 from rl2 import _core
 from rl2.crowd_env import make_arena
+from rl2.mode_switcher import ModeSwitcher, compose, inverse
 from rl2.navigator import DwaLocalPlanner, Navigator, NavigatorSettings, Observation, Status
 from rl2.sampling import sample_points
 from rl2.scenario import load_scenario, sample_free_points
@@ -56,6 +60,9 @@ class EpisodeResult:
     speed: float            # [m/s] path_length / time
     hit: str = ""           # what a collision hit (wall | pedestrian | robot)
     by_robot: bool = False  # the robot moved into it (False: a pedestrian walked into the robot)
+    recoveries: int = 0     # times the mode switcher entered recovery (localization pf)
+    recovery_time: float = 0.0  # [s] spent in recovery
+    relocalized_after: float = -1.0  # [s] from the kidnap to error < 0.5 m in normal mode (-1: never / none)
 
 
 def _open_crossing(seed: int, pedestrians: int):
@@ -92,8 +99,44 @@ def _scenario_episode(task: Task, seed: int):
     return sc.grid, sc.core_flows(), (start[0], start[1], sc.start.yaw), (goal[0], goal[1]), st
 
 
+class PfLocalization:
+    """The particle filter in the loop, as the ROS localizer runs it: updates from odometry
+    and the scan when the robot moved enough; between updates the estimate follows the
+    odometry from the last update (amcl's map -> odom transform)."""
+
+    def __init__(self, grid, lidar, true_pose, odom_pose, initial_cov=(0.1, 0.1, 0.05)):
+        from rl2.localization import load_settings
+        self.pf = _core.ParticleFilter(grid, load_settings())
+        self.lidar = lidar
+        self.pf.set_pose(tuple(true_pose), np.diag(initial_cov))
+        self.anchor = (tuple(self.pf.mean), tuple(odom_pose))
+
+    def update(self, odom_pose, scan) -> bool:
+        lid = self.lidar
+        ok = self.pf.update(tuple(odom_pose), scan, -lid.fov / 2, lid.fov / lid.beams, lid.range_min, lid.range_max)
+        if ok:
+            self.anchor = (tuple(self.pf.mean), tuple(odom_pose))
+        return ok
+
+    def pose(self, odom_pose):
+        est, odom_at = self.anchor
+        return compose(est, compose(inverse(odom_at), tuple(odom_pose)))
+
+    def restart(self, pose, odom_pose, std_xy: float, std_yaw: float) -> None:
+        self.pf.set_pose(tuple(pose), np.diag([std_xy ** 2, std_xy ** 2, std_yaw ** 2]))
+        self.anchor = (tuple(pose), tuple(odom_pose))
+
+
 def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable[[], object],
-                nav_settings: Optional[NavigatorSettings] = None) -> EpisodeResult:
+                nav_settings: Optional[NavigatorSettings] = None, localization: str = "truth",
+                recovery: str = "none", kidnap: Optional[Tuple[float, float, float]] = None,
+                lost_distance: float = 3.0, lost_time: float = 10.0) -> EpisodeResult:
+    """One episode. localization "truth" (ground truth, the default) or "pf" (the particle
+    filter in the loop, judged by the mode switcher); recovery rotate | rl2 | none when
+    the switcher says localization is doubtful; kidnap = (time [s], dx, dy): at that time
+    the localizer is told, with confidence, that the robot is (dx, dy) from where it is."""
+    if localization not in ("truth", "pf"):
+        raise ValueError(f"localization must be truth or pf, got {localization!r}")
     if task.name == "open_crossing":
         grid, flows, start, goal = _open_crossing(seed, task.pedestrians)
         settings = _core.WorldSettings()
@@ -101,23 +144,57 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
         grid, flows, start, goal, settings = _scenario_episode(task, seed)
     world = _core.World(grid, settings, flows, task.pedestrians, np.array([start], dtype=float), seed)
     ns = nav_settings or NavigatorSettings()
-    nav = Navigator(grid, ns, make_planner())
+    ns = NavigatorSettings(**{**asdict(ns), "recovery": recovery})
+    planner = make_planner()
+    target = None
+    if recovery == "rl2":
+        target = _rl2_target(task, grid, planner)
+    nav = Navigator(grid, ns, planner, recovery_target=target)
     nav.set_goal(goal[0], goal[1], 0.0, now=0.0)
     dt = settings.dt
     steps_per_cycle = max(1, round(1.0 / (ns.controller_frequency * dt)))
-    t, length, slow_since = 0.0, 0.0, 0.0
+    t, length, slow_since, far_since = 0.0, 0.0, 0.0, None
     cmd = np.zeros((1, 2))
     outcome, hit, by_robot = "timeout", "", False
     lidar = settings.lidar
     inc = lidar.fov / lidar.beams
+    loc = PfLocalization(grid, lidar, world.true_poses[0], world.odom_poses[0]) if localization == "pf" else None
+    switcher = ModeSwitcher() if loc is not None else None
+    recoveries, recovery_time, relocalized_at = 0, 0.0, None
+    kidnapped = False
     while t < task.max_time:
-        pose = world.true_poses[0]
+        truth = world.true_poses[0]
+        odom = world.odom_poses[0]
+        if loc is not None:
+            if kidnap is not None and not kidnapped and t >= kidnap[0]:
+                kidnapped = True
+                loc.restart(_free_offset(grid, truth, kidnap[1], kidnap[2]), odom, 0.1, 0.05)
+            if loc.update(odom, world.scans[0]):
+                cov = loc.pf.covariance
+                if switcher.update(t, tuple(odom), tuple(loc.pf.mean), cov[0, 0], cov[1, 1], loc.pf.match_score):
+                    if switcher.mode == ModeSwitcher.RECOVERY:
+                        recoveries += 1
+                        if recovery != "none" and switcher.restart_pose is not None:
+                            loc.restart(switcher.restart_pose, odom, 0.5, 0.3)
+            pose = loc.pose(odom)
+            err = math.hypot(pose[0] - truth[0], pose[1] - truth[1])
+            far_since = (far_since if far_since is not None else t) if err > lost_distance else None
+            if far_since is not None and t - far_since >= lost_time:
+                outcome = "lost"
+                break
+            if kidnapped and relocalized_at is None and err < 0.5 and switcher.mode == ModeSwitcher.NORMAL:
+                relocalized_at = t
+        else:
+            pose = tuple(truth)
+        doubtful = switcher is not None and switcher.mode == ModeSwitcher.RECOVERY
         vel = world.velocities[0]
         obs = Observation(pose=tuple(pose), velocity=(float(vel[0]), float(vel[1])), scan=world.scans[0],
-                          angle_min=-lidar.fov / 2, angle_increment=inc, time=t)
+                          angle_min=-lidar.fov / 2, angle_increment=inc, time=t, localization_doubtful=doubtful)
         v, w = nav.step(obs)
         if nav.status == Status.SUCCEEDED:
-            outcome = "success"
+            # the navigator believes it arrived: judged against the true position
+            outcome = "success" if math.hypot(truth[0] - goal[0], truth[1] - goal[1]) <= ns.xy_goal_tolerance + 0.1 \
+                else "wrong_place"
             break
         if nav.status == Status.ABORTED:
             outcome = "aborted"
@@ -128,6 +205,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
             before = world.true_poses[0]
             world.step(cmd)
             t += dt
+            if doubtful:
+                recovery_time += dt
             after = world.true_poses[0]
             length += math.hypot(after[0] - before[0], after[1] - before[1])
             cols = world.collisions
@@ -142,7 +221,35 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
             outcome = "frozen"
             break
     return EpisodeResult(task.name, planner_name, seed, outcome, round(t, 2), round(length, 3),
-                         round(length / t, 4) if t > 0 else 0.0, hit, by_robot)
+                         round(length / t, 4) if t > 0 else 0.0, hit, by_robot, recoveries, round(recovery_time, 2),
+                         -1.0 if relocalized_at is None else round(relocalized_at - kidnap[0], 2))
+
+
+def _free_offset(grid, truth, dx: float, dy: float):
+    """truth moved by (dx, dy), or by the same distance in the nearest direction (45 degree
+    steps) that lands in free space with 0.3 m clearance."""
+    df = _core.DistanceField(grid)
+    r, a0 = math.hypot(dx, dy), math.atan2(dy, dx)
+    for k in (0, 1, -1, 2, -2, 3, -3, 4):
+        a = a0 + k * math.pi / 4
+        p = (truth[0] + r * math.cos(a), truth[1] + r * math.sin(a))
+        if df.at(np.array([p]))[0] >= 0.3:
+            return (p[0], p[1], float(truth[2]))
+    raise ValueError(f"no free spot {r:.1f} m from ({truth[0]:.1f}, {truth[1]:.1f}) to kidnap the localizer to")
+
+
+def _rl2_target(task: Task, grid, planner):
+    """The (RL)^2 recovery target for a scenario map: its cached recovery points and the
+    planner's critic (the RL planner's policy; without one, the critic term is zero)."""
+    from rl2.recovery_points import load_settings as point_settings, recovery_points_for_map
+    from rl2.recovery_selector import RecoveryTargetSelector
+    from rl2.scenario import load_scenario as _load
+    if task.name == "open_crossing":
+        raise ValueError("recovery rl2 needs a scenario map (its recovery points)")
+    rp = recovery_points_for_map(_load(task.name).map_yaml, point_settings())
+    policy = getattr(planner, "policy", None)
+    score = policy.score_goals if policy is not None else (lambda g, v: np.zeros(len(g)))
+    return RecoveryTargetSelector(rp.points, rp.weights, score)
 
 
 def summarize(results: List[EpisodeResult]) -> Dict[str, Dict[str, Dict[str, float]]]:
@@ -155,7 +262,7 @@ def summarize(results: List[EpisodeResult]) -> Dict[str, Dict[str, Dict[str, flo
             rs = d.pop("_list")
             n = len(rs)
             d["episodes"] = n
-            for k in ("success", "collision", "frozen", "aborted", "timeout"):
+            for k in ("success", "collision", "frozen", "lost", "wrong_place", "aborted", "timeout"):
                 d[k] = sum(r.outcome == k for r in rs) / n
             d["collision_by_pedestrian"] = sum(r.outcome == "collision" and not r.by_robot for r in rs) / n
             ok = [r.speed for r in rs if r.outcome == "success"]
@@ -175,8 +282,12 @@ def dwa_settings() -> "_core.DwaSettings":
 def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], object]]:
     out: Dict[str, Callable[[], object]] = {"dwa": lambda: DwaLocalPlanner(dwa_settings())}
     if model_path:
+        import torch
         from rl2.policy import load
         from rl2.rl_planner import RlLocalPlanner, RlPolicy
+        # One observation per call: intra-op threads only add overhead (and spin against
+        # other processes), so episodes run torch on one thread.
+        torch.set_num_threads(1)
         model = load(model_path)
         out["rl"] = lambda: RlLocalPlanner(RlPolicy(model))
     return out

@@ -61,3 +61,15 @@ def test_summary_rates_and_speed_of_successes_only():
     d = summarize(rs)["t"]["p"]
     assert d["episodes"] == 4 and d["success"] == 0.5 and d["collision"] == 0.25 and d["frozen"] == 0.25
     assert d["collision_by_pedestrian"] == 0.25 and abs(d["speed"] - 0.7) < 1e-12
+
+
+def test_kidnapped_localizer_is_lost_without_recovery_and_restarted_with_it():
+    """With the particle filter in the loop, a confident 4 m kidnap: no recovery -> lost by
+    the paper's definition; rotate recovery -> the switcher restarts it from odometry."""
+    dwa = planner_factories("")["dwa"]
+    task = Task("supermarket", 0, 120.0)
+    lost = run_episode(task, EVAL_SEED_BASE, "dwa", dwa, localization="pf", recovery="none", kidnap=(5.0, 4.0, 0.0))
+    assert lost.outcome == "lost" and lost.relocalized_after < 0
+    back = run_episode(task, EVAL_SEED_BASE, "dwa", dwa, localization="pf", recovery="rotate", kidnap=(5.0, 4.0, 0.0))
+    assert back.recoveries >= 1 and 0 <= back.relocalized_after < 15.0
+    assert back.outcome == "success"
