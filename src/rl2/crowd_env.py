@@ -6,7 +6,9 @@ a robot whose episode ends (arrival, collision, timeout) is reset on its own. Th
 observation is what the deployed planner gets: the last `frames` scans, the velocity,
 and the sub-goal `subgoal_lookahead` metres along the global planner's path, in the robot
 frame. Reward after Long et al.: 2.5 x progress toward the goal (geodesic), +15 on
-arrival, -15 on collision, -0.1 |w| when |w| > 0.7 rad/s.
+arrival, -15 on collision, -0.1 |w| when |w| > 0.7 rad/s; optionally (rl2's addition) a
+proximity penalty per step, proportional to how far the clearance to the nearest scan
+point is below proximity_clearance.
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ class RewardConfig:
     turn_penalty: float = 0.1   # per rad/s of |w| beyond turn_threshold
     turn_threshold: float = 0.7  # [rad/s]
     arrive_radius: float = 0.4  # [m]
+    proximity_penalty: float = 0.0    # per step and metre of clearance below proximity_clearance (0 = Long et al.)
+    proximity_clearance: float = 0.3  # [m] robot surface to the nearest scan point
 
 
 @dataclass
@@ -188,6 +192,9 @@ class CrowdNavEnv:
             hit[c["robot"]] = c["kind"]
             by_robot[c["robot"]] = c["by_robot"]
         rewards = np.zeros(self.n, dtype=np.float32)
+        if rc.proximity_penalty > 0:
+            clearance = scans.min(axis=1) * self.policy.max_range - self.settings.robot.radius
+            rewards -= rc.proximity_penalty * np.maximum(0.0, rc.proximity_clearance - clearance)
         dones = np.zeros(self.n, dtype=bool)
         infos = []
         for i in range(self.n):
@@ -197,7 +204,7 @@ class CrowdNavEnv:
             d = ep.nav.distance(poses[i, 0], poses[i, 1])
             if not math.isfinite(d):
                 d = ep.prev_dist
-            r = rc.progress * (ep.prev_dist - d)
+            r = float(rewards[i]) + rc.progress * (ep.prev_dist - d)
             ep.prev_dist = d
             w = abs(actions[i, 1])
             if w > rc.turn_threshold:

@@ -2,7 +2,8 @@
 
     python -m rl2.train --seed 1 --total-steps 20000000 --max-hours 2 --worlds 4 --out runs/ppo1
                                                                             (or: rosrun rl2 train ...)
-    python -m rl2.train --resume runs/ppo1/checkpoint.pt                    (continue a run)
+    python -m rl2.train --resume runs/ppo1/checkpoint.pt                    (continue a run; flags
+                                                                            given here override its config)
     python -m rl2.train --export runs/ppo1/checkpoint.pt models/ppo1        (model.pt + model.json now)
 
 Every field of TrainConfig is a command-line flag (--horizon 128, --lr 3e-4, ...). A run
@@ -24,7 +25,7 @@ import sys
 import time
 from collections import deque
 from dataclasses import asdict, dataclass, field, fields
-from typing import List
+from typing import List, Optional
 
 import numpy as np
 import torch
@@ -91,6 +92,10 @@ class TrainConfig:
     """Updates between checkpoints."""
     resume: str = ""
     """Path of a checkpoint.pt to continue from (its config wins, except total_steps)."""
+    proximity_penalty: float = 0.0
+    """Reward: minus this per step and metre of clearance below proximity_clearance (0 = Long et al.'s reward)."""
+    proximity_clearance: float = 0.3
+    """[m] clearance (robot surface to the nearest scan point) below which the proximity penalty applies."""
     threads: int = 2
     """torch intra-op threads for the PPO update (rollouts run one thread)."""
     progress: bool = True
@@ -123,7 +128,7 @@ def to_tensors(obs: dict) -> tuple:
 
 
 class Trainer:
-    def __init__(self, cfg: TrainConfig):
+    def __init__(self, cfg: TrainConfig, argv: Optional[List[str]] = None):
         self.cfg = cfg
         torch.set_num_threads(1)
         torch.manual_seed(cfg.seed)
@@ -144,15 +149,20 @@ class Trainer:
         self.recent = deque(maxlen=cfg.advance_window)
         self.wall_start = time.time()
         self.wall_before = 0.0
+        self.commands: List[dict] = []  # every start of this run: command line and the step it began at
         os.makedirs(cfg.out, exist_ok=True)
         if cfg.resume:
             self._load(cfg.resume)
+        self.commands.append({"command": " ".join(["python", "-m", "rl2.train"] + list(argv or [])),
+                              "from_step": self.steps})
         self._build_envs()
 
     def _build_envs(self):
         mix = self.stages[self.stage_idx]
         seed0 = self.cfg.seed * 1000 + self.stage_idx * 100 + self.updates
-        self.envs = [CrowdNavEnv(mix[k % len(mix)], seed=seed0 + k, policy=self.policy_cfg, reward=RewardConfig())
+        reward = RewardConfig(proximity_penalty=self.cfg.proximity_penalty,
+                              proximity_clearance=self.cfg.proximity_clearance)
+        self.envs = [CrowdNavEnv(mix[k % len(mix)], seed=seed0 + k, policy=self.policy_cfg, reward=reward)
                      for k in range(max(self.cfg.worlds, len(mix)))]
         self.obs = [e.reset() for e in self.envs]
 
@@ -167,7 +177,7 @@ class Trainer:
         blob = {"model": self.model.state_dict(), "optimizer": self.opt.state_dict(), "config": asdict(self.cfg),
                 "stage_idx": self.stage_idx, "steps": self.steps, "updates": self.updates,
                 "episodes": self.episodes, "wall": self.wall_before + time.time() - self.wall_start,
-                "recent": [1.0 if r else 0.0 for r in self.recent]}
+                "recent": [1.0 if r else 0.0 for r in self.recent], "commands": json.dumps(self.commands)}
         tmp = os.path.join(self.cfg.out, "checkpoint.pt.tmp")
         torch.save(blob, tmp)
         os.replace(tmp, os.path.join(self.cfg.out, "checkpoint.pt"))
@@ -180,6 +190,8 @@ class Trainer:
         self.updates, self.episodes = int(blob["updates"]), int(blob["episodes"])
         self.wall_before = float(blob["wall"])
         self.recent.extend(bool(r) for r in blob["recent"])
+        self.commands = json.loads(blob["commands"]) if "commands" in blob else [
+            {"command": command_from_config(blob["config"]), "from_step": 0}]
 
     # --- one update -----------------------------------------------------------------------
     def collect(self):
@@ -231,6 +243,8 @@ class Trainer:
         except ImportError:
             pass
         log_path = os.path.join(cfg.out, "progress.csv")
+        if cfg.resume:
+            trim_progress(log_path, self.updates)  # rows written after the checkpoint are redone
         new_log = not os.path.exists(log_path)
         with open(log_path, "a", newline="") as f:
             writer = csv.writer(f)
@@ -280,7 +294,7 @@ class Trainer:
         if tb is not None:
             tb.close()
         self._save_checkpoint()
-        meta = {"command": " ".join(["python", "-m", "rl2.train"] + sys.argv[1:]), "seed": cfg.seed,
+        meta = {"command": self.commands[0]["command"], "commands": self.commands, "seed": cfg.seed,
                 "env_steps": self.steps, "updates": self.updates, "episodes": self.episodes,
                 "wall_s": round(self.wall_before + time.time() - self.wall_start, 1),
                 "final_stage": self.stage_names[self.stage_idx], "config": asdict(cfg)}
@@ -290,14 +304,38 @@ class Trainer:
         return meta
 
 
+def trim_progress(path: str, updates: int) -> None:
+    """Drops progress.csv rows of updates after `updates` (a run stopped after its last
+    checkpoint leaves them; the resumed run writes those updates again)."""
+    if not os.path.exists(path):
+        return
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    keep = rows[:1] + [r for r in rows[1:] if r and int(r[0]) <= updates]
+    if len(keep) != len(rows):
+        with open(path + ".tmp", "w", newline="") as f:
+            csv.writer(f).writerows(keep)
+        os.replace(path + ".tmp", path)
+
+
+def command_from_config(cfg: dict) -> str:
+    """The command line that gives this config (the flags that differ from the defaults)."""
+    parts = ["python", "-m", "rl2.train"]
+    for f in fields(TrainConfig):
+        if f.name in cfg and (cfg[f.name] != f.default or f.name == "seed") and f.name != "resume":
+            v = cfg[f.name]
+            parts += ["--" + f.name.replace("_", "-"), str(v).lower() if isinstance(v, bool) else str(v)]
+    return " ".join(parts)
+
+
 def export_checkpoint(checkpoint: str, out_dir: str) -> dict:
     """Writes model.pt + model.json from a (possibly unfinished) run's checkpoint.pt."""
     blob = torch.load(checkpoint, map_location="cpu", weights_only=True)
     model = ActorCritic(PolicyConfig())
     model.load_state_dict(blob["model"])
     cfg = blob["config"]
-    meta = {"command": f"python -m rl2.train --seed {cfg['seed']} --total-steps {cfg['total_steps']} --out {cfg['out']}",
-            "seed": cfg["seed"], "env_steps": int(blob["steps"]), "updates": int(blob["updates"]),
+    commands = json.loads(blob["commands"]) if "commands" in blob else [{"command": command_from_config(cfg), "from_step": 0}]
+    meta = {"command": commands[0]["command"], "commands": commands, "seed": cfg["seed"], "env_steps": int(blob["steps"]), "updates": int(blob["updates"]),
             "episodes": int(blob["episodes"]), "wall_s": round(float(blob["wall"]), 1),
             "stage": cfg["stages"].split(",")[int(blob["stage_idx"])], "finished": int(blob["steps"]) >= cfg["total_steps"],
             "config": cfg}
@@ -318,11 +356,13 @@ def main(argv=None) -> int:
         return 0
     cfg = parse_args(argv)
     if cfg.resume:
+        # The checkpoint's config, except the flags given on this command line.
         blob = torch.load(cfg.resume, map_location="cpu", weights_only=True)
-        saved = dict(blob["config"])
-        saved.update(total_steps=cfg.total_steps, resume=cfg.resume)
+        given = {a[2:].split("=")[0].replace("-", "_") for a in argv if a.startswith("--")}
+        saved = {k: v for k, v in blob["config"].items() if k in TrainConfig.__dataclass_fields__}
+        saved.update({k: getattr(cfg, k) for k in given | {"total_steps", "resume"}})
         cfg = TrainConfig(**saved)
-    meta = Trainer(cfg).run()
+    meta = Trainer(cfg, argv).run()
     print(json.dumps({k: meta[k] for k in ("env_steps", "updates", "episodes", "wall_s", "final_stage")}))
     return 0
 

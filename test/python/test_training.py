@@ -77,3 +77,22 @@ def test_ppo_smoke_run_improves_return(tmp_path):
     again = load(str(tmp_path / "exported" / "model.pt"))
     for a, b in zip(model.state_dict().values(), again.state_dict().values()):
         torch.testing.assert_close(a, b)
+
+
+def test_resume_overrides_given_flags_and_records_every_command(tmp_path):
+    import json
+    from rl2.train import main
+    out = tmp_path / "run"
+    base = ["--stages", "trivial", "--worlds", "1", "--out", str(out), "--progress", "false", "--seed", "5"]
+    assert main(["--total-steps", "2048"] + base) == 0
+    rows_before = list(csv.reader(open(out / "progress.csv")))
+    # a stale row, as a run stopped after its last checkpoint leaves it
+    with open(out / "progress.csv", "a") as f:
+        f.write(",".join(["99"] + rows_before[-1][1:]) + "\n")
+    assert main(["--resume", str(out / "checkpoint.pt"), "--total-steps", "4096", "--proximity-penalty", "1.5"]) == 0
+    meta = json.load(open(out / "model.json"))
+    assert meta["config"]["proximity_penalty"] == 1.5 and meta["config"]["seed"] == 5  # given flag wins, rest kept
+    assert [c["from_step"] for c in meta["commands"]] == [0, 2048]
+    assert "--proximity-penalty 1.5" in meta["commands"][1]["command"] and "--seed 5" in meta["command"]
+    updates = [int(r[0]) for r in list(csv.reader(open(out / "progress.csv")))[1:]]
+    assert updates == sorted(set(updates)) and 99 not in updates
