@@ -130,11 +130,15 @@ class PfLocalization:
 def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable[[], object],
                 nav_settings: Optional[NavigatorSettings] = None, localization: str = "truth",
                 recovery: str = "none", kidnap: Optional[Tuple[float, float, float]] = None,
-                lost_distance: float = 3.0, lost_time: float = 10.0) -> EpisodeResult:
+                lost_distance: float = 3.0, lost_time: float = 10.0,
+                trace: Optional[list] = None) -> EpisodeResult:
     """One episode. localization "truth" (ground truth, the default) or "pf" (the particle
     filter in the loop, judged by the mode switcher); recovery rotate | rl2 | none when
     the switcher says localization is doubtful; kidnap = (time [s], dx, dy): at that time
-    the localizer is told, with confidence, that the robot is (dx, dy) from where it is."""
+    the localizer is told, with confidence, that the robot is (dx, dy) from where it is.
+    trace (pf only): a list that gets one row per localizer update, (t, odom x, y, yaw,
+    estimate x, y, yaw, cov_xx, cov_yy, match score, true x, y): what the mode switcher saw
+    and the truth (rl2.lost_roc replays it)."""
     if localization not in ("truth", "pf"):
         raise ValueError(f"localization must be truth or pf, got {localization!r}")
     if task.name == "open_crossing":
@@ -171,6 +175,10 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                 loc.restart(_free_offset(grid, truth, kidnap[1], kidnap[2]), odom, 0.1, 0.05)
             if loc.update(odom, world.scans[0]):
                 cov = loc.pf.covariance
+                if trace is not None:
+                    m = loc.pf.mean
+                    trace.append((t, *odom[:3], m[0], m[1], m[2], cov[0, 0], cov[1, 1], loc.pf.match_score,
+                                  truth[0], truth[1]))
                 if switcher.update(t, tuple(odom), tuple(loc.pf.mean), cov[0, 0], cov[1, 1], loc.pf.match_score):
                     if switcher.mode == ModeSwitcher.RECOVERY:
                         recoveries += 1

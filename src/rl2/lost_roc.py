@@ -1,0 +1,136 @@
+"""How well the mode switcher detects a lost localizer: ground truth, replay, ROC.
+
+An episode's trace is what the switcher saw at every localizer update plus the truth (rows
+of rl2.evaluation.run_episode(..., trace=[]): t, odom pose, estimate, cov_xx, cov_yy,
+match score, true x, y). With recovery "none" the switcher does not change what the robot
+does, so one recorded episode can be replayed through switchers with any thresholds.
+
+Ground truth (the paper's lost definition): the estimate is more than `distance` (3 m)
+from the truth for all of `duration` (10 s). The episode is *lost* at t_lost, the end of
+the first such stretch, which began at t_onset = t_lost - duration.
+
+Per episode, the detector's alarms are its switches to recovery:
+- lost episode, detected: an alarm at t_onset - early <= t_alarm <= t_lost (it may fire a
+  little before the error passes 3 m: a filter that locks onto the wrong place jumps);
+  latency: the first such t_alarm - t_onset;
+- lost episode, missed: no alarm in that window (none, only earlier or only later);
+- not-lost episode, false alarm: any alarm.
+The ROC sweeps one threshold with the other signal off, and reports the combined
+operating point (both signals, the configured thresholds).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from rl2.mode_switcher import ModeSwitcher, SwitcherSettings
+
+COLUMNS = ("t", "odom_x", "odom_y", "odom_yaw", "x", "y", "yaw", "cov_xx", "cov_yy", "match", "true_x", "true_y")
+
+
+def as_array(trace: Sequence[Sequence[float]]) -> np.ndarray:
+    a = np.asarray(trace, dtype=float).reshape(-1, len(COLUMNS))
+    if not np.all(np.isfinite(a)):
+        raise ValueError("lost_roc: trace has non-finite values")
+    if len(a) > 1 and np.any(np.diff(a[:, 0]) < 0):
+        raise ValueError("lost_roc: trace times must not decrease")
+    return a
+
+
+def lost_time(trace: np.ndarray, distance: float = 3.0, duration: float = 10.0) -> Optional[float]:
+    """t_lost: when the error has been above `distance` at every update for `duration`
+    seconds (None if never). Updates are the only samples: a stretch starts at its first
+    update above the distance and is broken by any update at or below it."""
+    err = np.hypot(trace[:, 4] - trace[:, 10], trace[:, 5] - trace[:, 11])
+    since = None
+    for t, e in zip(trace[:, 0], err):
+        if e > distance:
+            since = t if since is None else since
+            if t - since >= duration:
+                return float(since + duration)
+        else:
+            since = None
+    return None
+
+
+def alarms(trace: np.ndarray, settings: SwitcherSettings) -> List[float]:
+    """The times a ModeSwitcher with these settings enters recovery on this trace."""
+    sw = ModeSwitcher(replace(settings))
+    out = []
+    for r in trace:
+        if sw.update(r[0], (r[1], r[2], r[3]), (r[4], r[5], r[6]), r[7], r[8], r[9]) and sw.mode == sw.RECOVERY:
+            out.append(float(r[0]))
+    return out
+
+
+@dataclass
+class Point:
+    """One detector operating point over a set of episodes."""
+    label: str
+    eta: float
+    eta_c: float
+    lost: int              # episodes that got lost (ground truth)
+    detected: int          # of those, alarmed in [t_onset - early, t_lost]
+    not_lost: int
+    false_alarms: int      # not-lost episodes with an alarm
+    latency: float         # [s] median t_alarm - t_onset over detected episodes (nan if none)
+
+    @property
+    def tpr(self) -> float:
+        return self.detected / self.lost if self.lost else float("nan")
+
+    @property
+    def fpr(self) -> float:
+        return self.false_alarms / self.not_lost if self.not_lost else float("nan")
+
+
+def operating_point(traces: List[np.ndarray], settings: SwitcherSettings, label: str = "",
+                    distance: float = 3.0, duration: float = 10.0, early: float = 10.0) -> Point:
+    lost = detected = not_lost = false_alarms = 0
+    lat = []
+    for tr in traces:
+        t_lost = lost_time(tr, distance, duration)
+        ts = alarms(tr, settings)
+        if t_lost is None:
+            not_lost += 1
+            false_alarms += bool(ts)
+            continue
+        lost += 1
+        onset = t_lost - duration
+        hits = [t for t in ts if onset - early <= t <= t_lost]
+        if hits:
+            detected += 1
+            lat.append(hits[0] - onset)
+    return Point(label, settings.eta, settings.eta_c, lost, detected, not_lost, false_alarms,
+                 float(np.median(lat)) if lat else float("nan"))
+
+
+OFF = 1e9  # a threshold that never fires
+
+
+def roc(traces: List[np.ndarray], base: Optional[SwitcherSettings] = None,
+        etas: Sequence[float] = (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 10.0),
+        eta_cs: Sequence[float] = (0.01, 0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2), **kw) -> Dict[str, List[Point]]:
+    """{"deviation": points sweeping eta (covariance off), "covariance": sweeping eta_c
+    (deviation off), "combined": [the base settings]}. eta_rc stays below eta_c."""
+    base = base or SwitcherSettings()
+    out: Dict[str, List[Point]] = {"deviation": [], "covariance": [], "combined": []}
+    for eta in etas:
+        out["deviation"].append(operating_point(traces, replace(base, eta=eta, eta_c=OFF), f"eta={eta:g}", **kw))
+    for eta_c in eta_cs:
+        s = replace(base, eta=OFF, eta_c=eta_c, eta_rc=min(base.eta_rc, 0.4 * eta_c))
+        out["covariance"].append(operating_point(traces, s, f"eta_c={eta_c:g}", **kw))
+    out["combined"].append(operating_point(traces, base, f"eta={base.eta:g}, eta_c={base.eta_c:g}", **kw))
+    return out
+
+
+def auc(points: List[Point]) -> float:
+    """Area under the ROC polyline through (0, 0), the points and (1, 1)."""
+    xy = sorted({(0.0, 0.0), (1.0, 1.0)} | {(p.fpr, p.tpr) for p in points
+                                             if math.isfinite(p.fpr) and math.isfinite(p.tpr)})
+    xs, ys = zip(*xy)
+    return float(np.trapz(ys, xs))

@@ -1,0 +1,87 @@
+"""rl2.lost_roc: ground-truth lost time, switcher replay and ROC on synthetic traces."""
+
+import numpy as np
+import pytest
+
+from rl2.lost_roc import alarms, as_array, auc, lost_time, operating_point, roc
+from rl2.mode_switcher import SwitcherSettings
+
+
+def make_trace(T=60.0, dt=0.5, jump_at=None, jump=(5.0, 0.0), cov=0.02, cov_rise_at=None, match=0.8):
+    """Robot driving +x at 0.5 m/s; perfect odometry; the estimate equals the truth until
+    jump_at, then is offset by `jump` (the truth keeps going)."""
+    rows = []
+    for t in np.arange(0.0, T, dt):
+        x = 0.5 * t
+        ex, ey = x, 0.0
+        if jump_at is not None and t >= jump_at:
+            ex, ey = x + jump[0], jump[1]
+        c = cov if cov_rise_at is None or t < cov_rise_at else 0.5
+        rows.append((t, x, 0.0, 0.0, ex, ey, 0.0, c / 2, c / 2, match, x, 0.0))
+    return as_array(rows)
+
+
+def test_lost_time_is_end_of_first_stretch_beyond_distance():
+    assert lost_time(make_trace()) is None
+    tr = make_trace(jump_at=20.0)
+    assert lost_time(tr) == pytest.approx(30.0)
+    # a 2 m offset is never lost; one good update breaks a stretch
+    assert lost_time(make_trace(jump_at=20.0, jump=(2.0, 0.0))) is None
+    tr2 = tr.copy()
+    k = int(np.searchsorted(tr2[:, 0], 25.0))
+    tr2[k, 4:6] = tr2[k, 10:12]
+    assert lost_time(tr2) == pytest.approx(35.5)
+
+
+def test_replay_detects_a_jump_and_a_covariance_rise():
+    s = SwitcherSettings()
+    a = alarms(make_trace(jump_at=20.0), s)
+    assert a and 20.0 <= a[0] <= 21.0  # deviation 5 m > eta 3, after the 0.5 s hold
+    assert alarms(make_trace(), s) == []
+    a2 = alarms(make_trace(cov_rise_at=10.0), s)
+    assert a2 and 10.0 <= a2[0] <= 11.0
+    assert alarms(make_trace(cov_rise_at=10.0), SwitcherSettings(eta_c=1.0, eta_rc=0.08)) == []
+
+
+def test_operating_point_counts_detections_false_alarms_and_latency():
+    traces = [make_trace(jump_at=20.0), make_trace(jump_at=15.0), make_trace(), make_trace(cov_rise_at=30.0)]
+    p = operating_point(traces, SwitcherSettings())
+    assert (p.lost, p.detected, p.not_lost, p.false_alarms) == (2, 2, 2, 1)
+    assert p.tpr == 1.0 and p.fpr == 0.5
+    assert 0.0 <= p.latency <= 1.0
+    # deviation alone: no false alarm from the covariance rise; too high a threshold misses
+    curves = roc(traces, etas=(3.0, 10.0), eta_cs=(0.2, 1.0))
+    dev = {q.eta: q for q in curves["deviation"]}
+    assert dev[3.0].tpr == 1.0 and dev[3.0].fpr == 0.0
+    assert dev[10.0].tpr == 0.0
+    cov = {q.eta_c: q for q in curves["covariance"]}
+    assert cov[0.2].fpr == 0.5 and cov[0.2].tpr == 0.0 and cov[1.0].fpr == 0.0
+    assert auc(curves["deviation"]) == pytest.approx(1.0)
+
+
+def test_late_alarm_is_a_miss():
+    # the estimate jumps 5 m at t=20 (lost at 30) and the covariance then grows slowly:
+    # a covariance detector at 0.15 fires before the lost time, one at 0.4 only after it
+    rows = []
+    for t in np.arange(0.0, 80.0, 0.5):
+        off = 5.0 if t >= 20.0 else 0.0
+        c = 0.02 + 0.02 * max(0.0, t - 20.0)
+        rows.append((t, 0.5 * t, 0.0, 0.0, 0.5 * t + off, 0.0, 0.0, c / 2, c / 2, 0.8, 0.5 * t, 0.0))
+    tr = as_array(rows)
+    assert lost_time(tr) == pytest.approx(30.0)
+    early = operating_point([tr], SwitcherSettings(eta=1e9, eta_c=0.15))
+    assert early.detected == 1 and 6.0 <= early.latency <= 8.5
+    late = operating_point([tr], SwitcherSettings(eta=1e9, eta_c=0.4))
+    assert alarms(tr, SwitcherSettings(eta=1e9, eta_c=0.4))  # it does fire, at ~40 s
+    assert late.lost == 1 and late.detected == 0
+
+
+def test_bad_traces_are_rejected():
+    with pytest.raises(ValueError):
+        as_array([(0.0,) * 11])
+    tr = make_trace()
+    tr[3, 4] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        as_array(tr)
+    with pytest.raises(ValueError, match="decrease"):
+        as_array(make_trace()[::-1])

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Turns a finished training run into the committed model under models/ppo:
+#   model.pt + model.json (from the run), progress.csv, the held-out evaluation against DWA
+#   (eval.json, summary recorded in model.json under "evaluation") and the small
+#   deterministic regression set that test/python/test_model.py replays.
+#
+#   tools/finalize_model.sh RUN_DIR DWA_JSON [EPISODES]
+#
+# RUN_DIR holds model.pt/model.json/progress.csv written by `python -m rl2.train`;
+# DWA_JSON is `scripts/evaluate_planner --planners dwa --episodes N --out DWA_JSON` (DWA does
+# not depend on the model, so it is run once). Needs the workspace sourced.
+set -euo pipefail
+RUN="${1:?run dir}"
+DWA="${2:?DWA evaluation JSON}"
+EPISODES="${3:-200}"
+REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+OUT="$REPO/models/ppo"
+PY="${PYTHON:-python3}"
+export OPENBLAS_NUM_THREADS=1
+
+[ -f "$RUN/model.pt" ] || { echo "no $RUN/model.pt (is the run finished? else: python -m rl2.train --export $RUN/checkpoint.pt $RUN)" >&2; exit 2; }
+mkdir -p "$OUT"
+cp "$RUN/model.pt" "$RUN/model.json" "$RUN/progress.csv" "$OUT/"
+cd "$REPO"
+"$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl --episodes "$EPISODES" --jobs 2 \
+    --merge "$DWA" --out models/ppo/eval.json --record-in models/ppo/model.json
+"$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl --tasks open_crossing,supermarket \
+    --episodes 5 --jobs 2 --out models/ppo/regression.json
