@@ -261,7 +261,8 @@ def _rl2_target(task: Task, grid, planner):
 
 
 def summarize(results: List[EpisodeResult]) -> Dict[str, Dict[str, Dict[str, float]]]:
-    """{task: {planner: {episodes, success, collision, frozen, aborted, timeout, speed}}}."""
+    """{task: {planner: {episodes, success, collision, frozen, lost, wrong_place, aborted,
+    timeout, speed, collision_by_pedestrian, relocalized, relocalized_after, recoveries}}}."""
     out: Dict[str, Dict[str, Dict[str, float]]] = {}
     for r in results:
         out.setdefault(r.task, {}).setdefault(r.planner, {"_list": []})["_list"].append(r)
@@ -273,6 +274,11 @@ def summarize(results: List[EpisodeResult]) -> Dict[str, Dict[str, Dict[str, flo
             for k in ("success", "collision", "frozen", "lost", "wrong_place", "aborted", "timeout"):
                 d[k] = sum(r.outcome == k for r in rs) / n
             d["collision_by_pedestrian"] = sum(r.outcome == "collision" and not r.by_robot for r in rs) / n
+            # kidnapped episodes: re-localized (error < 0.5 m back in normal mode) and how fast
+            back = [r.relocalized_after for r in rs if r.relocalized_after >= 0]
+            d["relocalized"] = len(back) / n
+            d["relocalized_after"] = float(np.median(back)) if back else float("nan")
+            d["recoveries"] = float(np.mean([r.recoveries for r in rs]))
             ok = [r.speed for r in rs if r.outcome == "success"]
             d["speed"] = float(np.mean(ok)) if ok else float("nan")
     return out

@@ -73,3 +73,5 @@ def test_kidnapped_localizer_is_lost_without_recovery_and_restarted_with_it():
     back = run_episode(task, EVAL_SEED_BASE, "dwa", dwa, localization="pf", recovery="rotate", kidnap=(5.0, 4.0, 0.0))
     assert back.recoveries >= 1 and 0 <= back.relocalized_after < 15.0
     assert back.outcome == "success"
+    d = summarize([lost, back])["supermarket"]["dwa"]
+    assert d["relocalized"] == 0.5 and d["relocalized_after"] == back.relocalized_after and d["lost"] == 0.5
