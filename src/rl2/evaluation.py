@@ -134,7 +134,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                 trace: Optional[list] = None) -> EpisodeResult:
     """One episode. localization "truth" (ground truth, the default) or "pf" (the particle
     filter in the loop, judged by the mode switcher); recovery rotate | rl2 | none when
-    the switcher says localization is doubtful; kidnap = (time [s], dx, dy): at that time
+    the switcher says localization is doubtful ("rl2:minmax", "rl2:none", "rl2:nocritic":
+    the selector's critic normalization, or no critic term, for ablations); kidnap = (time [s], dx, dy): at that time
     the localizer is told, with confidence, that the robot is (dx, dy) from where it is.
     trace (pf only): a list that gets one row per localizer update, (t, odom x, y, yaw,
     estimate x, y, yaw, cov_xx, cov_yy, match score, true x, y): what the mode switcher saw
@@ -147,12 +148,15 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     else:
         grid, flows, start, goal, settings = _scenario_episode(task, seed)
     world = _core.World(grid, settings, flows, task.pedestrians, np.array([start], dtype=float), seed)
+    recovery, _, variant = recovery.partition(":")
+    if variant and recovery != "rl2":
+        raise ValueError(f"recovery {recovery}:{variant}: only rl2 has variants")
     ns = nav_settings or NavigatorSettings()
     ns = NavigatorSettings(**{**asdict(ns), "recovery": recovery})
     planner = make_planner()
     target = None
     if recovery == "rl2":
-        target = _rl2_target(task, grid, planner)
+        target = _rl2_target(task, grid, planner, variant or "share")
     nav = Navigator(grid, ns, planner, recovery_target=target)
     nav.set_goal(goal[0], goal[1], 0.0, now=0.0)
     dt = settings.dt
@@ -246,18 +250,22 @@ def _free_offset(grid, truth, dx: float, dy: float):
     raise ValueError(f"no free spot {r:.1f} m from ({truth[0]:.1f}, {truth[1]:.1f}) to kidnap the localizer to")
 
 
-def _rl2_target(task: Task, grid, planner):
+def _rl2_target(task: Task, grid, planner, variant: str = "share"):
     """The (RL)^2 recovery target for a scenario map: its cached recovery points and the
-    planner's critic (the RL planner's policy; without one, the critic term is zero)."""
+    planner's critic (the RL planner's policy; without one, the critic term is zero).
+    variant: the critic normalization (share | minmax | none) or nocritic (w_rl = 0)."""
     from rl2.recovery_points import load_settings as point_settings, recovery_points_for_map
-    from rl2.recovery_selector import RecoveryTargetSelector
+    from rl2.recovery_selector import NORMALIZATIONS, RecoveryTargetSelector, SelectorSettings
+    if variant not in NORMALIZATIONS + ("nocritic",):
+        raise ValueError(f"recovery rl2:{variant}: use one of {NORMALIZATIONS + ('nocritic',)}")
+    settings = SelectorSettings(w_rl=0.0) if variant == "nocritic" else SelectorSettings(normalization=variant)
     from rl2.scenario import load_scenario as _load
     if task.name == "open_crossing":
         raise ValueError("recovery rl2 needs a scenario map (its recovery points)")
     rp = recovery_points_for_map(_load(task.name).map_yaml, point_settings())
     policy = getattr(planner, "policy", None)
     score = policy.score_goals if policy is not None else (lambda g, v: np.zeros(len(g)))
-    return RecoveryTargetSelector(rp.points, rp.weights, score)
+    return RecoveryTargetSelector(rp.points, rp.weights, score, settings)
 
 
 def summarize(results: List[EpisodeResult]) -> Dict[str, Dict[str, Dict[str, float]]]:
