@@ -28,6 +28,7 @@ import numpy as np
 
 from rl2 import _core
 from rl2.crowd_env import make_arena
+from rl2.metrics import HeldFor
 from rl2.mode_switcher import ModeSwitcher, compose, inverse
 from rl2.navigator import DwaLocalPlanner, Navigator, NavigatorSettings, Observation, Status
 from rl2.sampling import sample_points
@@ -161,7 +162,9 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     nav.set_goal(goal[0], goal[1], 0.0, now=0.0)
     dt = settings.dt
     steps_per_cycle = max(1, round(1.0 / (ns.controller_frequency * dt)))
-    t, length, slow_since, far_since = 0.0, 0.0, 0.0, None
+    t, length = 0.0, 0.0
+    frozen, lost = HeldFor(task.dt_frozen), HeldFor(lost_time)
+    frozen.update(0.0, True)  # the robot starts at rest
     cmd = np.zeros((1, 2))
     outcome, hit, by_robot = "timeout", "", False
     lidar = settings.lidar
@@ -190,8 +193,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                             loc.restart(switcher.restart_pose, odom, 0.5, 0.3)
             pose = loc.pose(odom)
             err = math.hypot(pose[0] - truth[0], pose[1] - truth[1])
-            far_since = (far_since if far_since is not None else t) if err > lost_distance else None
-            if far_since is not None and t - far_since >= lost_time:
+            if lost.update(t, err > lost_distance):
                 outcome = "lost"
                 break
             if kidnapped and relocalized_at is None and err < 0.5 and switcher.mode == ModeSwitcher.NORMAL:
@@ -225,11 +227,10 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
             if cols:
                 outcome, hit, by_robot, collided = "collision", cols[0]["kind"], bool(cols[0]["by_robot"]), True
                 break
-            if world.velocities[0][0] >= task.v_frozen:
-                slow_since = t
+            is_frozen = frozen.update(t, world.velocities[0][0] < task.v_frozen)
         if collided:
             break
-        if t - slow_since >= task.dt_frozen:
+        if is_frozen:
             outcome = "frozen"
             break
     return EpisodeResult(task.name, planner_name, seed, outcome, round(t, 2), round(length, 3),

@@ -27,6 +27,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from rl2.metrics import HeldFor
 from rl2.mode_switcher import ModeSwitcher, SwitcherSettings
 
 COLUMNS = ("t", "odom_x", "odom_y", "odom_yaw", "x", "y", "yaw", "cov_xx", "cov_yy", "match", "true_x", "true_y")
@@ -46,14 +47,10 @@ def lost_time(trace: np.ndarray, distance: float = 3.0, duration: float = 10.0) 
     seconds (None if never). Updates are the only samples: a stretch starts at its first
     update above the distance and is broken by any update at or below it."""
     err = np.hypot(trace[:, 4] - trace[:, 10], trace[:, 5] - trace[:, 11])
-    since = None
+    held = HeldFor(duration)
     for t, e in zip(trace[:, 0], err):
-        if e > distance:
-            since = t if since is None else since
-            if t - since >= duration:
-                return float(since + duration)
-        else:
-            since = None
+        if held.update(t, e > distance):
+            return float(held.since + duration)
     return None
 
 

@@ -1,0 +1,52 @@
+"""rl2.metrics: the paper's lost / frozen windows and Wilson intervals."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rl2.metrics import HeldFor, wilson
+
+
+def first_true(duration, excursion, dt=0.1, T=30.0, start=5.0):
+    """Feeds a condition that is true from `start` for `excursion` seconds (samples every
+    dt, times accumulated like the simulator's); returns when HeldFor said yes, or None."""
+    h = HeldFor(duration)
+    t = 0.0
+    while t < T:
+        if h.update(t, start - 1e-9 <= t < start + excursion - 1e-9):
+            return t
+        t += dt
+    return None
+
+
+def test_a_9_9_second_excursion_is_not_held_10_seconds_is():
+    assert first_true(10.0, 9.9) is None
+    t = first_true(10.0, 10.1)  # 10.0 s from the first to the last sample of the stretch
+    assert t is not None and t == pytest.approx(15.0)
+    assert first_true(10.0, 25.0) == pytest.approx(15.0)
+
+
+def test_interruption_restarts_the_window():
+    h = HeldFor(2.0)
+    assert not any(h.update(t, True) for t in (0.0, 1.0))
+    assert not h.update(1.5, False)
+    assert not h.update(2.0, True) and not h.update(3.5, True)
+    assert h.update(4.0, True)
+    with pytest.raises(ValueError):
+        HeldFor(float("nan"))
+
+
+def test_wilson_interval_reference_values():
+    lo, hi = wilson(8, 10)
+    # textbook value for 8/10 at 95 %: (0.490, 0.943)
+    assert lo == pytest.approx(0.4902, abs=1e-3) and hi == pytest.approx(0.9433, abs=1e-3)
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == 1.0
+    assert all(math.isnan(v) for v in wilson(0, 0))
+    # it contains p and shrinks with n
+    for n in (10, 100, 1000):
+        lo, hi = wilson(n // 2, n)
+        assert lo < 0.5 < hi
+    assert np.diff([wilson(n // 2, n)[1] - wilson(n // 2, n)[0] for n in (10, 100, 1000)]).max() < 0
+    with pytest.raises(ValueError):
+        wilson(11, 10)
