@@ -132,7 +132,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                 nav_settings: Optional[NavigatorSettings] = None, localization: str = "truth",
                 recovery: str = "none", kidnap: Optional[Tuple[float, float, float]] = None,
                 lost_distance: float = 3.0, lost_time: float = 10.0,
-                trace: Optional[list] = None) -> EpisodeResult:
+                trace: Optional[list] = None, trajectory: Optional[list] = None) -> EpisodeResult:
     """One episode. localization "truth" (ground truth, the default) or "pf" (the particle
     filter in the loop, judged by the mode switcher); recovery rotate | rl2 | none when
     the switcher says localization is doubtful ("rl2:minmax", "rl2:none", "rl2:nocritic":
@@ -140,7 +140,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     the localizer is told, with confidence, that the robot is (dx, dy) from where it is.
     trace (pf only): a list that gets one row per localizer update, (t, odom x, y, yaw,
     estimate x, y, yaw, cov_xx, cov_yy, match score, true x, y): what the mode switcher saw
-    and the truth (rl2.lost_roc replays it)."""
+    and the truth (rl2.lost_roc replays it). trajectory: a list that gets one row per
+    control cycle, (t, true x, y, estimated x, y, 1 if in recovery else 0)."""
     if localization not in ("truth", "pf"):
         raise ValueError(f"localization must be truth or pf, got {localization!r}")
     if task.name == "open_crossing":
@@ -201,6 +202,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
         else:
             pose = tuple(truth)
         doubtful = switcher is not None and switcher.mode == ModeSwitcher.RECOVERY
+        if trajectory is not None:
+            trajectory.append((t, float(truth[0]), float(truth[1]), float(pose[0]), float(pose[1]), float(doubtful)))
         vel = world.velocities[0]
         obs = Observation(pose=tuple(pose), velocity=(float(vel[0]), float(vel[1])), scan=world.scans[0],
                           angle_min=-lidar.fov / 2, angle_increment=inc, time=t, localization_doubtful=doubtful)

@@ -1,0 +1,403 @@
+"""The benchmark: the paper's table (and density sweep) for baseline, rl and rl2.
+
+    python -m rl2.bench --episodes 100 --workers 2 --out runs/bench            (the table, 100 pedestrians)
+    python -m rl2.bench --sweep --episodes 100 --workers 2 --out runs/sweep    (100/150/200/250)
+    rosrun rl2 bench ...                                                       (the same)
+
+Every episode is rl2.evaluation.run_episode — the C++ World, the particle filter and the
+mode switcher in the loop, the Navigator (costmap, Dijkstra global planner, sub-goals,
+recoveries) and the local planner — the same components the ROS graph runs. Methods:
+
+- baseline: Dijkstra + DWA, rotate in place when localization is doubtful or the robot is
+  stuck (the paper's move_base baseline);
+- rl: Dijkstra + the RL actor, no recovery (stuck: rotate in place, as move_base would);
+- rl2: Dijkstra + the RL actor + (RL)^2 recovery (critic-selected recovery points).
+
+Metrics (rl2.metrics, the paper's Table I): lost (estimate > 3.0 m from the truth for all
+of 10 s), frozen (forward speed < 0.2 m/s for all of 10 s), success (within 0.5 m of the
+goal), velocity (mean speed of the successful runs); each episode ends at its first
+outcome, with collision, wrong_place (believed arrived elsewhere), aborted and timeout as
+their own outcomes. Episodes use seeds BENCH_SEED_BASE + i, shared by all methods and
+densities. Output in --out: episodes.csv / episodes.json (one row per episode),
+trajectories.npz, summary.json (rates with Wilson 95 % intervals), table.md (the paper's
+layout), sweep.png (rates vs pedestrians, like the paper's Fig. 6) and trajectories.png
+(one example per outcome).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import platform
+import sys
+import time
+from dataclasses import dataclass
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from rl2.metrics import wilson
+
+METHODS: Dict[str, Tuple[str, str]] = {"baseline": ("dwa", "rotate"), "rl": ("rl", "none"), "rl2": ("rl", "rl2")}
+SCENARIOS = ("corridor", "supermarket", "airport")
+SWEEP = (100, 150, 200, 250)
+OUTCOMES = ("success", "lost", "frozen", "collision", "wrong_place", "aborted", "timeout")
+BENCH_SEED_BASE = 20_000_000  # training < 1e6, planner evaluation 10_000_000 + i
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One episode of the benchmark."""
+    method: str
+    scenario: str
+    pedestrians: int
+    seed: int
+    max_time: float = 240.0
+
+
+def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequence[int], episodes: int,
+          first_episode: int = 0, max_time: float = 240.0) -> List[Spec]:
+    bad = [m for m in methods if m not in METHODS]
+    if bad:
+        raise ValueError(f"unknown methods {bad} (known: {', '.join(METHODS)})")
+    bad = [s for s in scenarios if s not in SCENARIOS]
+    if bad:
+        raise ValueError(f"unknown scenarios {bad} (known: {', '.join(SCENARIOS)})")
+    if episodes <= 0 or first_episode < 0 or any(p < 0 for p in pedestrians) or not max_time > 0:
+        raise ValueError("episodes must be > 0, first_episode >= 0, pedestrians >= 0, max_time > 0")
+    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time) for p in pedestrians for s in scenarios
+            for i in range(first_episode, first_episode + episodes) for m in methods]
+
+
+_FACTORIES: Dict[str, object] = {}
+
+
+def init_worker(model: Optional[str]) -> None:
+    """Loads the planners once per worker process."""
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    from rl2.evaluation import planner_factories
+    _FACTORIES.clear()
+    _FACTORIES.update(planner_factories(model))
+
+
+def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
+    """One episode: its row (outcome and measures) and its trajectory (every
+    `trajectory_every`-th control cycle: t, true x, y, estimated x, y, in recovery)."""
+    from rl2.evaluation import Task, run_episode
+    planner, recovery = METHODS[spec.method]
+    if planner not in _FACTORIES:
+        raise RuntimeError(f"method {spec.method} needs the RL model (--model)")
+    traj: list = []
+    t0 = time.time()
+    r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time), spec.seed, planner, _FACTORIES[planner],
+                    localization="pf", recovery=recovery, trajectory=traj)
+    row = {"method": spec.method, "scenario": spec.scenario, "pedestrians": spec.pedestrians, "seed": spec.seed,
+           "outcome": r.outcome, "time": r.time, "path_length": r.path_length,
+           "speed": r.speed, "time_to_goal": r.time if r.outcome == "success" else None,
+           "collision_with": r.hit, "collision_by_robot": r.by_robot,
+           "recoveries": r.recoveries, "recovery_time": r.recovery_time, "wall_s": round(time.time() - t0, 3)}
+    tr = np.asarray(traj, dtype=np.float32).reshape(-1, 6)
+    if len(tr):
+        tr = np.concatenate([tr[::trajectory_every], tr[-1:]])
+    return row, tr
+
+
+def _run_indexed(job):
+    i, spec = job
+    row, tr = run_spec(spec)
+    return i, row, tr
+
+
+def run_process(jobs: List[Spec], workers: int, model: Optional[str], progress: bool = True):
+    """Runs the episodes on `workers` local processes; yields (index, row, trajectory)."""
+    from multiprocessing import Pool
+    bar = _bar(len(jobs), progress)
+    if workers <= 1:
+        init_worker(model)
+        for item in map(_run_indexed, enumerate(jobs)):
+            bar.update(1)
+            yield item
+    else:
+        with Pool(workers, initializer=init_worker, initargs=(model,)) as pool:
+            for item in pool.imap_unordered(_run_indexed, enumerate(jobs), chunksize=1):
+                bar.update(1)
+                yield item
+    bar.close()
+
+
+def run_ray(jobs: List[Spec], address: str, model: Optional[str], progress: bool = True, chunk: int = 4):
+    """Runs the same episodes as Ray tasks (a local instance, or a cluster at `address`);
+    the model travels through Ray's object store, so workers need no shared disk."""
+    import ray
+    ray.init(address=address or None, ignore_reinit_error=True, include_dashboard=False,
+             log_to_driver=False, runtime_env={"env_vars": {"OPENBLAS_NUM_THREADS": "1"}})
+    model_ref = ray.put(open(model, "rb").read() if model else b"")
+
+    @ray.remote(num_cpus=1)
+    def episodes(model_bytes, batch):
+        import tempfile
+        if "ready" not in _FACTORIES:
+            path = None
+            if model_bytes:
+                fd, path = tempfile.mkstemp(suffix=".pt")
+                with os.fdopen(fd, "wb") as f:
+                    f.write(model_bytes)
+            init_worker(path)
+            _FACTORIES["ready"] = True
+        return [_run_indexed(job) for job in batch]
+
+    indexed = list(enumerate(jobs))
+    pending = [episodes.remote(model_ref, indexed[k:k + chunk]) for k in range(0, len(indexed), chunk)]
+    bar = _bar(len(jobs), progress)
+    while pending:
+        done, pending = ray.wait(pending, num_returns=1)
+        for item in ray.get(done[0]):
+            bar.update(1)
+            yield item
+    bar.close()
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _bar(total: int, progress: bool):
+    if not progress:
+        return _NoBar()
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoBar()
+    return tqdm(total=total, unit="ep", smoothing=0.05)
+
+
+# ---------------------------------------------------------------- statistics and output
+
+def summarize(rows: Iterable[dict]) -> Dict[str, dict]:
+    """{"method/scenario/pedestrians": {episodes, <outcome>: {rate, lo, hi}, velocity,
+    time_to_goal, path_length, recoveries, recovery_time}} (means; velocity and time to goal
+    over successful runs)."""
+    groups: Dict[Tuple[str, str, int], List[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["method"], r["scenario"], int(r["pedestrians"])), []).append(r)
+    out = {}
+    for (m, s, p), rs in sorted(groups.items()):
+        n = len(rs)
+        d: dict = {"method": m, "scenario": s, "pedestrians": p, "episodes": n}
+        for o in OUTCOMES:
+            k = sum(r["outcome"] == o for r in rs)
+            lo, hi = wilson(k, n)
+            d[o] = {"rate": k / n, "lo": lo, "hi": hi}
+        ok = [r for r in rs if r["outcome"] == "success"]
+        d["velocity"] = float(np.mean([r["speed"] for r in ok])) if ok else float("nan")
+        d["time_to_goal"] = float(np.mean([r["time"] for r in ok])) if ok else float("nan")
+        d["path_length"] = float(np.mean([r["path_length"] for r in rs]))
+        d["recoveries"] = float(np.mean([r["recoveries"] for r in rs]))
+        d["recovery_time"] = float(np.mean([r["recovery_time"] for r in rs]))
+        out[f"{m}/{s}/{p}"] = d
+    return out
+
+
+def _pct(c: dict) -> str:
+    return f"{100 * c['rate']:.0f} ({100 * c['lo']:.0f}–{100 * c['hi']:.0f})"
+
+
+def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
+    """The paper's layout: rows = methods, column groups = scenarios, each with Lost /
+    Frozen / Success [%] / Velocity [m/s] plus Collision / Timeout [%]; percentages with
+    their Wilson 95 % interval."""
+    cells = [d for d in summary.values() if d["pedestrians"] == pedestrians]
+    if not cells:
+        raise ValueError(f"no results at {pedestrians} pedestrians")
+    scen = [s for s in SCENARIOS if any(d["scenario"] == s for d in cells)]
+    meth = [m for m in METHODS if any(d["method"] == m for d in cells)]
+    cols = ("Lost", "Frozen", "Success", "Velocity", "Collision", "Timeout")
+    head1 = "| method | " + " | ".join(f"{s} {c}" for s in scen for c in cols) + " |"
+    head2 = "|---|" + "---|" * (len(scen) * len(cols))
+    lines = [head1, head2]
+    by = {(d["method"], d["scenario"]): d for d in cells}
+    for m in meth:
+        vals = []
+        for s in scen:
+            d = by.get((m, s))
+            if d is None:
+                vals += ["–"] * len(cols)
+                continue
+            v = d["velocity"]
+            vals += [_pct(d["lost"]), _pct(d["frozen"]), _pct(d["success"]),
+                     f"{v:.2f}" if math.isfinite(v) else "–", _pct(d["collision"]), _pct(d["timeout"])]
+        lines.append(f"| {m} | " + " | ".join(vals) + " |")
+    n = sorted({d["episodes"] for d in cells})
+    lines.append("")
+    lines.append(f"{pedestrians} pedestrians, {'/'.join(map(str, n))} episodes per cell; rates in %, "
+                 "Wilson 95 % interval in parentheses; velocity = mean speed of successful runs.")
+    return "\n".join(lines) + "\n"
+
+
+def write_outputs(out_dir: str, rows: List[dict], trajectories: List[np.ndarray], meta: dict) -> Dict[str, dict]:
+    os.makedirs(out_dir, exist_ok=True)
+    keys = list(rows[0])
+    with open(os.path.join(out_dir, "episodes.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    with open(os.path.join(out_dir, "episodes.json"), "w") as f:
+        json.dump({"meta": meta, "episodes": rows}, f, indent=1)
+    np.savez_compressed(os.path.join(out_dir, "trajectories.npz"),
+                        **{f"ep_{i}": t for i, t in enumerate(trajectories)})
+    summary = summarize(rows)
+    with open(os.path.join(out_dir, "summary.json"), "w") as f:
+        json.dump({"meta": meta, "cells": summary}, f, indent=1)
+    peds = sorted({r["pedestrians"] for r in rows})
+    with open(os.path.join(out_dir, "table.md"), "w") as f:
+        for p in peds:
+            f.write(markdown_table(summary, p) + "\n")
+    plot_sweep(summary, os.path.join(out_dir, "sweep.png"))
+    plot_trajectories(rows, trajectories, os.path.join(out_dir, "trajectories.png"))
+    return summary
+
+
+def plot_sweep(summary: Dict[str, dict], path: str) -> None:
+    """Lost / frozen / success [%] and velocity vs pedestrians, one column per scenario."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cells = list(summary.values())
+    scen = [s for s in SCENARIOS if any(d["scenario"] == s for d in cells)]
+    meth = [m for m in METHODS if any(d["method"] == m for d in cells)]
+    rows = ("lost", "frozen", "success", "velocity")
+    fig, axes = plt.subplots(len(rows), len(scen), figsize=(3.4 * len(scen), 2.3 * len(rows)), squeeze=False)
+    for j, s in enumerate(scen):
+        for i, k in enumerate(rows):
+            ax = axes[i][j]
+            for m in meth:
+                ds = sorted((d for d in cells if d["scenario"] == s and d["method"] == m), key=lambda d: d["pedestrians"])
+                x = [d["pedestrians"] for d in ds]
+                if k == "velocity":
+                    ax.plot(x, [d["velocity"] for d in ds], "o-", label=m)
+                else:
+                    y = np.array([100 * d[k]["rate"] for d in ds])
+                    err = np.array([[100 * (d[k]["rate"] - d[k]["lo"]) for d in ds],
+                                    [100 * (d[k]["hi"] - d[k]["rate"]) for d in ds]])
+                    ax.errorbar(x, y, yerr=err, fmt="o-", capsize=3, label=m)
+            if i == 0:
+                ax.set_title(s)
+            if j == 0:
+                ax.set_ylabel("velocity [m/s]" if k == "velocity" else f"{k} [%]")
+            if i == len(rows) - 1:
+                ax.set_xlabel("pedestrians")
+            ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: str) -> None:
+    """One example episode per outcome that occurred (the first in run order), on its map:
+    true path (solid), the localizer's estimate (dashed), recovery stretches in red."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from rl2.scenario import load_scenario
+    examples = []
+    for o in OUTCOMES:
+        for r, tr in zip(rows, trajectories):
+            if r["outcome"] == o and len(tr) > 1:
+                examples.append((r, tr))
+                break
+    if not examples:
+        return
+    fig, axes = plt.subplots(1, len(examples), figsize=(4.2 * len(examples), 3.6), squeeze=False)
+    maps = {}
+    for ax, (r, tr) in zip(axes[0], examples):
+        if r["scenario"] not in maps:
+            g = load_scenario(r["scenario"]).grid
+            img = np.asarray(g.data, dtype=float).reshape(g.height, g.width)
+            ox, oy = g.origin[0], g.origin[1]
+            maps[r["scenario"]] = (img, (ox, ox + g.width * g.resolution, oy, oy + g.height * g.resolution))
+        img, ext = maps[r["scenario"]]
+        ax.imshow(img > 50, cmap="Greys", origin="lower", extent=ext, interpolation="nearest")
+        ax.plot(tr[:, 1], tr[:, 2], "-", color="tab:blue", lw=1.5, label="true")
+        ax.plot(tr[:, 3], tr[:, 4], "--", color="tab:orange", lw=1.0, label="estimate")
+        rec = tr[:, 5] > 0.5
+        if rec.any():
+            ax.plot(tr[rec, 1], tr[rec, 2], ".", color="red", ms=3, label="in recovery")
+        ax.plot(tr[0, 1], tr[0, 2], "go", ms=6)
+        ax.set_title(f"{r['outcome']}: {r['method']}, {r['scenario']} ({r['pedestrians']} ped.), seed {r['seed']}",
+                     fontsize=8)
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=7)
+    axes[0][0].legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------- command line
+
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--methods", default="baseline,rl,rl2", help="comma-separated: baseline, rl, rl2")
+    ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--pedestrians", default="100", help="comma-separated pedestrian counts")
+    ap.add_argument("--sweep", action="store_true", help="pedestrians 100,150,200,250")
+    ap.add_argument("--episodes", type=int, default=100, help="per method, scenario and density")
+    ap.add_argument("--first-episode", type=int, default=0)
+    ap.add_argument("--max-time", type=float, default=240.0, help="[s] per episode, then timeout")
+    ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")
+    ap.add_argument("--workers", type=int, default=2, help="local worker processes")
+    ap.add_argument("--executor", default="process", choices=("process", "ray"))
+    ap.add_argument("--ray-address", default="", help="Ray cluster address (empty: start a local instance)")
+    ap.add_argument("--out", default="runs/bench")
+    ap.add_argument("--progress", default="true", help="tqdm progress bar (true/false)")
+    a = ap.parse_args(argv)
+    try:
+        peds = list(SWEEP) if a.sweep else [int(p) for p in a.pedestrians.split(",") if p]
+    except ValueError:
+        ap.error(f"--pedestrians wants comma-separated integers, got {a.pedestrians!r}")
+    methods = [m for m in a.methods.split(",") if m]
+    try:
+        jobs = specs(methods, [s for s in a.scenarios.split(",") if s], peds, a.episodes, a.first_episode, a.max_time)
+    except ValueError as e:
+        ap.error(str(e))
+    if a.workers < 1:
+        ap.error("--workers must be >= 1")
+    model = a.model
+    if not model and any(METHODS[m][0] == "rl" for m in methods):
+        from rl2.rl_planner import DEFAULT_MODEL
+        model = DEFAULT_MODEL
+    if model and not os.path.isfile(model):
+        ap.error(f"model file {model} not found")
+    progress = a.progress.lower() in ("1", "true", "yes")
+    t0 = time.time()
+    results = [None] * len(jobs)
+    it = run_ray(jobs, a.ray_address, model or None, progress) if a.executor == "ray" else \
+        run_process(jobs, a.workers, model or None, progress)
+    for i, row, tr in it:
+        results[i] = (row, tr)
+    wall = time.time() - t0
+    rows = [r for r, _ in results]
+    trajs = [t for _, t in results]
+    meta = {"command": "python -m rl2.bench " + " ".join(sys.argv[1:] if argv is None else argv),
+            "model": model, "seeds": f"{BENCH_SEED_BASE + a.first_episode}..{BENCH_SEED_BASE + a.first_episode + a.episodes - 1}",
+            "episodes": len(jobs), "wall_s": round(wall, 1), "episodes_per_s": round(len(jobs) / wall, 3),
+            "executor": a.executor, "workers": a.workers, "cpus": os.cpu_count(),
+            "machine": platform.machine(), "python": platform.python_version()}
+    write_outputs(a.out, rows, trajs, meta)
+    with open(os.path.join(a.out, "table.md")) as f:
+        print(f.read())
+    print(f"{len(jobs)} episodes in {wall:.0f} s: {len(jobs) / wall:.2f} episodes/s "
+          f"({a.executor}, {a.workers if a.executor == 'process' else 'ray'} workers); results in {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

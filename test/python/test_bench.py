@@ -1,0 +1,98 @@
+"""rl2.bench: episode specs, determinism, statistics, the table and the plots from a tiny run."""
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from rl2 import bench
+from rl2.bench import BENCH_SEED_BASE, Spec, init_worker, markdown_table, run_spec, specs, summarize
+
+
+def test_specs_share_seeds_across_methods_and_densities_and_reject_bad_input():
+    js = specs(["baseline", "rl2"], ["corridor", "airport"], [100, 150], 3)
+    assert len(js) == 2 * 2 * 2 * 3
+    seeds = {(j.method, j.scenario, j.pedestrians): [] for j in js}
+    for j in js:
+        seeds[(j.method, j.scenario, j.pedestrians)].append(j.seed)
+    assert all(v == [BENCH_SEED_BASE, BENCH_SEED_BASE + 1, BENCH_SEED_BASE + 2] for v in seeds.values())
+    with pytest.raises(ValueError, match="unknown methods"):
+        specs(["dwa"], ["corridor"], [100], 1)
+    with pytest.raises(ValueError, match="unknown scenarios"):
+        specs(["rl"], ["mall"], [100], 1)
+    with pytest.raises(ValueError):
+        specs(["rl"], ["corridor"], [100], 0)
+
+
+def test_same_seed_same_outcome_same_path():
+    init_worker(None)
+    spec = Spec("baseline", "supermarket", 20, BENCH_SEED_BASE + 3, 20.0)
+    a, ta = run_spec(spec)
+    b, tb = run_spec(spec)
+    a.pop("wall_s"), b.pop("wall_s")
+    assert a == b
+    assert ta.shape == tb.shape and len(ta) >= 10 and np.array_equal(ta, tb)
+    assert a["path_length"] > 1.0  # it drove
+    # another seed is another episode
+    c, tc = run_spec(Spec("baseline", "supermarket", 20, BENCH_SEED_BASE + 4, 20.0))
+    assert not (len(tc) == len(ta) and np.array_equal(tc, ta))
+
+
+def test_rl_methods_need_a_model():
+    init_worker(None)
+    with pytest.raises(RuntimeError, match="model"):
+        run_spec(Spec("rl", "corridor", 0, BENCH_SEED_BASE, 5.0))
+
+
+def _rows():
+    rows = []
+    for i in range(10):
+        rows.append({"method": "rl2", "scenario": "corridor", "pedestrians": 100, "seed": i,
+                     "outcome": "success" if i < 8 else "lost", "time": 50.0, "path_length": 40.0,
+                     "speed": 0.8 if i < 8 else 0.3, "recoveries": 1, "recovery_time": 2.0})
+        rows.append({"method": "baseline", "scenario": "corridor", "pedestrians": 100, "seed": i,
+                     "outcome": "frozen" if i < 5 else "success", "time": 100.0, "path_length": 20.0,
+                     "speed": 0.5, "recoveries": 0, "recovery_time": 0.0})
+    return rows
+
+
+def test_summary_rates_intervals_and_paper_layout_table():
+    s = summarize(_rows())
+    d = s["rl2/corridor/100"]
+    assert d["episodes"] == 10 and d["success"]["rate"] == 0.8 and d["lost"]["rate"] == 0.2
+    assert d["success"]["lo"] == pytest.approx(0.4902, abs=1e-3) and d["success"]["hi"] == pytest.approx(0.9433, abs=1e-3)
+    assert d["velocity"] == pytest.approx(0.8)  # successful runs only
+    assert s["baseline/corridor/100"]["frozen"]["rate"] == 0.5
+    md = markdown_table(s, 100)
+    lines = md.splitlines()
+    assert lines[0].startswith("| method | corridor Lost | corridor Frozen | corridor Success | corridor Velocity")
+    # methods in the paper's order: baseline first, then rl2
+    assert lines[2].startswith("| baseline |") and lines[3].startswith("| rl2 |")
+    assert "| 80 (49–94) |" in lines[3] and "0.80" in lines[3]
+    with pytest.raises(ValueError):
+        markdown_table(s, 250)
+
+
+def test_tiny_run_writes_table_csv_json_and_plots(tmp_path):
+    out = tmp_path / "b"
+    rc = bench.main(["--methods", "baseline", "--scenarios", "supermarket", "--pedestrians", "10,20",
+                     "--episodes", "2", "--max-time", "15", "--workers", "1", "--out", str(out), "--progress", "false"])
+    assert rc == 0
+    for f in ("episodes.csv", "episodes.json", "summary.json", "table.md", "sweep.png", "trajectories.png",
+              "trajectories.npz"):
+        assert (out / f).stat().st_size > 0, f
+    doc = json.loads((out / "episodes.json").read_text())
+    assert len(doc["episodes"]) == 4 and doc["meta"]["episodes_per_s"] > 0
+    assert doc["meta"]["seeds"] == f"{BENCH_SEED_BASE}..{BENCH_SEED_BASE + 1}"
+    table = (out / "table.md").read_text()
+    assert "10 pedestrians" in table and "20 pedestrians" in table and "| baseline |" in table
+    cells = json.loads((out / "summary.json").read_text())["cells"]
+    assert set(cells) == {"baseline/supermarket/10", "baseline/supermarket/20"}
+    z = np.load(out / "trajectories.npz")
+    assert len(z.files) == 4 and z["ep_0"].shape[1] == 6
+    # the PNGs are images with content (not blank)
+    import matplotlib.image as mpimg
+    img = mpimg.imread(out / "sweep.png")
+    assert img.shape[0] > 100 and img[..., :3].std() > 0.05
