@@ -71,9 +71,9 @@ step_venv() {
     log "venv: pip install torch==$TORCH_VERSION"
     "$VENV/bin/pip" install -q "torch==$TORCH_VERSION" || die "pip install torch==$TORCH_VERSION failed"
   fi
-  if ! "$VENV/bin/python3" -c "import pytest, tqdm, gymnasium" 2>/dev/null; then
-    log "venv: pip install pytest tqdm gymnasium"
-    "$VENV/bin/pip" install -q pytest tqdm gymnasium || die "pip install pytest tqdm gymnasium failed"
+  if ! "$VENV/bin/python3" -c "import pytest, tqdm, gymnasium, ray" 2>/dev/null; then
+    log "venv: pip install pytest tqdm gymnasium ray"
+    "$VENV/bin/pip" install -q pytest tqdm gymnasium ray || die "pip install pytest tqdm gymnasium ray failed"
   fi
   "$VENV/bin/python3" -c "import numpy, yaml, rospy, catkin_pkg" 2>/dev/null \
     || die "the venv cannot import numpy/yaml/rospy/catkin_pkg from Debian's packages"

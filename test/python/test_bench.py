@@ -96,3 +96,17 @@ def test_tiny_run_writes_table_csv_json_and_plots(tmp_path):
     import matplotlib.image as mpimg
     img = mpimg.imread(out / "sweep.png")
     assert img.shape[0] > 100 and img[..., :3].std() > 0.05
+
+
+def test_ray_executor_runs_the_same_episodes_as_local_processes():
+    ray = pytest.importorskip("ray")  # setup.sh installs it; the skip only serves other setups
+    jobs = [Spec("baseline", "supermarket", 10, BENCH_SEED_BASE + i, 8.0) for i in range(3)]
+    try:
+        got = sorted(bench.run_ray(jobs, "", None, progress=False, chunk=2), key=lambda x: x[0])
+    finally:
+        ray.shutdown()
+    local = sorted(bench.run_process(jobs, 1, None, progress=False), key=lambda x: x[0])
+    assert [i for i, _, _ in got] == [0, 1, 2]
+    for (_, a, ta), (_, b, tb) in zip(got, local):
+        a.pop("wall_s"), b.pop("wall_s")
+        assert a == b and np.array_equal(ta, tb)
