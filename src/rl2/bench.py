@@ -11,7 +11,9 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
 - baseline: Dijkstra + DWA, rotate in place when localization is doubtful or the robot is
   stuck (the paper's move_base baseline);
 - rl: Dijkstra + the RL actor, no recovery (stuck: rotate in place, as move_base would);
-- rl2: Dijkstra + the RL actor + (RL)^2 recovery (critic-selected recovery points).
+- rl2: Dijkstra + the RL actor + (RL)^2 recovery (critic-selected recovery points);
+- rl2-minmax, rl2-raw, rl2-nocritic: rl2 with the critic values min-max scaled, raw, or
+  left out of the selection (the normalization ablation).
 
 Metrics (rl2.metrics, the paper's Table I): lost (estimate > 3.0 m from the truth for all
 of 10 s), frozen (forward speed < 0.2 m/s for all of 10 s), success (within 0.5 m of the
@@ -41,7 +43,11 @@ import numpy as np
 
 from rl2.metrics import wilson
 
-METHODS: Dict[str, Tuple[str, str]] = {"baseline": ("dwa", "rotate"), "rl": ("rl", "none"), "rl2": ("rl", "rl2")}
+METHODS: Dict[str, Tuple[str, str]] = {
+    "baseline": ("dwa", "rotate"), "rl": ("rl", "none"), "rl2": ("rl", "rl2"),
+    # ablations of the recovery-point selector's critic term (rl2 uses "share")
+    "rl2-minmax": ("rl", "rl2:minmax"), "rl2-raw": ("rl", "rl2:none"), "rl2-nocritic": ("rl", "rl2:nocritic"),
+}
 SCENARIOS = ("corridor", "supermarket", "airport")
 SWEEP = (100, 150, 200, 250)
 OUTCOMES = ("success", "lost", "frozen", "collision", "wrong_place", "aborted", "timeout")
@@ -345,7 +351,8 @@ def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: st
 
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--methods", default="baseline,rl,rl2", help="comma-separated: baseline, rl, rl2")
+    ap.add_argument("--methods", default="baseline,rl,rl2",
+                    help="comma-separated: baseline, rl, rl2 (ablations: rl2-minmax, rl2-raw, rl2-nocritic)")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     ap.add_argument("--pedestrians", default="100", help="comma-separated pedestrian counts")
     ap.add_argument("--sweep", action="store_true", help="pedestrians 100,150,200,250")
