@@ -24,7 +24,7 @@ find_package(pybind11 REQUIRED)
 
 catkin_python_setup()
 
-add_message_files(FILES Pedestrian.msg PedestrianArray.msg WorldState.msg)
+add_message_files(FILES Collision.msg Pedestrian.msg PedestrianArray.msg WorldState.msg)
 add_service_files(FILES ScoreGoals.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/ModeSwitcher.cfg cfg/RecoverySelector.cfg)

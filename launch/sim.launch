@@ -6,6 +6,7 @@
   <arg name="seed" default="0"/>
   <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second; 0 = as fast as possible"/>
   <arg name="map_to_odom" default="true" doc="publish an identity map->odom (no localizer running)"/>
+  <arg name="initial_pose" default="false" doc="publish the robot's true start pose on /initialpose (for a localizer)"/>
   <arg name="gui" default="false" doc="start rviz"/>
   <arg name="manager" default="rl2_manager"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
@@ -27,6 +28,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="publish_map_to_odom" value="$(arg map_to_odom)"/>
+    <param name="publish_initial_pose" value="$(arg initial_pose)"/>
   </node>
 
   <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find rl2)/config/rviz/sim.rviz"/>

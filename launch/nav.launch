@@ -1,0 +1,43 @@
+<!-- rl2's full navigation graph in the simulated crowd:
+       crowd_sim (clock, odometry, pedestrians, the robot's start on /initialpose)
+       nodelet manager: map server, ScanSimulator, Localizer, Costmap
+       navigator (move_base action, /move_base_simple/goal), local_planner (rl / rl2),
+       mode_switcher + recovery_selector (rl2), rviz (gui:=true).
+     method: baseline = Dijkstra + DWA + rotate in place when lost or stuck;
+             rl = Dijkstra + the RL actor, no recovery; rl2 = rl + (RL)^2 recovery
+     (the same combinations as python -m rl2.bench). -->
+<launch>
+  <arg name="scenario" default="corridor" doc="corridor | supermarket | airport"/>
+  <arg name="method" default="rl2" doc="baseline | rl | rl2"/>
+  <arg name="pedestrians" default="100" doc="0 .. 300"/>
+  <arg name="seed" default="0" doc="crowd and start-pose seed"/>
+  <arg name="gui" default="true" doc="start rviz with config/rviz/nav.rviz"/>
+  <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second (0 = as fast as possible)"/>
+  <arg name="model" default="$(find rl2)/models/ppo/model.pt" doc="RL policy (rl, rl2)"/>
+  <arg name="manager" default="rl2_manager"/>
+  <arg name="planner" value="$(eval {'baseline': 'dwa', 'rl': 'rl', 'rl2': 'rl'}[method])"/>
+  <arg name="recovery" value="$(eval {'baseline': 'rotate', 'rl': 'none', 'rl2': 'rl2'}[method])"/>
+  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
+
+  <include file="$(find rl2)/launch/sim.launch">
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="pedestrians" value="$(arg pedestrians)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="map_to_odom" value="false"/>
+    <arg name="initial_pose" value="true"/>
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <include file="$(find rl2)/launch/localization.launch">
+    <arg name="use_initial_pose" value="false"/>
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <include file="$(find rl2)/launch/move_base.launch">
+    <arg name="planner" value="$(arg planner)"/>
+    <arg name="recovery" value="$(arg recovery)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="map_file" value="$(find rl2)/maps/$(arg scenario).yaml"/>
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find rl2)/config/rviz/nav.rviz"/>
+</launch>
