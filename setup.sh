@@ -5,7 +5,8 @@
 #   ./setup.sh test       ... then run every test (gtest, pytest, rostest) and print
 #                         one summary line "N passed, N failed, N skipped"; exits non-zero
 #                         when any test fails or a result is missing
-#   ./setup.sh demo       ... then run the main job (roslaunch rl2 demo.launch)
+#   ./setup.sh demo       ... then run the main job (roslaunch rl2 demo.launch: one episode through
+#                         the full ROS graph, outcome printed, rviz screenshot; Xvfb when headless)
 #   ./setup.sh shell      ... then open a shell with the workspace sourced
 #
 # Environment: RL2_WS (workspace, default <repo>/.ws), RL2_VENV (default <repo>/.venv),
@@ -35,7 +36,7 @@ APT_PACKAGES=(
   python3-dev python3-laser-geometry python3-map-msgs python3-matplotlib python3-move-base-msgs
   python3-numpy python3-opencv python3-rostest python3-scipy python3-sklearn
   python3-tf2-geometry-msgs python3-tf2-ros python3-venv python3-yaml
-  ros-base-dev ros-base-python-dev rosbash
+  python3-pil ros-base-dev ros-base-python-dev rosbash rviz xvfb
 )
 
 step_apt() {
@@ -132,6 +133,15 @@ step_build
 case "$CMD" in
   build) log "done; 'source $WS/devel/setup.bash' to use the workspace" ;;
   test) step_test ;;
-  demo) source_ws; exec roslaunch rl2 demo.launch "$@" ;;
+  demo) source_ws
+    if [ -z "${DISPLAY:-}" ] && command -v Xvfb >/dev/null; then
+      # headless: a virtual display for rviz (and its screenshot)
+      Xvfb :97 -screen 0 1400x900x24 -nolisten tcp >/dev/null 2>&1 &
+      XVFB_PID=$!
+      trap 'kill $XVFB_PID 2>/dev/null' EXIT
+      export DISPLAY=:97
+      sleep 1
+    fi
+    roslaunch rl2 demo.launch "$@" ;;
   shell) source_ws; exec bash -i ;;
 esac

@@ -1,8 +1,27 @@
-<!-- rl2's main job. For now: the map of a scenario on /map. Later: the full (RL)^2 demo. -->
+<!-- rl2's main job: one navigation episode through the full ROS graph (nav.launch), rviz
+     showing it; demo_episode sends the scenario's goal with actionlib, prints the outcome
+     (success / lost / frozen / collision / aborted / timeout, time, speed), saves an rviz
+     screenshot and ends the launch. `./setup.sh demo` runs it headless under Xvfb. -->
 <launch>
   <arg name="scenario" default="corridor" doc="corridor | supermarket | airport"/>
-  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
-  <include file="$(find rl2)/launch/map_server.launch">
+  <arg name="method" default="rl2" doc="baseline | rl | rl2"/>
+  <arg name="pedestrians" default="100"/>
+  <arg name="seed" default="0"/>
+  <arg name="gui" default="true" doc="rviz (needs a display: setup.sh demo starts Xvfb when there is none)"/>
+  <arg name="screenshot" default="$(env HOME)/.ros/rl2_demo.png" doc="PNG of the rviz window at the end ('' = none)"/>
+  <arg name="timeout" default="240" doc="[s] sim time for the episode"/>
+  <arg name="real_time_factor" default="1.0"/>
+  <include file="$(find rl2)/launch/nav.launch">
     <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="method" value="$(arg method)"/>
+    <arg name="pedestrians" value="$(arg pedestrians)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
   </include>
+  <node pkg="rl2" type="demo_episode" name="demo_episode" output="screen" required="true">
+    <param name="scenario" value="$(arg scenario)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+    <param name="screenshot" value="$(eval screenshot if gui in (True, 'true', 'True', '1') else '')"/>
+  </node>
 </launch>
