@@ -1,0 +1,42 @@
+<!-- rl2 on a real robot: no simulator. The robot provides /scan (sensor_msgs/LaserScan),
+     /odom (nav_msgs/Odometry), tf odom -> base_footprint -> the scan's frame, and takes
+     /cmd_vel; the map comes from map_file. Started here: map server, Localizer and Costmap
+     nodelets, navigator (move_base action, /move_base_simple/goal), local planner,
+     mode switcher and recovery selector (method:=rl2), rviz (gui:=true). Set the start
+     pose with rviz's "2D Pose Estimate" (/initialpose) or the initial_pose_* args.
+     The RL actor was trained for a 360-beam, 0.3 m radius robot with v <= 1.0 m/s and
+     |w| <= 1.0 rad/s; other scan layouts are resampled by angle. -->
+<launch>
+  <arg name="map_file" doc="map_server YAML of the robot's environment"/>
+  <arg name="method" default="rl2" doc="baseline | rl | rl2"/>
+  <arg name="model" default="$(find rl2)/models/ppo/model.pt"/>
+  <arg name="initial_pose_x" default="0.0"/>
+  <arg name="initial_pose_y" default="0.0"/>
+  <arg name="initial_pose_a" default="0.0"/>
+  <arg name="use_initial_pose" default="false" doc="true: start the localizer at initial_pose_*; false: wait for /initialpose"/>
+  <arg name="gui" default="false"/>
+  <arg name="manager" default="rl2_manager"/>
+  <arg name="planner" value="$(eval {'baseline': 'dwa', 'rl': 'rl', 'rl2': 'rl'}[method])"/>
+  <arg name="recovery" value="$(eval {'baseline': 'rotate', 'rl': 'none', 'rl2': 'rl2'}[method])"/>
+  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
+
+  <include file="$(find rl2)/launch/map_server.launch">
+    <arg name="map_file" value="$(arg map_file)"/>
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <include file="$(find rl2)/launch/localization.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="initial_pose_x" value="$(arg initial_pose_x)"/>
+    <arg name="initial_pose_y" value="$(arg initial_pose_y)"/>
+    <arg name="initial_pose_a" value="$(arg initial_pose_a)"/>
+    <arg name="use_initial_pose" value="$(arg use_initial_pose)"/>
+  </include>
+  <include file="$(find rl2)/launch/move_base.launch">
+    <arg name="planner" value="$(arg planner)"/>
+    <arg name="recovery" value="$(arg recovery)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="map_file" value="$(arg map_file)"/>
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find rl2)/config/rviz/nav.rviz"/>
+</launch>
