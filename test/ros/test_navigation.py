@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: a MoveBase goal through actionlib succeeds; cancel preempts; bad goals abort
-with a reason; /move_base_simple/goal drives the robot."""
+with a reason; /move_base_simple/goal drives the robot; the graph of the method (~method:
+baseline | rl | rl2) is up."""
 
 import math
 import sys
@@ -98,6 +99,21 @@ class NavigationTest(unittest.TestCase):
         self.assertGreater(len(plan.poses), 100)
         end = plan.poses[-1].pose.position
         self.assertLess(math.hypot(end.x - 40.0, end.y - 6.0), 0.1)
+
+    def test_6_method_graph(self):
+        import rosnode
+        from std_msgs.msg import String
+        method = rospy.get_param("~method", "baseline")
+        nodes = set(rosnode.get_node_names())
+        expect = {"baseline": set(), "rl": {"/local_planner"},
+                  "rl2": {"/local_planner", "/mode_switcher", "/recovery_selector"}}[method]
+        self.assertTrue(expect <= nodes, f"{method}: missing nodes {expect - nodes}")
+        if method != "rl2":
+            self.assertNotIn("/mode_switcher", nodes)
+        else:
+            mode = rospy.wait_for_message("/mode_switcher/mode", String, timeout=10).data
+            self.assertIn(mode, ("normal", "recovery"))
+        self.assertIn("/localizer", nodes)
 
 
 if __name__ == "__main__":
