@@ -79,8 +79,13 @@ def test_bad_inputs_raise_clear_errors(policy):
         policy.push_scan(np.zeros(0))
     with pytest.raises(ValueError, match="bad scan"):
         policy.push_scan(np.ones(360), float("nan"), 0.01)
-    policy.push_scan(np.full(360, np.nan))  # REP 117 invalid readings: max range, no error
-    assert np.allclose(policy.frames, 1.0)
+    r = np.full(360, 2.0)
+    r[:100] = np.nan  # some REP 117 invalid readings: read as max range, no error
+    policy.push_scan(r)
+    assert np.allclose(policy.frames[-1, :100], 1.0) and policy.frames[-1, 200] < 1.0
+    policy.push_scan(np.full(360, np.inf))  # nothing in range: fine
+    with pytest.raises(ValueError, match="NaN"):  # a broken lidar must not read as free space
+        policy.push_scan(np.full(360, np.nan))
     with pytest.raises(ValueError, match="goal"):
         policy.act((float("nan"), 0.0), (0.0, 0.0))
     with pytest.raises(ValueError, match="velocity"):

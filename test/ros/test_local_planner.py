@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: the local_planner node drives toward a sub-goal on /cmd_vel at the scan rate,
-stops on the NaN "stop" sub-goal and when sub-goals go stale, and its critic service
-scores goals (and rejects bad requests)."""
+stops on the NaN "stop" sub-goal and when sub-goals go stale, its critic service scores
+goals (and rejects bad requests); without scans for 0.5 s it stops within 0.2 s, and on
+empty or all-NaN scans it stops, logs, and drives again when good scans return."""
 
 import math
 import sys
@@ -12,6 +13,7 @@ import rospy
 import rostest
 from geometry_msgs.msg import Point, PointStamped, Twist
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import LaserScan
 
 from rl2.srv import ScoreGoals, ScoreGoalsRequest
 from wait_util import wait_until
@@ -26,6 +28,10 @@ class LocalPlannerTest(unittest.TestCase):
         rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=50)
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=1)
         cls.pub = rospy.Publisher("/subgoal", PointStamped, queue_size=1)
+        cls.relay = "on"  # on | off | empty | nan
+        cls.last_relayed = None
+        cls.relay_pub = rospy.Publisher("/scan_relay", LaserScan, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber("/scan", LaserScan, cls.on_scan, queue_size=1, tcp_nodelay=True)
         rospy.wait_for_service("/local_planner/score_goals", timeout=60)
         cls.score = rospy.ServiceProxy("/local_planner/score_goals", ScoreGoals)
         wait_until(lambda: cls.truth is not None, 60, "ground truth")
@@ -34,6 +40,18 @@ class LocalPlannerTest(unittest.TestCase):
     def on_cmd(cls, msg):
         with cls.lock:
             cls.cmds.append((rospy.get_time(), msg.linear.x, msg.angular.z))
+
+    @classmethod
+    def on_scan(cls, msg):
+        mode = cls.relay
+        if mode == "off":
+            return
+        if mode == "empty":
+            msg.ranges = []
+        elif mode == "nan":
+            msg.ranges = [float("nan")] * len(msg.ranges)
+        cls.relay_pub.publish(msg)
+        cls.last_relayed = rospy.get_time()
 
     @classmethod
     def on_truth(cls, msg):
@@ -110,6 +128,44 @@ class LocalPlannerTest(unittest.TestCase):
         req.goals = [Point(1.0, 0.0, 0.0)]
         with self.assertRaises(rospy.ServiceException):
             self.score(req)
+
+    def test_6_stale_scans_stop_within_0_2_s(self):
+        self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
+        with self.lock:
+            self.cmds.clear()
+        type(self).relay = "off"
+        try:
+            self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.5)  # sub-goals stay fresh
+        finally:
+            type(self).relay = "on"
+        last = self.last_relayed
+        with self.lock:
+            cmds = list(self.cmds)
+        stops = [t for t, v, w in cmds if v == 0.0 and w == 0.0 and t > last]
+        self.assertTrue(stops, f"no zero command after the scans stopped at {last:.2f}: {cmds[-3:]}")
+        self.assertLessEqual(stops[0] - last, 0.5 + 0.2, f"stopped {stops[0] - last:.2f} s after the last scan")
+        moving_after = [c for c in cmds if c[0] > stops[0] and (c[1] != 0.0 or c[2] != 0.0)]
+        self.assertEqual(moving_after, [])
+
+    def test_7_bad_scans_stop_and_good_scans_resume(self):
+        for bad in ("empty", "nan"):
+            self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
+            type(self).relay = bad
+            try:
+                self.drive_to(self.truth[0] + 3.0, self.truth[1], 0.3)
+                with self.lock:
+                    self.cmds.clear()
+                self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
+                with self.lock:
+                    cmds = list(self.cmds)
+            finally:
+                type(self).relay = "on"
+            self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"{bad} scans: {cmds[:3]}")
+            with self.lock:
+                self.cmds.clear()
+            self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
+            with self.lock:
+                self.assertTrue(any(v > 0.0 for _, v, _ in self.cmds), f"no driving after {bad} scans ended")
 
 
 if __name__ == "__main__":
