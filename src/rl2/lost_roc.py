@@ -14,7 +14,10 @@ Per episode, the detector's alarms are its switches to recovery:
   little before the error passes 3 m: a filter that locks onto the wrong place jumps);
   latency: the first such t_alarm - t_onset;
 - lost episode, missed: no alarm in that window (none, only earlier or only later);
-- not-lost episode, false alarm: any alarm.
+- clean episode (the error never exceeded `distance`), false alarm: any alarm;
+- brief episodes (the error exceeded `distance`, but never for `duration`: the filter
+  found itself again, or the episode ended first) count as neither; their alarm rate is
+  reported apart (an alarm there is arguably right).
 The ROC sweeps one threshold with the other signal off, and reports the combined
 operating point (both signals, the configured thresholds).
 """
@@ -40,6 +43,13 @@ def as_array(trace: Sequence[Sequence[float]]) -> np.ndarray:
     if len(a) > 1 and np.any(np.diff(a[:, 0]) < 0):
         raise ValueError("lost_roc: trace times must not decrease")
     return a
+
+
+def max_error(trace: np.ndarray) -> float:
+    """[m] the largest distance between the estimate and the truth over the trace."""
+    if len(trace) == 0:
+        return 0.0
+    return float(np.hypot(trace[:, 4] - trace[:, 10], trace[:, 5] - trace[:, 11]).max())
 
 
 def lost_time(trace: np.ndarray, distance: float = 3.0, duration: float = 10.0) -> Optional[float]:
@@ -72,9 +82,11 @@ class Point:
     eta_c: float
     lost: int              # episodes that got lost (ground truth)
     detected: int          # of those, alarmed in [t_onset - early, t_lost]
-    not_lost: int
-    false_alarms: int      # not-lost episodes with an alarm
+    not_lost: int          # clean episodes: the error never exceeded the distance
+    false_alarms: int      # clean episodes with an alarm
     latency: float         # [s] median t_alarm - t_onset over detected episodes (nan if none)
+    brief: int = 0         # episodes off by more than the distance, but not for the duration
+    brief_alarms: int = 0  # of those, with an alarm
 
     @property
     def tpr(self) -> float:
@@ -87,14 +99,18 @@ class Point:
 
 def operating_point(traces: List[np.ndarray], settings: SwitcherSettings, label: str = "",
                     distance: float = 3.0, duration: float = 10.0, early: float = 10.0) -> Point:
-    lost = detected = not_lost = false_alarms = 0
+    lost = detected = not_lost = false_alarms = brief = brief_alarms = 0
     lat = []
     for tr in traces:
         t_lost = lost_time(tr, distance, duration)
         ts = alarms(tr, settings)
         if t_lost is None:
-            not_lost += 1
-            false_alarms += bool(ts)
+            if max_error(tr) > distance:
+                brief += 1
+                brief_alarms += bool(ts)
+            else:
+                not_lost += 1
+                false_alarms += bool(ts)
             continue
         lost += 1
         onset = t_lost - duration
@@ -103,7 +119,7 @@ def operating_point(traces: List[np.ndarray], settings: SwitcherSettings, label:
             detected += 1
             lat.append(hits[0] - onset)
     return Point(label, settings.eta, settings.eta_c, lost, detected, not_lost, false_alarms,
-                 float(np.median(lat)) if lat else float("nan"))
+                 float(np.median(lat)) if lat else float("nan"), brief, brief_alarms)
 
 
 OFF = 1e9  # a threshold that never fires
@@ -111,9 +127,11 @@ OFF = 1e9  # a threshold that never fires
 
 def roc(traces: List[np.ndarray], base: Optional[SwitcherSettings] = None,
         etas: Sequence[float] = (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 10.0),
-        eta_cs: Sequence[float] = (0.01, 0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2), **kw) -> Dict[str, List[Point]]:
+        eta_cs: Sequence[float] = (0.01, 0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2),
+        combined_eta_cs: Sequence[float] = (0.3, 0.4), **kw) -> Dict[str, List[Point]]:
     """{"deviation": points sweeping eta (covariance off), "covariance": sweeping eta_c
-    (deviation off), "combined": [the base settings]}. eta_rc stays below eta_c."""
+    (deviation off), "combined": [the base settings, then base with each combined_eta_cs]}.
+    eta_rc stays below eta_c."""
     base = base or SwitcherSettings()
     out: Dict[str, List[Point]] = {"deviation": [], "covariance": [], "combined": []}
     for eta in etas:
@@ -122,6 +140,10 @@ def roc(traces: List[np.ndarray], base: Optional[SwitcherSettings] = None,
         s = replace(base, eta=OFF, eta_c=eta_c, eta_rc=min(base.eta_rc, 0.4 * eta_c))
         out["covariance"].append(operating_point(traces, s, f"eta_c={eta_c:g}", **kw))
     out["combined"].append(operating_point(traces, base, f"eta={base.eta:g}, eta_c={base.eta_c:g}", **kw))
+    for eta_c in combined_eta_cs:  # alternatives to the configured point, same eta
+        if eta_c != base.eta_c:
+            s = replace(base, eta_c=eta_c, eta_rc=min(base.eta_rc, 0.4 * eta_c))
+            out["combined"].append(operating_point(traces, s, f"eta={base.eta:g}, eta_c={eta_c:g}", **kw))
     return out
 
 

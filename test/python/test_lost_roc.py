@@ -57,6 +57,12 @@ def test_operating_point_counts_detections_false_alarms_and_latency():
     cov = {q.eta_c: q for q in curves["covariance"]}
     assert cov[0.2].fpr == 0.5 and cov[0.2].tpr == 0.0 and cov[1.0].fpr == 0.0
     assert auc(curves["deviation"]) == pytest.approx(1.0)
+    # a 5 m jump that lasts 5 s is neither lost nor clean: reported apart
+    brief = make_trace(jump_at=20.0)
+    k = int(np.searchsorted(brief[:, 0], 25.0))
+    brief[k:, 4:6] = brief[k:, 10:12]
+    q = operating_point([brief], SwitcherSettings())
+    assert (q.lost, q.not_lost, q.brief, q.brief_alarms) == (0, 0, 1, 1)
 
 
 def test_late_alarm_is_a_miss():
