@@ -9,12 +9,13 @@
 #                         the full ROS graph, outcome printed, rviz screenshot; Xvfb when headless)
 #   ./setup.sh shell      ... then open a shell with the workspace sourced
 #
-# Environment: RL2_WS (workspace, default <repo>/.ws), RL2_VENV (default <repo>/.venv),
+# Environment: RL2_WS (workspace, default <repo>_ws beside the repo: inside it, rosrun's
+# search of the package directory would find every script twice), RL2_VENV (default <repo>/.venv),
 # RL2_SKIP_APT=1 to skip the apt step, RL2_JOBS (default 2).
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-WS="${RL2_WS:-$REPO/.ws}"
+WS="${RL2_WS:-${REPO}_ws}"
 VENV="${RL2_VENV:-$REPO/.venv}"
 JOBS="${RL2_JOBS:-2}"
 TORCH_VERSION="2.13.0"
