@@ -26,3 +26,4 @@ match_distance: 0.2          # [m] beam "explained by the map" radius for match_
 global_frame_id: map
 odom_frame_id: odom
 base_frame_id: base_footprint
+save_pose_rate: 1.0          # [Hz] estimate -> ~saved_pose; a respawned localizer resumes there (same launch ~session)

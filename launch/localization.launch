@@ -6,7 +6,11 @@
   <arg name="initial_pose_a" default="0.0"/>
   <arg name="use_initial_pose" default="true" doc="false: wait for /initialpose or global_localization"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
-  <node pkg="nodelet" type="nodelet" name="localizer" args="load rl2/Localizer $(arg manager)" output="screen">
+  <!-- respawn: a restarted localizer resumes from the pose it saved (~saved_pose, 1 Hz)
+       within this launch (~session) -->
+  <node pkg="nodelet" type="nodelet" name="localizer" args="load rl2/Localizer $(arg manager)" output="screen"
+        respawn="true" respawn_delay="0.5">
+    <param name="session" value="$(anon rl2_session)"/>
     <rosparam file="$(find rl2)/config/localizer.yaml" command="load"/>
     <param name="initial_pose_x" value="$(arg initial_pose_x)"/>
     <param name="initial_pose_y" value="$(arg initial_pose_y)"/>

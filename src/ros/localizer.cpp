@@ -6,7 +6,9 @@
 #include <tf2/LinearMath/Quaternion.h>
 #include <tf2/LinearMath/Transform.h>
 #include <tf2/utils.h>
+#include <xmlrpcpp/XmlRpcException.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "rl2/ros/conversions.h"
@@ -66,6 +68,32 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   initial_cov_[4] = pnh.param("initial_cov_yy", 0.5 * 0.5);
   initial_cov_[8] = pnh.param("initial_cov_aa", (M_PI / 12.0) * (M_PI / 12.0));
   if (pnh.param("use_initial_pose", true)) pending_pose_ = std::make_pair(initial_pose_, initial_cov_);
+  // A respawned localizer (same launch session) resumes from the pose its previous
+  // instance saved (like amcl writing its estimate back to the parameter server), moved
+  // on by the odometry since: saved map pose * saved odom pose^-1 * odom pose now.
+  save_pose_rate_ = pnh.param("save_pose_rate", 1.0);
+  session_ = pnh.param<std::string>("session", "");
+  XmlRpc::XmlRpcValue saved;
+  if (!session_.empty() && pnh.getParam("saved_pose", saved) && saved.getType() == XmlRpc::XmlRpcValue::TypeStruct) {
+    try {
+      if (static_cast<std::string>(saved["session"]) == session_) {
+        auto num = [&](const char* k) { return static_cast<double>(saved[k]); };
+        Resume r;
+        r.pose = Pose2D{num("x"), num("y"), num("a")};
+        r.odom = Pose2D{num("odom_x"), num("odom_y"), num("odom_a")};
+        r.cov = initial_cov_;
+        r.cov[0] = std::max(num("cov_xx"), 0.2 * 0.2);
+        r.cov[4] = std::max(num("cov_yy"), 0.2 * 0.2);
+        r.cov[8] = std::max(num("cov_aa"), 0.1 * 0.1);
+        resume_ = r;
+        pending_pose_.reset();
+        ROS_WARN("rl2 localizer: restarted; resuming from the pose saved by the previous instance (%.2f, %.2f, %.2f) "
+                 "and the odometry since", r.pose.x, r.pose.y, r.pose.yaw);
+      }
+    } catch (const XmlRpc::XmlRpcException& e) {
+      ROS_WARN("rl2 localizer: ignoring a malformed ~saved_pose (%s)", e.getMessage().c_str());
+    }
+  }
 
   pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 2, true);
   cloud_pub_ = nh.advertise<geometry_msgs::PoseArray>("particlecloud", 2, true);
@@ -188,6 +216,11 @@ void Localizer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   tf2::fromMsg(odom_base.transform, t_ob);
   tf2::fromMsg(base_laser.transform, t_bl);
   const Pose2D odom = fromTf(t_ob);
+  if (resume_) {
+    const Pose2D p = fromTf(toTf(resume_->pose) * toTf(resume_->odom).inverse() * t_ob);
+    applyInitialPose(p, resume_->cov.data());
+    resume_.reset();
+  }
 
   ScanData scan;
   scan.ranges = msg->ranges.data();
@@ -210,6 +243,25 @@ void Localizer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   publish(msg->header.stamp, updated);
 }
 
+void Localizer::savePose(const PoseEstimate& e) {
+  if (!(save_pose_rate_ > 0) || session_.empty()) return;
+  const ros::WallTime now = ros::WallTime::now();
+  if (!last_save_.isZero() && (now - last_save_).toSec() < 1.0 / save_pose_rate_) return;
+  last_save_ = now;
+  XmlRpc::XmlRpcValue v;
+  v["x"] = e.mean.x;
+  v["y"] = e.mean.y;
+  v["a"] = e.mean.yaw;
+  v["odom_x"] = last_odom_.x;
+  v["odom_y"] = last_odom_.y;
+  v["odom_a"] = last_odom_.yaw;
+  v["cov_xx"] = e.cov[0];
+  v["cov_yy"] = e.cov[4];
+  v["cov_aa"] = e.cov[8];
+  v["session"] = session_;
+  pnh_.setParam("saved_pose", v);
+}
+
 void Localizer::publish(const ros::Time& stamp, bool updated) {
   const PoseEstimate& e = pf_->estimate();
   if (updated) {
@@ -228,6 +280,7 @@ void Localizer::publish(const ros::Time& stamp, bool updated) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) pose.pose.covariance[idx[r] * 6 + idx[c]] = e.cov[r * 3 + c];
     pose_pub_.publish(pose);
+    savePose(e);
 
     geometry_msgs::PoseArray cloud;
     cloud.header = pose.header;

@@ -37,6 +37,7 @@ class Localizer {
   void applyInitialPose(const Pose2D& mean, const double cov[9]);
   void startGlobalLocalization();
   void publish(const ros::Time& stamp, bool updated);
+  void savePose(const PoseEstimate& e);
 
   ros::NodeHandle nh_, pnh_;
   ParticleFilterSettings settings_;
@@ -47,6 +48,14 @@ class Localizer {
   Pose2D initial_pose_{};
   std::array<double, 9> initial_cov_{};
 
+  double save_pose_rate_ = 1.0;  ///< [Hz] estimate -> ~saved_pose (amcl's save_pose_rate); 0 = never
+  std::string session_;          ///< ~session (set per launch): a saved pose is reused only within it
+  struct Resume {
+    Pose2D pose, odom;            ///< the saved estimate and the odometry pose at that time
+    std::array<double, 9> cov{};
+  };
+  std::optional<Resume> resume_;  ///< set by a restart; applied with the first scan's odometry
+  ros::WallTime last_save_;
   std::mutex mutex_;
   std::unique_ptr<ParticleFilter> pf_;
   std::optional<std::pair<Pose2D, std::array<double, 9>>> pending_pose_;
