@@ -91,7 +91,7 @@ class TrainConfig:
     checkpoint_every: int = 20
     """Updates between checkpoints."""
     resume: str = ""
-    """Path of a checkpoint.pt to continue from (its config wins, except total_steps)."""
+    """Path of a checkpoint.pt to continue from (its config wins, except the flags given with --resume)."""
     proximity_penalty: float = 0.0
     """Reward: minus this per step and metre of clearance below proximity_clearance (0 = Long et al.'s reward)."""
     proximity_clearance: float = 0.3
@@ -360,7 +360,7 @@ def main(argv=None) -> int:
         blob = torch.load(cfg.resume, map_location="cpu", weights_only=True)
         given = {a[2:].split("=")[0].replace("-", "_") for a in argv if a.startswith("--")}
         saved = {k: v for k, v in blob["config"].items() if k in TrainConfig.__dataclass_fields__}
-        saved.update({k: getattr(cfg, k) for k in given | {"total_steps", "resume"}})
+        saved.update({k: getattr(cfg, k) for k in given | {"resume"}})
         cfg = TrainConfig(**saved)
     meta = Trainer(cfg, argv).run()
     print(json.dumps({k: meta[k] for k in ("env_steps", "updates", "episodes", "wall_s", "final_stage")}))

@@ -96,3 +96,18 @@ def test_resume_overrides_given_flags_and_records_every_command(tmp_path):
     assert "--proximity-penalty 1.5" in meta["commands"][1]["command"] and "--seed 5" in meta["command"]
     updates = [int(r[0]) for r in list(csv.reader(open(out / "progress.csv")))[1:]]
     assert updates == sorted(set(updates)) and 99 not in updates
+
+
+def test_resume_without_total_steps_keeps_the_checkpoints(tmp_path):
+    """Resuming with only --resume continues to the checkpoint's total_steps (it used to
+    take the flag's default and stop at once)."""
+    import json
+    from rl2.train import main
+    out = tmp_path / "run"
+    base = ["--stages", "trivial", "--worlds", "1", "--out", str(out), "--progress", "false"]
+    assert main(["--total-steps", "4096", "--max-hours", "0.0001"] + base) == 0  # stops after the first update
+    first = json.load(open(out / "model.json"))["env_steps"]
+    assert first < 4096
+    assert main(["--resume", str(out / "checkpoint.pt"), "--max-hours", "0"]) == 0
+    meta = json.load(open(out / "model.json"))
+    assert meta["env_steps"] >= 4096 and meta["config"]["total_steps"] == 4096
