@@ -58,9 +58,9 @@ class LocalPlannerTest(unittest.TestCase):
         p = msg.pose.pose
         cls.truth = (p.position.x, p.position.y)
 
-    def send(self, x, y):
+    def send(self, x, y, frame="map"):
         m = PointStamped()
-        m.header.stamp, m.header.frame_id = rospy.Time.now(), "map"
+        m.header.stamp, m.header.frame_id = rospy.Time.now(), frame
         m.point.x, m.point.y = x, y
         self.pub.publish(m)
 
@@ -166,6 +166,22 @@ class LocalPlannerTest(unittest.TestCase):
             self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
             with self.lock:
                 self.assertTrue(any(v > 0.0 for _, v, _ in self.cmds), f"no driving after {bad} scans ended")
+
+    def test_8_subgoal_in_an_unknown_frame_stops(self):
+        self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
+        end = rospy.get_time() + 1.5
+        first = True
+        while rospy.get_time() < end:
+            self.send(3.0, 0.0, frame="no_such_frame")  # tf cannot place it
+            if first:
+                rospy.sleep(0.3)
+                with self.lock:
+                    self.cmds.clear()
+                first = False
+            rospy.sleep(0.1)
+        with self.lock:
+            cmds = list(self.cmds)
+        self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"moving without a transform: {cmds[:3]}")
 
 
 if __name__ == "__main__":
