@@ -115,6 +115,13 @@ step_build() {
 
 step_test() {
   local results="$WS/build/test_results/rl2"
+  if [ -z "${DISPLAY:-}" ] && command -v Xvfb >/dev/null; then
+    # a virtual display for the rviz test (test/ros/rviz.test)
+    Xvfb :98 -screen 0 1400x900x24 -nolisten tcp >/dev/null 2>&1 &
+    local xvfb=$!
+    trap "kill $xvfb 2>/dev/null" EXIT
+    export DISPLAY=:98
+  fi
   rm -rf "$results" && mkdir -p "$results"
   local rc=0
   log "test: gtest + rostest (catkin_make --force-cmake run_tests)"
