@@ -62,10 +62,12 @@ class Spec:
     pedestrians: int
     seed: int
     max_time: float = 240.0
+    kidnap: Optional[Tuple[float, float]] = None  # (time [s], distance [m]): the localizer is told the robot is elsewhere
 
 
 def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequence[int], episodes: int,
-          first_episode: int = 0, max_time: float = 240.0) -> List[Spec]:
+          first_episode: int = 0, max_time: float = 240.0,
+          kidnap: Optional[Tuple[float, float]] = None) -> List[Spec]:
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ValueError(f"unknown methods {bad} (known: {', '.join(METHODS)})")
@@ -74,7 +76,9 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
         raise ValueError(f"unknown scenarios {bad} (known: {', '.join(SCENARIOS)})")
     if episodes <= 0 or first_episode < 0 or any(p < 0 for p in pedestrians) or not max_time > 0:
         raise ValueError("episodes must be > 0, first_episode >= 0, pedestrians >= 0, max_time > 0")
-    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time) for p in pedestrians for s in scenarios
+    if kidnap is not None and not (len(kidnap) == 2 and kidnap[0] >= 0 and kidnap[1] > 0):
+        raise ValueError(f"kidnap must be (time >= 0 s, distance > 0 m), got {kidnap}")
+    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap) for p in pedestrians for s in scenarios
             for i in range(first_episode, first_episode + episodes) for m in methods]
 
 
@@ -92,19 +96,21 @@ def init_worker(model: Optional[str]) -> None:
 def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     """One episode: its row (outcome and measures) and its trajectory (every
     `trajectory_every`-th control cycle: t, true x, y, estimated x, y, in recovery)."""
-    from rl2.evaluation import Task, run_episode
+    from rl2.evaluation import Task, kidnap_for, run_episode
     planner, recovery = METHODS[spec.method]
     if planner not in _FACTORIES:
         raise RuntimeError(f"method {spec.method} needs the RL model (--model)")
     traj: list = []
     t0 = time.time()
     r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time), spec.seed, planner, _FACTORIES[planner],
-                    localization="pf", recovery=recovery, trajectory=traj)
+                    localization="pf", recovery=recovery, trajectory=traj,
+                    kidnap=None if spec.kidnap is None else kidnap_for(spec.seed, *spec.kidnap))
     row = {"method": spec.method, "scenario": spec.scenario, "pedestrians": spec.pedestrians, "seed": spec.seed,
            "outcome": r.outcome, "time": r.time, "path_length": r.path_length,
            "speed": r.speed, "time_to_goal": r.time if r.outcome == "success" else None,
            "collision_with": r.hit, "collision_by_robot": r.by_robot,
-           "recoveries": r.recoveries, "recovery_time": r.recovery_time, "wall_s": round(time.time() - t0, 3)}
+           "recoveries": r.recoveries, "recovery_time": r.recovery_time,
+           "relocalized_after": r.relocalized_after, "wall_s": round(time.time() - t0, 3)}
     tr = np.asarray(traj, dtype=np.float32).reshape(-1, 6)
     if len(tr):
         tr = np.concatenate([tr[::trajectory_every], tr[-1:]])
@@ -207,6 +213,9 @@ def summarize(rows: Iterable[dict]) -> Dict[str, dict]:
         d["path_length"] = float(np.mean([r["path_length"] for r in rs]))
         d["recoveries"] = float(np.mean([r["recoveries"] for r in rs]))
         d["recovery_time"] = float(np.mean([r["recovery_time"] for r in rs]))
+        back = [float(r["relocalized_after"]) for r in rs if float(r.get("relocalized_after", -1)) >= 0]
+        lo, hi = wilson(len(back), n)
+        d["relocalized"] = {"rate": len(back) / n, "lo": lo, "hi": hi}  # kidnapped runs: back in normal mode, < 0.5 m
         out[f"{m}/{s}/{p}"] = d
     return out
 
@@ -225,6 +234,9 @@ def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
     scen = [s for s in SCENARIOS if any(d["scenario"] == s for d in cells)]
     meth = [m for m in METHODS if any(d["method"] == m for d in cells)]
     cols = ("Lost", "Frozen", "Success", "Velocity", "Collision", "Timeout")
+    reloc = any(d.get("relocalized", {}).get("rate", 0) > 0 for d in cells)  # kidnap runs
+    if reloc:
+        cols += ("Re-localized",)
     head1 = "| method | " + " | ".join(f"{s} {c}" for s in scen for c in cols) + " |"
     head2 = "|---|" + "---|" * (len(scen) * len(cols))
     lines = [head1, head2]
@@ -239,6 +251,8 @@ def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
             v = d["velocity"]
             vals += [_pct(d["lost"]), _pct(d["frozen"]), _pct(d["success"]),
                      f"{v:.2f}" if math.isfinite(v) else "–", _pct(d["collision"]), _pct(d["timeout"])]
+            if reloc:
+                vals.append(_pct(d["relocalized"]))
         lines.append(f"| {m} | " + " | ".join(vals) + " |")
     n = sorted({d["episodes"] for d in cells})
     lines.append("")
@@ -359,6 +373,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--episodes", type=int, default=100, help="per method, scenario and density")
     ap.add_argument("--first-episode", type=int, default=0)
     ap.add_argument("--max-time", type=float, default=240.0, help="[s] per episode, then timeout")
+    ap.add_argument("--kidnap", default="", help="T,D: at T s tell the localizer, with confidence, that the robot "
+                    "is D m away (direction from the seed); the table adds the re-localized rate")
     ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")
     ap.add_argument("--workers", type=int, default=2, help="local worker processes")
     ap.add_argument("--executor", default="process", choices=("process", "ray"))
@@ -372,7 +388,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         ap.error(f"--pedestrians wants comma-separated integers, got {a.pedestrians!r}")
     methods = [m for m in a.methods.split(",") if m]
     try:
-        jobs = specs(methods, [s for s in a.scenarios.split(",") if s], peds, a.episodes, a.first_episode, a.max_time)
+        kidnap = tuple(float(v) for v in a.kidnap.split(",")) if a.kidnap else None
+        jobs = specs(methods, [s for s in a.scenarios.split(",") if s], peds, a.episodes, a.first_episode, a.max_time,
+                     kidnap)
     except ValueError as e:
         ap.error(str(e))
     if a.workers < 1:

@@ -241,6 +241,13 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                          -1.0 if relocalized_at is None else round(relocalized_at - kidnap[0], 2))
 
 
+def kidnap_for(seed: int, time: float, distance: float) -> Tuple[float, float, float]:
+    """The (time, dx, dy) kidnap of an episode: `distance` metres in a direction drawn from
+    the episode seed (the same for every method run on that seed)."""
+    a = np.random.default_rng(seed + 77).uniform(-math.pi, math.pi)
+    return (time, distance * math.cos(a), distance * math.sin(a))
+
+
 def _free_offset(grid, truth, dx: float, dy: float):
     """truth moved by (dx, dy), or by the same distance in the nearest direction (45 degree
     steps) that lands in free space with 0.3 m clearance."""

@@ -30,7 +30,7 @@ _FIELDS = {
 }
 _ROS_ONLY = {"transform_tolerance", "global_frame_id", "odom_frame_id", "base_frame_id", "tf_broadcast",
              "laser_max_range", "laser_min_range", "initial_pose_x", "initial_pose_y", "initial_pose_a",
-             "initial_cov_xx", "initial_cov_yy", "initial_cov_aa", "use_initial_pose"}
+             "initial_cov_xx", "initial_cov_yy", "initial_cov_aa", "use_initial_pose", "save_pose_rate", "session"}
 
 
 def settings_from_dict(d: dict, source: str = "<dict>") -> "_core.ParticleFilterSettings":

@@ -110,3 +110,15 @@ def test_ray_executor_runs_the_same_episodes_as_local_processes():
     for (_, a, ta), (_, b, tb) in zip(got, local):
         a.pop("wall_s"), b.pop("wall_s")
         assert a == b and np.array_equal(ta, tb)
+
+
+def test_kidnap_runs_report_relocalization():
+    init_worker(None)
+    spec = Spec("baseline", "supermarket", 0, BENCH_SEED_BASE, 40.0, kidnap=(5.0, 4.0))
+    row, _ = run_spec(spec)
+    assert row["recoveries"] >= 1 and 0 <= row["relocalized_after"] < 20.0
+    s = summarize([row])
+    assert s["baseline/supermarket/0"]["relocalized"]["rate"] == 1.0
+    assert "Re-localized" in markdown_table(s, 0)
+    with pytest.raises(ValueError, match="kidnap"):
+        specs(["baseline"], ["corridor"], [0], 1, kidnap=(5.0, -1.0))
