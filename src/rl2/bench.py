@@ -12,6 +12,7 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
   stuck (the paper's move_base baseline);
 - rl: Dijkstra + the RL actor, no recovery (stuck: rotate in place, as move_base would);
 - rl2: Dijkstra + the RL actor + (RL)^2 recovery (critic-selected recovery points);
+- rl-rotate: the RL actor with the baseline's rotate-in-place recovery;
 - rl2-minmax, rl2-raw, rl2-nocritic: rl2 with the critic values min-max scaled, raw, or
   left out of the selection (the normalization ablation).
 
@@ -45,6 +46,8 @@ from rl2.metrics import wilson
 
 METHODS: Dict[str, Tuple[str, str]] = {
     "baseline": ("dwa", "rotate"), "rl": ("rl", "none"), "rl2": ("rl", "rl2"),
+    # the RL actor with the baseline's recovery (rotate in place), for rl2's side by side
+    "rl-rotate": ("rl", "rotate"),
     # ablations of the recovery-point selector's critic term (rl2 uses "share")
     "rl2-minmax": ("rl", "rl2:minmax"), "rl2-raw": ("rl", "rl2:none"), "rl2-nocritic": ("rl", "rl2:nocritic"),
 }
@@ -366,7 +369,7 @@ def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: st
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--methods", default="baseline,rl,rl2",
-                    help="comma-separated: baseline, rl, rl2 (ablations: rl2-minmax, rl2-raw, rl2-nocritic)")
+                    help="comma-separated: baseline, rl, rl2 (also rl-rotate; ablations rl2-minmax, rl2-raw, rl2-nocritic)")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     ap.add_argument("--pedestrians", default="100", help="comma-separated pedestrian counts")
     ap.add_argument("--sweep", action="store_true", help="pedestrians 100,150,200,250")
