@@ -18,6 +18,7 @@ from typing import Callable, Optional, Protocol, Sequence, Tuple
 import numpy as np
 
 from rl2 import _core
+from rl2.observation import scan_problem
 
 
 class Status(Enum):
@@ -187,8 +188,13 @@ class Navigator:
         if not all(math.isfinite(v) for v in (x, y, yaw)):
             return self._stop("pose estimate is not finite; stopping")
         g = self.goal
-        self.local_costmap.recentre(x, y)
         scan = np.asarray(obs.scan, dtype=np.float32)
+        bad = scan_problem(scan, obs.angle_min, obs.angle_increment)
+        if bad:
+            # blind: an empty or mostly-NaN scan would clear the costmaps and let DWA drive
+            # into whatever the lidar no longer sees
+            return self._stop(f"bad scan ({bad}); stopping")
+        self.local_costmap.recentre(x, y)
         self.local_costmap.update_with_scan(obs.pose, scan, obs.angle_min, obs.angle_increment)
         self.global_costmap.update_with_scan(obs.pose, scan, obs.angle_min, obs.angle_increment)
         if math.hypot(g.x - x, g.y - y) <= self.s.xy_goal_tolerance:

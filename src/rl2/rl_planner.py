@@ -18,7 +18,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 import torch
 
-from rl2.observation import goal_in_robot_frame, preprocess_scans
+from rl2.observation import goal_in_robot_frame, preprocess_scans, scan_problem
 from rl2.policy import ActorCritic, load
 
 _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -27,8 +27,6 @@ DEFAULT_MODEL = os.path.join(_PACKAGE_DIR, "models", "ppo", "model.pt")
 
 class RlPolicy:
     """One robot's actor-critic with its scan history (the last `frames` scans)."""
-
-    max_invalid = 0.5  # scans with a larger fraction of NaN readings are rejected
 
     def __init__(self, model: ActorCritic, deterministic: bool = True):
         self.model = model.eval()
@@ -51,13 +49,11 @@ class RlPolicy:
         resampled to the training layout (nearest beam by angle); angles the scan does
         not cover read as max range."""
         r = np.asarray(ranges, dtype=np.float32).ravel()
-        if r.size == 0 or not (math.isfinite(angle_min) and math.isfinite(angle_increment) and angle_increment != 0):
-            raise ValueError(f"bad scan: {r.size} beams, angle_min {angle_min}, angle_increment {angle_increment}")
-        nan = float(np.isnan(r).mean())
-        if nan > self.max_invalid:
+        bad = scan_problem(r, angle_min, angle_increment)
+        if bad:
             # REP 117: NaN is an invalid reading; a scan made mostly of them says nothing
             # about the space around the robot (and must not read as free space)
-            raise ValueError(f"bad scan: {100 * nan:.0f}% of its {r.size} readings are NaN (> {100 * self.max_invalid:.0f}%)")
+            raise ValueError(f"bad scan: {bad}")
         n = self.cfg.beams
         if r.size != n or abs(angle_min + math.pi) > 1e-3 or abs(angle_increment - 2 * math.pi / n) > 1e-5:
             idx = np.round(((self._angles - angle_min) / angle_increment)) % round(2 * math.pi / abs(angle_increment))

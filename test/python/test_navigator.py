@@ -76,6 +76,23 @@ def test_cancel_preempts_and_nan_pose_stops():
     assert nav.status == Status.PREEMPTED
 
 
+def test_empty_or_mostly_nan_scans_stop_the_robot():
+    w = World.from_scenario("corridor", pedestrians=0, seed=1)
+    nav = Navigator(w.scenario.grid)
+    nav.set_goal(*w.scenario.goal.center)
+    drive(w, nav, 20)
+    pose = tuple(w.true_poses[0])
+    good = Observation(pose=pose, velocity=(0.5, 0.0), scan=w.scans[0], time=w.time)
+    assert nav.step(good)[0] > 0.0
+    half = np.array(w.scans[0], dtype=np.float32)
+    half[::3] = np.nan  # a third invalid: still used
+    assert nav.step(Observation(pose=pose, velocity=(0.5, 0.0), scan=half, time=w.time))[0] > 0.0
+    for bad, words in ((np.zeros(0, np.float32), "no readings"), (np.full(360, np.nan, np.float32), "NaN")):
+        assert nav.step(Observation(pose=pose, velocity=(0.5, 0.0), scan=bad, time=w.time)) == (0.0, 0.0)
+        assert "bad scan" in nav.text and words in nav.text and nav.status == Status.ACTIVE
+    assert nav.step(good)[0] > 0.0  # drives again with a good scan
+
+
 def test_stuck_triggers_rotate_recovery_then_abort():
     w = World.from_scenario("corridor", pedestrians=0, seed=1)
     s = NavigatorSettings(stuck_timeout=1.0, max_recoveries=1)
