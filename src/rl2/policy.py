@@ -107,8 +107,10 @@ def load(path: str) -> ActorCritic:
         blob = torch.load(path, map_location="cpu", weights_only=True)
     except FileNotFoundError:
         raise FileNotFoundError(f"model file '{path}' does not exist") from None
-    except Exception as e:  # corrupt, truncated or not a torch file
-        raise ValueError(f"model file '{path}' cannot be loaded: {e}") from None
+    except Exception as e:  # corrupt, truncated, not a torch file, or pickled objects
+        first = str(e).split(". ")[0].strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise ValueError(f"model file '{path}' cannot be loaded as a weights-only checkpoint ({first}); "
+                         "it is corrupt or not an rl2 model, and rl2 does not unpickle arbitrary objects") from None
     if not isinstance(blob, dict) or "state_dict" not in blob or "config" not in blob:
         raise ValueError(f"model file '{path}' is not an rl2 policy checkpoint")
     model = ActorCritic(PolicyConfig(**blob["config"]))
