@@ -31,7 +31,8 @@ class SwitcherSettings:
     eta: float = 3.0          # [m] deviation between localizer and odometry prediction -> recovery
     eta_c: float = 0.2        # [m^2] x/y covariance trace -> recovery
     eta_rc: float = 0.08      # [m^2] x/y covariance trace below which recovery ends
-    min_match: float = 0.5    # localizer match score needed to trust a fix / end recovery
+    min_match: float = 0.4    # localizer match score needed to trust a fix / end recovery (0.5 is met
+                              # only 53-70 % of the time in well-localized 150-pedestrian runs: docs/lost_roc)
     enter_hold: float = 0.5   # [s] an enter condition must hold this long
     leave_hold: float = 1.0   # [s] the leave condition must hold this long
 

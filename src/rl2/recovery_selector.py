@@ -29,12 +29,15 @@ class SelectorSettings:
     w_cp: float = 0.2              # weight of the corner-share (feature richness) term
     w_d: float = 1.0               # weight of the distance-to-goal term
     normalization: str = "share"   # critic values across candidates: share | minmax | none
+    switch_margin: float = 0.1     # keep the current point unless the best beats it by this share of the score spread
 
     def validate(self) -> None:
         for name in ("w_rl", "w_cp", "w_d"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"recovery selector: {name} must be finite and >= 0, got {v!r}")
+        if not (isinstance(self.switch_margin, (int, float)) and 0 <= self.switch_margin <= 1):
+            raise ValueError(f"recovery selector: switch_margin must be in [0, 1], got {self.switch_margin!r}")
         if self.normalization not in NORMALIZATIONS:
             raise ValueError(f"recovery selector: normalization must be one of {NORMALIZATIONS}, got {self.normalization!r}")
 
@@ -67,8 +70,10 @@ class Selection:
 
 
 def select(critic_values: np.ndarray, weights: np.ndarray, points: np.ndarray, goal: Tuple[float, float],
-           s: Optional[SelectorSettings] = None) -> Selection:
-    """Fuses the three terms for K candidates and picks the best (ties: the lowest index)."""
+           s: Optional[SelectorSettings] = None, current: Optional[int] = None) -> Selection:
+    """Fuses the three terms for K candidates and picks the best (ties: the lowest index).
+    With `current` (the point chosen last time) the choice only moves when the best beats
+    it by switch_margin x (max - min score): no flapping between near-equal points."""
     s = s or SelectorSettings()
     s.validate()
     cv, w, p = np.asarray(critic_values, float).ravel(), np.asarray(weights, float).ravel(), np.asarray(points, float)
@@ -81,7 +86,11 @@ def select(critic_values: np.ndarray, weights: np.ndarray, points: np.ndarray, g
     v_rl = normalize_critic(cv, s.normalization)
     v_d = distance_term(p, goal)
     scores = s.w_rl * v_rl + s.w_cp * w + s.w_d * v_d
-    return Selection(int(np.argmax(scores)), scores, v_rl, w, v_d)
+    best = int(np.argmax(scores))
+    if current is not None and 0 <= current < len(scores) and best != current:
+        if scores[best] - scores[current] <= s.switch_margin * float(scores.max() - scores.min()):
+            best = current
+    return Selection(best, scores, v_rl, w, v_d)
 
 
 class RecoveryTargetSelector:
@@ -106,6 +115,7 @@ class RecoveryTargetSelector:
         d = self.points - (x, y)
         in_robot = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
         values = np.asarray(self.score(in_robot, obs.velocity), dtype=float)
-        self.last = select(values, self.weights, self.points, goal, self.settings)
+        self.last = select(values, self.weights, self.points, goal, self.settings,
+                           current=None if self.last is None else self.last.index)
         p = self.points[self.last.index]
         return float(p[0]), float(p[1])

@@ -44,6 +44,22 @@ def test_corner_share_breaks_ties():
     assert sel.index == 1
 
 
+def test_choice_sticks_unless_clearly_beaten():
+    pts = np.array([[0.0, 5.0], [0.0, -5.0], [30.0, 0.0]])
+    w = np.array([0.5, 0.5, 0.0])
+    # two points nearly tied (critic a hair apart), a third far worse
+    a = select(np.array([10.0, 10.2, -50.0]), w, pts, (10.0, 0.0))
+    assert a.index == 1
+    # the tie flips by a hair: the current choice (1) stays ...
+    b = select(np.array([10.2, 10.0, -50.0]), w, pts, (10.0, 0.0), current=1)
+    assert b.index == 1 and int(np.argmax(b.scores)) == 0
+    # ... without hysteresis it would flip, and a clear win moves it
+    assert select(np.array([10.2, 10.0, -50.0]), w, pts, (10.0, 0.0), SelectorSettings(switch_margin=0.0), current=1).index == 0
+    assert select(np.array([30.0, 10.0, -50.0]), w, pts, (10.0, 0.0), current=1).index == 0
+    with pytest.raises(ValueError, match="switch_margin"):
+        select(np.zeros(3), w, pts, (0.0, 0.0), SelectorSettings(switch_margin=2.0))
+
+
 def test_selector_rejects_bad_input():
     with pytest.raises(ValueError, match="no candidate"):
         select(np.zeros(0), np.zeros(0), np.zeros((0, 2)), GOAL)
