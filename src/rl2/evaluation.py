@@ -108,6 +108,7 @@ class PfLocalization:
     def __init__(self, grid, lidar, true_pose, odom_pose, initial_cov=(0.1, 0.1, 0.05)):
         from rl2.localization import load_settings
         self.pf = _core.ParticleFilter(grid, load_settings())
+        self.grid = grid
         self.lidar = lidar
         self.pf.set_pose(tuple(true_pose), np.diag(initial_cov))
         self.anchor = (tuple(self.pf.mean), tuple(odom_pose))
@@ -123,9 +124,16 @@ class PfLocalization:
         est, odom_at = self.anchor
         return compose(est, compose(inverse(odom_at), tuple(odom_pose)))
 
-    def restart(self, pose, odom_pose, std_xy: float, std_yaw: float) -> None:
-        self.pf.set_pose(tuple(pose), np.diag([std_xy ** 2, std_xy ** 2, std_yaw ** 2]))
-        self.anchor = (tuple(pose), tuple(odom_pose))
+    def restart(self, pose, odom_pose, std_xy: float, std_yaw: float) -> bool:
+        """Restarts the filter around `pose`; a pose in an obstacle or unknown space (an
+        odometry prediction that drifted through a wall) moves to the nearest known free
+        cell within 1.5 m. Returns False (filter unchanged) when there is none."""
+        p = nearest_free(self.grid, pose, 1.5)
+        if p is None:
+            return False
+        self.pf.set_pose(p, np.diag([std_xy ** 2, std_xy ** 2, std_yaw ** 2]))
+        self.anchor = (p, tuple(odom_pose))
+        return True
 
 
 def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable[[], object],
@@ -241,6 +249,28 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                          -1.0 if relocalized_at is None else round(relocalized_at - kidnap[0], 2))
 
 
+def nearest_free(grid, pose, max_r: float):
+    """pose, or the nearest known-free cell centre (same yaw) within max_r [m]; None if none."""
+    data = np.asarray(grid.data).reshape(grid.height, grid.width)
+    c = grid.world_to_cell(np.array([[pose[0], pose[1]]], dtype=float))[0]
+    rc = int(math.ceil(max_r / grid.resolution))
+    x0, x1 = max(0, c[0] - rc), min(grid.width, c[0] + rc + 1)
+    y0, y1 = max(0, c[1] - rc), min(grid.height, c[1] + rc + 1)
+    if x0 >= x1 or y0 >= y1:
+        return None
+    if 0 <= c[0] < grid.width and 0 <= c[1] < grid.height and data[c[1], c[0]] == 0:
+        return (float(pose[0]), float(pose[1]), float(pose[2]))
+    ys, xs = np.nonzero(data[y0:y1, x0:x1] == 0)
+    if len(xs) == 0:
+        return None
+    d2 = (xs + x0 - c[0]) ** 2 + (ys + y0 - c[1]) ** 2
+    k = int(np.argmin(d2))
+    if d2[k] > rc * rc:
+        return None
+    w = grid.cell_to_world(np.array([[xs[k] + x0, ys[k] + y0]], dtype=np.int32))[0]
+    return (float(w[0]), float(w[1]), float(pose[2]))
+
+
 def kidnap_for(seed: int, time: float, distance: float) -> Tuple[float, float, float]:
     """The (time, dx, dy) kidnap of an episode: `distance` metres in a direction drawn from
     the episode seed (the same for every method run on that seed)."""
@@ -250,13 +280,16 @@ def kidnap_for(seed: int, time: float, distance: float) -> Tuple[float, float, f
 
 def _free_offset(grid, truth, dx: float, dy: float):
     """truth moved by (dx, dy), or by the same distance in the nearest direction (45 degree
-    steps) that lands in free space with 0.3 m clearance."""
+    steps) that lands in known free space with 0.3 m clearance."""
     df = _core.DistanceField(grid)
+    data = np.asarray(grid.data).reshape(grid.height, grid.width)
     r, a0 = math.hypot(dx, dy), math.atan2(dy, dx)
     for k in (0, 1, -1, 2, -2, 3, -3, 4):
         a = a0 + k * math.pi / 4
         p = (truth[0] + r * math.cos(a), truth[1] + r * math.sin(a))
-        if df.at(np.array([p]))[0] >= 0.3:
+        cx, cy = grid.world_to_cell(np.array([p]))[0]
+        known_free = 0 <= cx < grid.width and 0 <= cy < grid.height and data[cy, cx] == 0
+        if known_free and df.at(np.array([p]))[0] >= 0.3:  # unknown space is not a place to be
             return (p[0], p[1], float(truth[2]))
     raise ValueError(f"no free spot {r:.1f} m from ({truth[0]:.1f}, {truth[1]:.1f}) to kidnap the localizer to")
 
