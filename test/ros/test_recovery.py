@@ -104,6 +104,7 @@ class RecoveryNodesTest(unittest.TestCase):
                    math.hypot(self.target.point.x - self.points[FAVOURED][0],
                               self.target.point.y - self.points[FAVOURED][1]) < 1e-3, 5, "the favoured point")
         self.assertGreater(self.critic_calls, 0)
+        wait_until(lambda: self.scores is not None, 5, "the scores")  # published with the target
         self.assertEqual(len(self.scores.data), len(self.points))
         # without the critic's weight, corner shares and the distance to the goal decide
         client.update_configuration({"w_rl": 0.0})
