@@ -66,6 +66,8 @@ class SimTest(unittest.TestCase):
             sim_sleep(0.1)
 
     def test_1_clock_and_scans(self):
+        # the clock subscription may connect after the first scan arrived: give it a moment
+        wait_until(lambda: len(self.clock) > 5, 5.0, "clock messages")
         self.assertGreater(len(self.clock), 5)
         self.assertTrue(all(b > a for a, b in zip(self.clock, self.clock[1:])), "clock must advance")
         t0 = rospy.get_time()
