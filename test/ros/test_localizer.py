@@ -96,8 +96,11 @@ class LocalizerTest(unittest.TestCase):
         n = self.pose.count
         self.initial.publish(m)
         wait_until(lambda: self.pose.count > n, 30, "amcl_pose after /initialpose")
-        p = self.pose.msg.pose.pose.position
-        self.assertLess(math.hypot(p.x - m.pose.pose.position.x, p.y - m.pose.pose.position.y), 0.4)
+
+        def near():  # an update already under way may publish once more from the old estimate
+            p = self.pose.msg.pose.pose.position
+            return math.hypot(p.x - m.pose.pose.position.x, p.y - m.pose.pose.position.y) < 0.4
+        wait_until(near, 5, "an amcl_pose within 0.4 m of the requested initial pose")
 
     def test_3_global_localization_service(self):
         rospy.wait_for_service("/global_localization", 10)
