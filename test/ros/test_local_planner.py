@@ -13,10 +13,9 @@ import rospy
 import rostest
 from geometry_msgs.msg import Point, PointStamped, Twist
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import LaserScan
 
 from rl2.srv import ScoreGoals, ScoreGoalsRequest
-from wait_util import wait_until
+from wait_util import ScanRelay, wait_until
 
 
 class LocalPlannerTest(unittest.TestCase):
@@ -28,10 +27,7 @@ class LocalPlannerTest(unittest.TestCase):
         rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=50)
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=1)
         cls.pub = rospy.Publisher("/subgoal", PointStamped, queue_size=1)
-        cls.relay = "on"  # on | off | empty | nan
-        cls.last_relayed = None
-        cls.relay_pub = rospy.Publisher("/scan_relay", LaserScan, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber("/scan", LaserScan, cls.on_scan, queue_size=1, tcp_nodelay=True)
+        cls.scan_relay = ScanRelay()
         rospy.wait_for_service("/local_planner/score_goals", timeout=60)
         cls.score = rospy.ServiceProxy("/local_planner/score_goals", ScoreGoals)
         wait_until(lambda: cls.truth is not None, 60, "ground truth")
@@ -40,18 +36,6 @@ class LocalPlannerTest(unittest.TestCase):
     def on_cmd(cls, msg):
         with cls.lock:
             cls.cmds.append((rospy.get_time(), msg.linear.x, msg.angular.z))
-
-    @classmethod
-    def on_scan(cls, msg):
-        mode = cls.relay
-        if mode == "off":
-            return
-        if mode == "empty":
-            msg.ranges = []
-        elif mode == "nan":
-            msg.ranges = [float("nan")] * len(msg.ranges)
-        cls.relay_pub.publish(msg)
-        cls.last_relayed = rospy.get_time()
 
     @classmethod
     def on_truth(cls, msg):
@@ -133,12 +117,12 @@ class LocalPlannerTest(unittest.TestCase):
         self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
         with self.lock:
             self.cmds.clear()
-        type(self).relay = "off"
+        self.scan_relay.mode = "off"
         try:
             self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.5)  # sub-goals stay fresh
         finally:
-            type(self).relay = "on"
-        last = self.last_relayed
+            self.scan_relay.mode = "on"
+        last = self.scan_relay.last_relayed
         with self.lock:
             cmds = list(self.cmds)
         stops = [t for t, v, w in cmds if v == 0.0 and w == 0.0 and t > last]
@@ -150,7 +134,7 @@ class LocalPlannerTest(unittest.TestCase):
     def test_7_bad_scans_stop_and_good_scans_resume(self):
         for bad in ("empty", "nan"):
             self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
-            type(self).relay = bad
+            self.scan_relay.mode = bad
             try:
                 self.drive_to(self.truth[0] + 3.0, self.truth[1], 0.3)
                 with self.lock:
@@ -159,7 +143,7 @@ class LocalPlannerTest(unittest.TestCase):
                 with self.lock:
                     cmds = list(self.cmds)
             finally:
-                type(self).relay = "on"
+                self.scan_relay.mode = "on"
             self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"{bad} scans: {cmds[:3]}")
             with self.lock:
                 self.cmds.clear()

@@ -11,34 +11,20 @@ import rospy
 import rostest
 from geometry_msgs.msg import Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
-from sensor_msgs.msg import LaserScan
+
+from wait_util import ScanRelay
 
 
 class NavigatorFaultsTest(unittest.TestCase):
-    relay = "on"
-    last_relayed = None
 
     @classmethod
     def setUpClass(cls):
         cls.lock = threading.Lock()
         cls.cmds = []
-        cls.pub = rospy.Publisher("/scan_relay", LaserScan, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber("/scan", LaserScan, cls.on_scan, queue_size=1, tcp_nodelay=True)
+        cls.scan_relay = ScanRelay()
         rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=50)
         cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         assert cls.client.wait_for_server(rospy.Duration(60)), "no move_base action server"
-
-    @classmethod
-    def on_scan(cls, msg):
-        mode = cls.relay
-        if mode == "off":
-            return
-        if mode == "empty":
-            msg.ranges = []
-        elif mode == "nan":
-            msg.ranges = [float("nan")] * len(msg.ranges)
-        cls.pub.publish(msg)
-        cls.last_relayed = rospy.get_time()
 
     @classmethod
     def on_cmd(cls, msg):
@@ -60,21 +46,21 @@ class NavigatorFaultsTest(unittest.TestCase):
         self.client.send_goal(goal)
         self.assertTrue(any(v > 0.05 for _, v, _ in self.window(3.0)), "not driving with good scans")
         # stale scans
-        type(self).relay = "off"
+        self.scan_relay.mode = "off"
         cmds = self.window(1.5)
-        last = self.last_relayed
+        last = self.scan_relay.last_relayed
         stops = [t for t, v, w in cmds if v == 0.0 and w == 0.0 and t > last + 0.5 - 1e-6]
         self.assertTrue(stops, f"no zero command after the scans stopped: {cmds[-3:]}")
         self.assertLessEqual(stops[0] - last, 0.5 + 0.2, f"stopped {stops[0] - last:.2f} s after the last scan")
         self.assertEqual([c for c in cmds if c[0] > stops[0] and (c[1] != 0.0 or c[2] != 0.0)], [])
         for bad in ("empty", "nan"):
-            type(self).relay = "on"
+            self.scan_relay.mode = "on"
             self.assertTrue(any(v > 0.05 for _, v, _ in self.window(2.0)), f"not driving again before {bad}")
-            type(self).relay = bad
+            self.scan_relay.mode = bad
             rospy.sleep(0.3)
             cmds = self.window(1.0)
             self.assertTrue(cmds and all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"{bad} scans: {cmds[:3]}")
-        type(self).relay = "on"
+        self.scan_relay.mode = "on"
         self.assertTrue(any(v > 0.05 for _, v, _ in self.window(2.0)), "not driving after the faults")
         self.client.cancel_goal()
 
