@@ -180,6 +180,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     inc = lidar.fov / lidar.beams
     loc = PfLocalization(grid, lidar, world.true_poses[0], world.odom_poses[0]) if localization == "pf" else None
     switcher = ModeSwitcher() if loc is not None else None
+    if switcher is not None:  # the start pose the localizer is given is a trusted fix (as /initialpose in ROS)
+        switcher.trust(tuple(world.true_poses[0]), tuple(world.odom_poses[0]))
     recoveries, recovery_time, relocalized_at = 0, 0.0, None
     kidnapped = False
     while t < task.max_time:

@@ -67,6 +67,9 @@ def lost_time(trace: np.ndarray, distance: float = 3.0, duration: float = 10.0) 
 def alarms(trace: np.ndarray, settings: SwitcherSettings) -> List[float]:
     """The times a ModeSwitcher with these settings enters recovery on this trace."""
     sw = ModeSwitcher(replace(settings))
+    if len(trace):  # the localizer started at the truth, a trusted fix (the trace has no true yaw: the estimate's)
+        r = trace[0]
+        sw.trust((r[10], r[11], r[6]), (r[1], r[2], r[3]))
     out = []
     for r in trace:
         if sw.update(r[0], (r[1], r[2], r[3]), (r[4], r[5], r[6]), r[7], r[8], r[9]) and sw.mode == sw.RECOVERY:

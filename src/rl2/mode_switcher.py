@@ -12,7 +12,9 @@ seconds; on entering, the localizer should restart from `restart_pose` (the odom
 prediction from the last trusted fix). Leave recovery when covariance < eta_rc and the
 match score >= min_match have held for `leave_hold` seconds. A fix is trusted (it becomes
 the anchor of the odometry prediction) in normal mode when covariance < eta_rc and the
-match score agrees. Holds and the gap between the enter and leave thresholds keep the
+match score agrees; a fix given from outside (the robot's initial pose, a user's "2D Pose
+Estimate") is trusted at once (trust()), so the deviation test works from the first update
+even when a crowd keeps the match score low at the start. Holds and the gap between the enter and leave thresholds keep the
 mode from flapping at a threshold. Defaults eta 3.0, eta_c 0.2, eta_rc 0.08: the paper's
 Table I.
 """
@@ -75,6 +77,14 @@ class ModeSwitcher:
         self.covariance = 0.0
         self._enter_since: Optional[float] = None
         self._leave_since: Optional[float] = None
+
+    def trust(self, pose: Pose, odom: Pose) -> None:
+        """An externally given fix (initial pose, a user's pose estimate) at odometry pose
+        `odom` becomes the anchor of the odometry prediction."""
+        vals = (*pose, *odom)
+        if len(pose) != 3 or len(odom) != 3 or not all(math.isfinite(v) for v in vals):
+            raise ValueError(f"mode switcher: trusted fix needs finite (x, y, yaw) poses, got {pose}, {odom}")
+        self.anchor = (tuple(pose), tuple(odom))
 
     def predicted(self, odom: Pose) -> Optional[Pose]:
         """The pose odometry predicts from the last trusted fix (None before the first)."""

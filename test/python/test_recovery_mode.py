@@ -136,3 +136,23 @@ def test_switcher_rejects_bad_settings_and_input():
         SwitcherSettings(eta_rc=0.3, eta_c=0.2).validate()
     with pytest.raises(ValueError, match="non-finite"):
         ModeSwitcher().update(0.0, (0, 0, 0), (math.nan, 0, 0), 0.01, 0.01)
+
+
+def test_trusted_start_pose_catches_a_jump_before_any_trusted_update():
+    # the airport failure: a crowd at the start keeps the match score below min_match, so no
+    # update is ever trusted; the filter then locks onto a look-alike place 39 m away with a
+    # small covariance. Without an anchor the deviation test is blind; the trusted start pose
+    # (the /initialpose the localizer was given) is the anchor.
+    odom = lambda t: (0.5 * t + 3.0, -2.0, 0.0)   # noqa: E731  (odom frame offset from the map)
+    good = lambda t: (0.5 * t, 0.0, 0.0)            # noqa: E731
+    far = lambda t: good(t) if t < 2.5 else (41.0, 30.0, 2.0)  # noqa: E731
+    blind = ModeSwitcher()
+    assert stream(blind, 0, 10, odom, far, lambda t: 0.01, match=0.3) == []
+    sw = ModeSwitcher()
+    sw.trust(good(0.0), odom(0.0))
+    assert stream(sw, 0, 2.5, odom, far, lambda t: 0.01, match=0.3) == []
+    ch = stream(sw, 2.5, 4, odom, far, lambda t: 0.01, match=0.3)
+    assert ch == [(3.0, "recovery")] and "odometry prediction" in sw.reason
+    np.testing.assert_allclose(sw.restart_pose[:2], good(3.0)[:2], atol=1e-9)
+    with pytest.raises(ValueError, match="trusted fix"):
+        sw.trust((math.inf, 0.0, 0.0), odom(0.0))
