@@ -37,7 +37,8 @@ import os
 import platform
 import sys
 import time
-from dataclasses import dataclass
+import hashlib
+from dataclasses import asdict, dataclass
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -364,6 +365,52 @@ def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: st
     plt.close(fig)
 
 
+# ---------------------------------------------------------------- resuming
+
+PARTIAL = "episodes.partial.jsonl"  # in --out: one line per finished episode, for --resume
+
+
+def spec_key(spec: Spec) -> str:
+    return json.dumps(asdict(spec), sort_keys=True)
+
+
+def file_sha256(path: Optional[str]) -> str:
+    if not path:
+        return ""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def load_partial(path: str, model_sha: str) -> Dict[str, Tuple[dict, np.ndarray]]:
+    """The episodes an interrupted run finished (spec key -> (row, trajectory)). Refuses
+    a file written with another model; a torn last line (the run was killed while
+    writing it) is dropped."""
+    done: Dict[str, Tuple[dict, np.ndarray]] = {}
+    if not os.path.isfile(path):
+        return done
+    with open(path) as f:
+        lines = f.read().split("\n")
+    for n, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            d = json.loads(line)
+        except json.JSONDecodeError:
+            if n >= len(lines) - 2:
+                break  # the torn last line
+            raise ValueError(f"{path}:{n + 1}: not JSON; delete the file to start afresh")
+        if "model_sha256" in d:
+            if d["model_sha256"] != model_sha:
+                raise ValueError(f"{path} was written with another model (sha256 {d['model_sha256'][:12]}..., "
+                                 f"now {model_sha[:12]}...); use another --out or delete it")
+            continue
+        done[d["key"]] = (d["row"], np.asarray(d["trajectory"], dtype=np.float32).reshape(-1, 6))
+    return done
+
+
 # ---------------------------------------------------------------- command line
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -384,6 +431,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--ray-address", default="", help="Ray cluster address (empty: start a local instance)")
     ap.add_argument("--out", default="runs/bench")
     ap.add_argument("--progress", default="true", help="tqdm progress bar (true/false)")
+    ap.add_argument("--resume", action="store_true",
+                    help=f"keep the episodes an interrupted run with the same --out finished ({PARTIAL}) and run the rest")
     a = ap.parse_args(argv)
     try:
         peds = list(SWEEP) if a.sweep else [int(p) for p in a.pedestrians.split(",") if p]
@@ -407,22 +456,45 @@ def main(argv: Optional[List[str]] = None) -> int:
     progress = a.progress.lower() in ("1", "true", "yes")
     t0 = time.time()
     results = [None] * len(jobs)
-    it = run_ray(jobs, a.ray_address, model or None, progress) if a.executor == "ray" else \
-        run_process(jobs, a.workers, model or None, progress)
-    for i, row, tr in it:
-        results[i] = (row, tr)
+    os.makedirs(a.out, exist_ok=True)
+    partial = os.path.join(a.out, PARTIAL)
+    sha = file_sha256(model or None)
+    try:
+        done = load_partial(partial, sha) if a.resume else {}
+    except ValueError as e:
+        ap.error(str(e))
+    keys = [spec_key(j) for j in jobs]
+    todo = [i for i, k in enumerate(keys) if k not in done]
+    for i, k in enumerate(keys):
+        if k in done:
+            results[i] = done[k]
+    if done:
+        print(f"resuming: {len(jobs) - len(todo)} of {len(jobs)} episodes already in {partial}", flush=True)
+    with open(partial, "w") as log:  # rewritten: what was kept (a torn last line is gone), then the rest
+        log.write(json.dumps({"model_sha256": sha}) + "\n")
+        for k, (row, tr) in done.items():
+            log.write(json.dumps({"key": k, "row": row, "trajectory": np.asarray(tr).tolist()}) + "\n")
+        todo_jobs = [jobs[i] for i in todo]
+        it = run_ray(todo_jobs, a.ray_address, model or None, progress) if a.executor == "ray" else \
+            run_process(todo_jobs, a.workers, model or None, progress)
+        for j, row, tr in it:
+            i = todo[j]
+            results[i] = (row, tr)
+            log.write(json.dumps({"key": keys[i], "row": row, "trajectory": np.asarray(tr).tolist()}) + "\n")
+            log.flush()
     wall = time.time() - t0
     rows = [r for r, _ in results]
     trajs = [t for _, t in results]
     meta = {"command": "python -m rl2.bench " + " ".join(sys.argv[1:] if argv is None else argv),
             "model": model, "seeds": f"{BENCH_SEED_BASE + a.first_episode}..{BENCH_SEED_BASE + a.first_episode + a.episodes - 1}",
-            "episodes": len(jobs), "wall_s": round(wall, 1), "episodes_per_s": round(len(jobs) / wall, 3),
+            "episodes": len(jobs), "resumed_episodes": len(jobs) - len(todo), "wall_s": round(wall, 1),
+            "episodes_per_s": round(len(todo) / wall, 3) if wall > 0 else None,
             "executor": a.executor, "workers": a.workers, "cpus": os.cpu_count(),
             "machine": platform.machine(), "python": platform.python_version()}
     write_outputs(a.out, rows, trajs, meta)
     with open(os.path.join(a.out, "table.md")) as f:
         print(f.read())
-    print(f"{len(jobs)} episodes in {wall:.0f} s: {len(jobs) / wall:.2f} episodes/s "
+    print(f"{len(todo)} episodes in {wall:.0f} s: {len(todo) / max(wall, 1e-9):.2f} episodes/s "
           f"({a.executor}, {a.workers if a.executor == 'process' else 'ray'} workers); results in {a.out}")
     return 0
 

@@ -122,3 +122,31 @@ def test_kidnap_runs_report_relocalization():
     assert "Re-localized" in markdown_table(s, 0)
     with pytest.raises(ValueError, match="kidnap"):
         specs(["baseline"], ["corridor"], [0], 1, kidnap=(5.0, -1.0))
+
+
+def test_resume_runs_only_the_missing_episodes_and_matches_a_full_run(tmp_path):
+    args = ["--methods", "baseline", "--scenarios", "supermarket", "--pedestrians", "10", "--max-time", "8",
+            "--workers", "1", "--progress", "false"]
+    full = tmp_path / "full"
+    assert bench.main(args + ["--episodes", "3", "--out", str(full)]) == 0
+    part = tmp_path / "part"
+    assert bench.main(args + ["--episodes", "2", "--out", str(part)]) == 0
+    # an interrupted run: the partial log ends with a torn line
+    with open(part / bench.PARTIAL, "a") as f:
+        f.write('{"key": "torn')
+    assert bench.main(args + ["--episodes", "3", "--out", str(part), "--resume"]) == 0
+    meta = json.loads((part / "episodes.json").read_text())["meta"]
+    assert meta["resumed_episodes"] == 2 and meta["episodes"] == 3
+    assert "torn" not in (part / bench.PARTIAL).read_text()
+    assert bench.main(args + ["--episodes", "3", "--out", str(part), "--resume"]) == 0  # nothing left to run
+    assert json.loads((part / "episodes.json").read_text())["meta"]["resumed_episodes"] == 3
+
+    def rows(d):
+        return [{k: v for k, v in r.items() if k != "wall_s"} for r in json.loads((d / "episodes.json").read_text())["episodes"]]
+    assert rows(part) == rows(full)
+    # a log written with another model is refused, not mixed in
+    log = (part / bench.PARTIAL).read_text().split("\n")
+    log[0] = json.dumps({"model_sha256": "0" * 64})
+    (part / bench.PARTIAL).write_text("\n".join(log))
+    with pytest.raises(SystemExit):
+        bench.main(args + ["--episodes", "3", "--out", str(part), "--resume"])
