@@ -13,6 +13,8 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
 - rl: Dijkstra + the RL actor, no recovery (stuck: rotate in place, as move_base would);
 - rl2: Dijkstra + the RL actor + (RL)^2 recovery (critic-selected recovery points);
 - rl-rotate: the RL actor with the baseline's rotate-in-place recovery;
+- rl-shield: the RL actor under rl2.safety_shield (speed cut when it could not stop short
+  of what the scan sees), no recovery;
 - rl2-minmax, rl2-raw, rl2-nocritic: rl2 with the critic values min-max scaled, raw, or
   left out of the selection (the normalization ablation).
 
@@ -49,6 +51,8 @@ METHODS: Dict[str, Tuple[str, str]] = {
     "baseline": ("dwa", "rotate"), "rl": ("rl", "none"), "rl2": ("rl", "rl2"),
     # the RL actor with the baseline's recovery (rotate in place), for rl2's side by side
     "rl-rotate": ("rl", "rotate"),
+    # the RL actor under the stopping-distance safety shield (rl2.safety_shield), no recovery
+    "rl-shield": ("rl-shield", "none"),
     # ablations of the recovery-point selector's critic term (rl2 uses "share")
     "rl2-minmax": ("rl", "rl2:minmax"), "rl2-raw": ("rl", "rl2:none"), "rl2-nocritic": ("rl", "rl2:nocritic"),
 }
@@ -416,7 +420,7 @@ def load_partial(path: str, model_sha: str) -> Dict[str, Tuple[dict, np.ndarray]
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--methods", default="baseline,rl,rl2",
-                    help="comma-separated: baseline, rl, rl2 (also rl-rotate; ablations rl2-minmax, rl2-raw, rl2-nocritic)")
+                    help="comma-separated: baseline, rl, rl2 (also rl-rotate, rl-shield; ablations rl2-minmax, rl2-raw, rl2-nocritic)")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     ap.add_argument("--pedestrians", default="100", help="comma-separated pedestrian counts")
     ap.add_argument("--sweep", action="store_true", help="pedestrians 100,150,200,250")
@@ -448,7 +452,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     if a.workers < 1:
         ap.error("--workers must be >= 1")
     model = a.model
-    if not model and any(METHODS[m][0] == "rl" for m in methods):
+    if not model and any(METHODS[m][0].startswith("rl") for m in methods):
         from rl2.rl_planner import DEFAULT_MODEL
         model = DEFAULT_MODEL
     if model and not os.path.isfile(model):

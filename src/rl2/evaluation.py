@@ -358,6 +358,9 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
         torch.set_num_threads(1)
         model = load(model_path)
         out["rl"] = lambda: RlLocalPlanner(RlPolicy(model))
+        # the actor under a stopping-distance safety shield (rl2.safety_shield), for comparison
+        from rl2.safety_shield import SafetyShield
+        out["rl-shield"] = lambda: RlLocalPlanner(RlPolicy(model, shield=SafetyShield()))
     return out
 
 

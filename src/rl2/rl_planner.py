@@ -20,6 +20,7 @@ import torch
 
 from rl2.observation import goal_in_robot_frame, preprocess_scans, scan_problem
 from rl2.policy import ActorCritic, load
+from rl2.safety_shield import SafetyShield
 
 _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEFAULT_MODEL = os.path.join(_PACKAGE_DIR, "models", "ppo", "model.pt")
@@ -28,20 +29,25 @@ DEFAULT_MODEL = os.path.join(_PACKAGE_DIR, "models", "ppo", "model.pt")
 class RlPolicy:
     """One robot's actor-critic with its scan history (the last `frames` scans)."""
 
-    def __init__(self, model: ActorCritic, deterministic: bool = True):
+    def __init__(self, model: ActorCritic, deterministic: bool = True, shield: Optional[SafetyShield] = None):
         self.model = model.eval()
         self.cfg = model.cfg
         self.deterministic = deterministic
+        self.shield = shield          # None: the actor's command goes out as is
+        self.shield_note = ""         # why the shield changed the last command ("" if it did not)
         self.frames: Optional[np.ndarray] = None  # [frames, beams] in [0, 1]
+        self.ranges: Optional[np.ndarray] = None  # the latest scan [m] in the training layout
         n = self.cfg.beams
         self._angles = -math.pi + (2 * math.pi / n) * np.arange(n)  # the training lidar layout
 
     @classmethod
-    def from_file(cls, path: str = DEFAULT_MODEL, deterministic: bool = True) -> "RlPolicy":
-        return cls(load(path), deterministic)
+    def from_file(cls, path: str = DEFAULT_MODEL, deterministic: bool = True,
+                  shield: Optional[SafetyShield] = None) -> "RlPolicy":
+        return cls(load(path), deterministic, shield)
 
     def reset(self) -> None:
         self.frames = None
+        self.ranges = None
 
     def push_scan(self, ranges: np.ndarray, angle_min: float = -math.pi,
                   angle_increment: float = 2 * math.pi / 360) -> None:
@@ -62,6 +68,7 @@ class RlPolicy:
             out = np.full(n, np.inf, dtype=np.float32)
             out[covered] = r[idx[covered]]
             r = out
+        self.ranges = r
         scan = preprocess_scans(r, self.cfg.max_range)
         if self.frames is None:
             self.frames = np.repeat(scan[None, :], self.cfg.frames, axis=0)
@@ -84,7 +91,10 @@ class RlPolicy:
         scans, v = self._inputs(vel)
         with torch.no_grad():
             a, _, _, _ = self.model.act(scans, torch.from_numpy(g), v, deterministic=self.deterministic)
-        return float(a[0, 0]), float(a[0, 1])
+        cmd_v, cmd_w = float(a[0, 0]), float(a[0, 1])
+        if self.shield is not None:
+            cmd_v, cmd_w, self.shield_note = self.shield.filter(cmd_v, cmd_w, float(vel[0]), self.ranges, self._angles)
+        return cmd_v, cmd_w
 
     def score_goals(self, goals_xy: np.ndarray, vel: Sequence[float]) -> np.ndarray:
         """[K, 2] candidate goals in the robot frame [m] -> [K] critic values (higher: the
