@@ -43,6 +43,7 @@ class RecoveryNodesTest(unittest.TestCase):
         cls.pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=5)
         cls.match_pub = rospy.Publisher("/match_score", Float32, queue_size=5)
         cls.goal_pub = rospy.Publisher("/move_base/current_goal", PoseStamped, queue_size=1, latch=True)
+        cls.init_pub = rospy.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1)
         cls.critic_calls = 0
         rospy.Service("/local_planner/score_goals", ScoreGoals, cls.fake_critic)
         wait_until(lambda: cls.mode is not None, 30, "the switcher's mode")
@@ -55,7 +56,7 @@ class RecoveryNodesTest(unittest.TestCase):
         v[FAVOURED] = 100.0
         return ScoreGoalsResponse(values=v)
 
-    def feed(self, seconds, offset=(0.0, 0.0), cov=0.01):
+    def feed(self, seconds, offset=(0.0, 0.0), cov=0.01, match=0.9):
         """Robot driving along x at 0.5 m/s; the localizer reports truth + offset."""
         for _ in range(int(seconds * 10)):
             self.__class__.t += 0.1
@@ -70,7 +71,7 @@ class RecoveryNodesTest(unittest.TestCase):
             p.pose.pose.position.x, p.pose.pose.position.y = 10.0 + 0.5 * t + offset[0], 6.0 + offset[1]
             p.pose.pose.orientation.w = 1.0
             p.pose.covariance[0] = p.pose.covariance[7] = cov / 2
-            self.match_pub.publish(Float32(0.9))
+            self.match_pub.publish(Float32(match))
             rospy.sleep(0.02)
             self.pose_pub.publish(p)
             rospy.sleep(0.03)
@@ -121,6 +122,27 @@ class RecoveryNodesTest(unittest.TestCase):
         client.update_configuration({"eta": 10.0})
         self.feed(1.5, offset=(0.0, 5.0))  # the same 5 m jump is now below eta
         self.assertEqual(self.mode, "normal")
+
+    def test_5_initial_pose_is_a_trusted_fix(self):
+        client = dynamic_reconfigure.client.Client("/mode_switcher", timeout=10)
+        client.update_configuration({"eta": 3.0})
+        self.feed(2.0)  # confident, good match: normal, anchored on these updates
+        wait_until(lambda: self.mode == "normal", 5, "normal mode")
+        # a user's pose estimate 4 m north of where the updates were: the new anchor
+        p = PoseWithCovarianceStamped()
+        p.header.frame_id = "map"
+        p.pose.pose.position.x, p.pose.pose.position.y = 10.0 + 0.5 * self.t, 10.0
+        p.pose.pose.orientation.w = 1.0
+        wait_until(lambda: self.init_pub.get_num_connections() > 0, 5, "the switcher on /initialpose")
+        self.init_pub.publish(p)
+        rospy.sleep(0.5)
+        # the localizer follows it, matching too poorly for any update to be trusted: no
+        # deviation from the given pose, so still normal (without the trust: a 4 m jump)
+        self.feed(1.5, offset=(0.0, 4.0), match=0.2)
+        self.assertEqual(self.mode, "normal")
+        # a jump from there is measured against the given pose, though no update was trusted
+        self.feed(1.5, offset=(0.0, 9.0), match=0.2)
+        wait_until(lambda: self.mode == "recovery", 5, "recovery after a jump from the given pose")
 
 
 if __name__ == "__main__":
