@@ -90,7 +90,12 @@ class RlPolicy:
             raise ValueError(f"goal {goal_xy} is not finite")
         scans, v = self._inputs(vel)
         with torch.no_grad():
-            a, _, _, _ = self.model.act(scans, torch.from_numpy(g), v, deterministic=self.deterministic)
+            if self.deterministic:
+                # the mean action alone (already inside the limits): no sampling, no critic pass,
+                # half the weights read (at 10 Hz they are out of cache; this halves the ROS latency)
+                a = self.model.mean(scans, torch.from_numpy(g), v)
+            else:
+                a, _, _, _ = self.model.act(scans, torch.from_numpy(g), v, deterministic=False)
         cmd_v, cmd_w = float(a[0, 0]), float(a[0, 1])
         if self.shield is not None:
             cmd_v, cmd_w, self.shield_note = self.shield.filter(cmd_v, cmd_w, float(vel[0]), self.ranges, self._angles)

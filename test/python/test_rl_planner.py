@@ -58,6 +58,19 @@ def test_actions_within_limits_and_deterministic(policy):
         assert (v, w) == policy.act(g, (0.3, 0.1))  # mean action: repeatable
 
 
+def test_deterministic_act_is_the_models_deterministic_action(policy):
+    # RlPolicy.act takes the mean alone (no critic pass): it must equal ActorCritic.act's
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        policy.push_scan(rng.uniform(0.1, 8.0, 360).astype(np.float32))
+        goal, vel = rng.normal(0, 4, 2), (rng.uniform(0, 1), rng.uniform(-1, 1))
+        v, w = policy.act(goal, vel)
+        scans, vt = policy._inputs(vel)
+        with torch.no_grad():
+            a, _, _, _ = policy.model.act(scans, torch.tensor([goal], dtype=torch.float32), vt, deterministic=True)
+        assert (v, w) == (float(a[0, 0]), float(a[0, 1]))
+
+
 def test_score_goals_matches_the_value_of_each_goal(policy):
     rng = np.random.default_rng(2)
     policy.push_scan(rng.uniform(0.2, 8.0, 360))
