@@ -33,13 +33,13 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import json
 import math
 import os
 import platform
 import sys
 import time
-import hashlib
 from dataclasses import asdict, dataclass
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
@@ -388,6 +388,11 @@ def file_sha256(path: Optional[str]) -> str:
     return h.hexdigest()
 
 
+def partial_line(key: str, row: dict, trajectory: np.ndarray) -> str:
+    """One finished episode as a line of the resume log."""
+    return json.dumps({"key": key, "row": row, "trajectory": np.asarray(trajectory).tolist()}) + "\n"
+
+
 def load_partial(path: str, model_sha: str) -> Dict[str, Tuple[dict, np.ndarray]]:
     """The episodes an interrupted run finished (spec key -> (row, trajectory)). Refuses
     a file written with another model; a torn last line (the run was killed while
@@ -459,7 +464,6 @@ def main(argv: Optional[List[str]] = None) -> int:
         ap.error(f"model file {model} not found")
     progress = a.progress.lower() in ("1", "true", "yes")
     t0 = time.time()
-    results = [None] * len(jobs)
     os.makedirs(a.out, exist_ok=True)
     partial = os.path.join(a.out, PARTIAL)
     sha = file_sha256(model or None)
@@ -468,23 +472,21 @@ def main(argv: Optional[List[str]] = None) -> int:
     except ValueError as e:
         ap.error(str(e))
     keys = [spec_key(j) for j in jobs]
-    todo = [i for i, k in enumerate(keys) if k not in done]
-    for i, k in enumerate(keys):
-        if k in done:
-            results[i] = done[k]
+    results = [done.get(k) for k in keys]
+    todo = [i for i, r in enumerate(results) if r is None]
     if done:
         print(f"resuming: {len(jobs) - len(todo)} of {len(jobs)} episodes already in {partial}", flush=True)
     with open(partial, "w") as log:  # rewritten: what was kept (a torn last line is gone), then the rest
         log.write(json.dumps({"model_sha256": sha}) + "\n")
         for k, (row, tr) in done.items():
-            log.write(json.dumps({"key": k, "row": row, "trajectory": np.asarray(tr).tolist()}) + "\n")
+            log.write(partial_line(k, row, tr))
         todo_jobs = [jobs[i] for i in todo]
         it = run_ray(todo_jobs, a.ray_address, model or None, progress) if a.executor == "ray" else \
             run_process(todo_jobs, a.workers, model or None, progress)
         for j, row, tr in it:
             i = todo[j]
             results[i] = (row, tr)
-            log.write(json.dumps({"key": keys[i], "row": row, "trajectory": np.asarray(tr).tolist()}) + "\n")
+            log.write(partial_line(keys[i], row, tr))
             log.flush()
     wall = time.time() - t0
     rows = [r for r, _ in results]

@@ -251,6 +251,11 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                          -1.0 if relocalized_at is None else round(relocalized_at - kidnap[0], 2))
 
 
+def _known_free(grid, data: np.ndarray, cx: int, cy: int) -> bool:
+    """Cell (cx, cy) is on the map and known free (data: the grid as [height, width])."""
+    return 0 <= cx < grid.width and 0 <= cy < grid.height and data[cy, cx] == 0
+
+
 def nearest_free(grid, pose, max_r: float):
     """pose, or the nearest known-free cell centre (same yaw) within max_r [m]; None if none."""
     data = np.asarray(grid.data).reshape(grid.height, grid.width)
@@ -260,7 +265,7 @@ def nearest_free(grid, pose, max_r: float):
     y0, y1 = max(0, c[1] - rc), min(grid.height, c[1] + rc + 1)
     if x0 >= x1 or y0 >= y1:
         return None
-    if 0 <= c[0] < grid.width and 0 <= c[1] < grid.height and data[c[1], c[0]] == 0:
+    if _known_free(grid, data, c[0], c[1]):
         return (float(pose[0]), float(pose[1]), float(pose[2]))
     ys, xs = np.nonzero(data[y0:y1, x0:x1] == 0)
     if len(xs) == 0:
@@ -290,8 +295,7 @@ def _free_offset(grid, truth, dx: float, dy: float):
         a = a0 + k * math.pi / 4
         p = (truth[0] + r * math.cos(a), truth[1] + r * math.sin(a))
         cx, cy = grid.world_to_cell(np.array([p]))[0]
-        known_free = 0 <= cx < grid.width and 0 <= cy < grid.height and data[cy, cx] == 0
-        if known_free and df.at(np.array([p]))[0] >= 0.3:  # unknown space is not a place to be
+        if _known_free(grid, data, cx, cy) and df.at(np.array([p]))[0] >= 0.3:  # unknown space is no place to be
             return (p[0], p[1], float(truth[2]))
     raise ValueError(f"no free spot {r:.1f} m from ({truth[0]:.1f}, {truth[1]:.1f}) to kidnap the localizer to")
 

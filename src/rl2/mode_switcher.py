@@ -13,9 +13,9 @@ prediction from the last trusted fix). Leave recovery when covariance < eta_rc a
 match score >= min_match have held for `leave_hold` seconds. A fix is trusted (it becomes
 the anchor of the odometry prediction) in normal mode when covariance < eta_rc and the
 match score agrees; a fix given from outside (the robot's initial pose, a user's "2D Pose
-Estimate") is trusted at once (trust()), so the deviation test works from the first update
-even when a crowd keeps the match score low at the start. Holds and the gap between the enter and leave thresholds keep the
-mode from flapping at a threshold. Defaults eta 3.0, eta_c 0.2, eta_rc 0.08: the paper's
+Estimate") is trusted at once (trust()), so the deviation test works from the first
+update even when a crowd keeps the match score low at the start. Holds and the gap
+between the enter and leave thresholds keep the mode from flapping at a threshold. Defaults eta 3.0, eta_c 0.2, eta_rc 0.08: the paper's
 Table I.
 """
 

@@ -92,7 +92,8 @@ class RlPolicy:
         with torch.no_grad():
             if self.deterministic:
                 # the mean action alone (already inside the limits): no sampling, no critic pass,
-                # half the weights read (at 10 Hz they are out of cache; this halves the ROS latency)
+                # half the weights read (at 10 Hz they are out of cache: scripts/bench_policy,
+                # "actor at 10 Hz", p50 2.1 ms vs 3.9 ms with the critic pass)
                 a = self.model.mean(scans, torch.from_numpy(g), v)
             else:
                 a, _, _, _ = self.model.act(scans, torch.from_numpy(g), v, deterministic=False)
