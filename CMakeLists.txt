@@ -54,7 +54,8 @@ add_library(rl2_core
   src/core/particle_filter.cpp
   src/core/costmap.cpp
   src/core/global_planner.cpp
-  src/core/dwa.cpp)
+  src/core/dwa.cpp
+  src/core/policy_network.cpp)
 target_include_directories(rl2_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(rl2_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
@@ -67,7 +68,8 @@ pybind11_add_module(_core
   src/python/bind_raycast.cpp
   src/python/bind_world.cpp
   src/python/bind_localization.cpp
-  src/python/bind_navigation.cpp)
+  src/python/bind_navigation.cpp
+  src/python/bind_policy.cpp)
 target_link_libraries(_core PRIVATE rl2_core)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
@@ -118,6 +120,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_ray_caster.cpp
     test/core/test_particle_filter.cpp
     test/core/test_navigation.cpp
+    test/core/test_policy_network.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -2,10 +2,11 @@
 #include "bindings.h"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "rl2 C++ core (ROS-free): maps, ray casting, crowd and robot simulation";
+  m.doc() = "rl2 C++ core (ROS-free): maps, ray casting, crowd and robot simulation, policy inference";
   bindMap(m);
   bindRayCaster(m);
   bindWorld(m);
   bindLocalization(m);
   bindNavigation(m);
+  bindPolicy(m);
 }

@@ -10,7 +10,8 @@ import torch
 from rl2.navigator import ExternalLocalPlanner, Observation
 from rl2.observation import preprocess_scans
 from rl2.policy import ActorCritic, PolicyConfig
-from rl2.rl_planner import RlLocalPlanner, RlPolicy
+from rl2 import _core
+from rl2.rl_planner import DEFAULT_MODEL, RlLocalPlanner, RlPolicy, inference_network
 
 
 @pytest.fixture
@@ -58,17 +59,43 @@ def test_actions_within_limits_and_deterministic(policy):
         assert (v, w) == policy.act(g, (0.3, 0.1))  # mean action: repeatable
 
 
-def test_deterministic_act_is_the_models_deterministic_action(policy):
-    # RlPolicy.act takes the mean alone (no critic pass): it must equal ActorCritic.act's
+@pytest.mark.parametrize("trained", [False, True])
+def test_deterministic_act_is_the_torch_models_mean_action(policy, trained):
+    # RlPolicy.act runs the C++ core's network: it must give torch's deterministic action
+    # (float32 rounding apart), for random and for the committed weights, goals beyond the clip included
+    if trained:
+        policy = RlPolicy.from_file(DEFAULT_MODEL)
     rng = np.random.default_rng(3)
-    for _ in range(20):
+    for _ in range(50):
         policy.push_scan(rng.uniform(0.1, 8.0, 360).astype(np.float32))
-        goal, vel = rng.normal(0, 4, 2), (rng.uniform(0, 1), rng.uniform(-1, 1))
+        goal, vel = rng.normal(0, 8, 2), (rng.uniform(0, 1), rng.uniform(-1, 1))
         v, w = policy.act(goal, vel)
         scans, vt = policy._inputs(vel)
         with torch.no_grad():
-            a, _, _, _ = policy.model.act(scans, torch.tensor([goal], dtype=torch.float32), vt, deterministic=True)
-        assert (v, w) == (float(a[0, 0]), float(a[0, 1]))
+            a, _, _, _ = policy.model.act(scans, torch.tensor(goal[None], dtype=torch.float32), vt, deterministic=True)
+        assert v == pytest.approx(float(a[0, 0]), abs=2e-6) and w == pytest.approx(float(a[0, 1]), abs=2e-6)
+
+
+def test_inference_network_rejects_weights_that_do_not_fit(policy):
+    s = _core.PolicyNetworkSettings()
+    w = {k: v.numpy() for k, v in policy.model.state_dict().items()}
+    _core.PolicyNetwork(s, w)  # the full state dict (log_std, limits included) is fine
+    with pytest.raises(ValueError, match="'critic.fc1.weight' is missing"):
+        _core.PolicyNetwork(s, {k: v for k, v in w.items() if k != "critic.fc1.weight"})
+    with pytest.raises(ValueError, match=r"'actor.conv1.weight' has shape \[32, 4, 5\]"):
+        _core.PolicyNetwork(s, {**w, "actor.conv1.weight": np.zeros((32, 4, 5), np.float32)})
+    bad = w["actor.head.bias"].copy()
+    bad[0] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        _core.PolicyNetwork(s, {**w, "actor.head.bias": bad})
+    s.frames = 4  # a network for 4 frames needs 4-channel convolutions
+    with pytest.raises(ValueError, match=r"needs \[32, 4, 5\]"):
+        _core.PolicyNetwork(s, w)
+    net = inference_network(policy.model)
+    with pytest.raises(ValueError, match=r"\[3, 360\]"):
+        net.actor_mean(np.zeros((3, 359), np.float32), (1.0, 0.0), (0.0, 0.0))
+    with pytest.raises(ValueError, match="finite"):
+        net.actor_mean(np.full((3, 360), np.nan, np.float32), (1.0, 0.0), (0.0, 0.0))
 
 
 def test_score_goals_matches_the_value_of_each_goal(policy):
