@@ -23,6 +23,7 @@ import torch
 from rl2 import _core
 from rl2.observation import goal_in_robot_frame, preprocess_scans, scan_problem
 from rl2.policy import ActorCritic, load
+from rl2.final_approach import FinalApproach, FinalApproachSettings
 from rl2.safety_shield import SafetyShield
 
 _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -42,9 +43,12 @@ def inference_network(model: ActorCritic) -> "_core.PolicyNetwork":
 class RlPolicy:
     """One robot's actor-critic with its scan history (the last `frames` scans)."""
 
-    def __init__(self, model: ActorCritic, deterministic: bool = True, shield: Optional[SafetyShield] = None):
+    def __init__(self, model: ActorCritic, deterministic: bool = True, shield: Optional[SafetyShield] = None,
+                 final_approach: bool = True):
         self.model = model.eval()
         self.cfg = model.cfg
+        # goals closer than 1.5 m (the end of the path) are driven onto geometrically: rl2.final_approach
+        self.final_approach = FinalApproach(FinalApproachSettings(w_max=model.cfg.w_max)) if final_approach else None
         self.net = inference_network(self.model)  # a copy: changes to model's weights later are not seen
         self.deterministic = deterministic
         self.shield = shield          # None: the actor's command goes out as is
@@ -56,8 +60,8 @@ class RlPolicy:
 
     @classmethod
     def from_file(cls, path: str = DEFAULT_MODEL, deterministic: bool = True,
-                  shield: Optional[SafetyShield] = None) -> "RlPolicy":
-        return cls(load(path), deterministic, shield)
+                  shield: Optional[SafetyShield] = None, final_approach: bool = True) -> "RlPolicy":
+        return cls(load(path), deterministic, shield, final_approach)
 
     def reset(self) -> None:
         self.frames = None
@@ -106,7 +110,8 @@ class RlPolicy:
         return torch.from_numpy(self.frames[None].copy()), torch.from_numpy(self._velocity(vel)[None])
 
     def act(self, goal_xy: Sequence[float], vel: Sequence[float]) -> Tuple[float, float]:
-        """Goal in the robot frame [m] and the measured (v, w) -> command (v, w)."""
+        """Goal in the robot frame [m] and the measured (v, w) -> command (v, w): the actor's
+        mean (or a sample), through the final-approach rule and the shield when they are on."""
         g = np.asarray(goal_xy, dtype=np.float32).reshape(1, 2)
         if not np.all(np.isfinite(g)):
             raise ValueError(f"goal {goal_xy} is not finite")
@@ -119,6 +124,8 @@ class RlPolicy:
             with torch.no_grad():
                 a, _, _, _ = self.model.act(scans, torch.from_numpy(g), v, deterministic=False)
             cmd_v, cmd_w = float(a[0, 0]), float(a[0, 1])
+        if self.final_approach is not None:
+            cmd_v, cmd_w = self.final_approach.filter(cmd_v, cmd_w, g[0])
         if self.shield is not None:
             cmd_v, cmd_w, self.shield_note = self.shield.filter(cmd_v, cmd_w, float(vel[0]), self.ranges, self._angles)
         return cmd_v, cmd_w

@@ -63,8 +63,9 @@ def test_actions_within_limits_and_deterministic(policy):
 def test_deterministic_act_is_the_torch_models_mean_action(policy, trained):
     # RlPolicy.act runs the C++ core's network: it must give torch's deterministic action
     # (float32 rounding apart), for random and for the committed weights, goals beyond the clip included
-    if trained:
-        policy = RlPolicy.from_file(DEFAULT_MODEL)
+    # (the final-approach rule, which changes commands for goals within 1.5 m, is off here)
+    policy = RlPolicy.from_file(DEFAULT_MODEL, final_approach=False) if trained else \
+        RlPolicy(policy.model, final_approach=False)
     rng = np.random.default_rng(3)
     for _ in range(50):
         policy.push_scan(rng.uniform(0.1, 8.0, 360).astype(np.float32))
