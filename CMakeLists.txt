@@ -55,7 +55,11 @@ add_library(rl2_core
   src/core/costmap.cpp
   src/core/global_planner.cpp
   src/core/dwa.cpp
-  src/core/policy_network.cpp)
+  src/core/policy_network.cpp
+  src/core/scan_input.cpp
+  src/core/final_approach.cpp
+  src/core/rl_planner.cpp
+  src/core/safetensors.cpp)
 target_include_directories(rl2_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(rl2_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
@@ -121,6 +125,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_particle_filter.cpp
     test/core/test_navigation.cpp
     test/core/test_policy_network.cpp
+    test/core/test_rl_planner.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -3,6 +3,9 @@
 
 #include "bindings.h"
 #include "rl2/policy_network.h"
+#include "rl2/rl_planner.h"
+#include "rl2/safetensors.h"
+#include "rl2/scan_input.h"
 
 namespace {
 
@@ -34,6 +37,26 @@ const float* scansOf(const PolicyNetwork& net, const FArray& scans) {
 Eigen::Vector2f pairOf(const FArray& a, const char* name) {
   if (a.size() != 2) throw py::value_error(std::string(name) + " must hold 2 values");
   return {a.data()[0], a.data()[1]};
+}
+
+py::dict tensorsToPython(const rl2::WeightMap& w) {
+  py::dict d;
+  for (const auto& [name, t] : w) {
+    std::vector<py::ssize_t> shape(t.shape.begin(), t.shape.end());
+    py::array_t<float> a(shape);
+    std::copy(t.values.begin(), t.values.end(), a.mutable_data());
+    d[py::str(name)] = a;
+  }
+  return d;
+}
+
+template <typename Fn>
+auto runtimeErrors(Fn&& fn) -> decltype(fn()) {
+  try {
+    return fn();
+  } catch (const std::runtime_error& e) {
+    throw py::value_error(e.what());
+  }
 }
 
 }  // namespace
@@ -87,4 +110,104 @@ void bindPolicy(py::module_& m) {
           },
           py::arg("scans"), py::arg("goals"), py::arg("velocity"),
           "scans [frames, beams], goals [K, 2] [m] robot frame, velocity (v, w) -> [K] critic values");
+
+  m.def(
+      "scan_problem",
+      [](const FArray& ranges, double angle_min, double angle_increment) {
+        return rl2::scanProblem(ranges.data(), static_cast<size_t>(ranges.size()), angle_min, angle_increment);
+      },
+      py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"),
+      "why a scan is unusable for the RL planner ('' if it is fine)");
+
+  m.def(
+      "read_safetensors",
+      [](const std::string& path) {
+        const rl2::SafetensorsFile f = runtimeErrors([&] { return rl2::readSafetensors(path); });
+        return py::make_tuple(tensorsToPython(f.tensors), f.metadata);
+      },
+      py::arg("path"), "a safetensors file of F32 tensors -> (dict of float32 arrays, metadata dict)");
+
+  py::class_<rl2::FinalApproachSettings>(m, "FinalApproachSettings")
+      .def(py::init<>())
+      .def_readwrite("radius", &rl2::FinalApproachSettings::radius)
+      .def_readwrite("turn_bearing", &rl2::FinalApproachSettings::turn_bearing)
+      .def_readwrite("turn_rate", &rl2::FinalApproachSettings::turn_rate)
+      .def_readwrite("w_max", &rl2::FinalApproachSettings::w_max)
+      .def_readwrite("arc_margin", &rl2::FinalApproachSettings::arc_margin);
+
+  py::class_<rl2::FinalApproach>(m, "FinalApproach", "the RL actor's rule for goals close by (rl2/final_approach.h)")
+      .def(py::init([](const rl2::FinalApproachSettings& s) { return valueErrors([&] { return rl2::FinalApproach(s); }); }),
+           py::arg("settings") = rl2::FinalApproachSettings())
+      .def_property_readonly("settings", &rl2::FinalApproach::settings)
+      .def("filter", &rl2::FinalApproach::filter, py::arg("v"), py::arg("w"), py::arg("goal_x"), py::arg("goal_y"),
+           "the actor's (v, w) and the goal in the robot frame [m] -> the command (v, w)");
+
+  py::class_<rl2::RlPlannerSettings>(m, "RlPlannerSettings")
+      .def(py::init<>())
+      .def_readwrite("network", &rl2::RlPlannerSettings::network)
+      .def_readwrite("max_range", &rl2::RlPlannerSettings::max_range)
+      .def_readwrite("final_approach", &rl2::RlPlannerSettings::final_approach)
+      .def_readwrite("final", &rl2::RlPlannerSettings::final);
+
+  py::class_<rl2::RlPlanner>(m, "RlPlanner", "the RL local planner at run time (rl2/rl_planner.h)")
+      .def(py::init([](const rl2::RlPlannerSettings& s, const py::dict& weights) {
+             return valueErrors([&] { return new rl2::RlPlanner(s, weightsFrom(weights)); });
+           }),
+           py::arg("settings"), py::arg("weights"))
+      .def_static(
+          "from_file",
+          [](const std::string& path, bool final_approach) {
+            return runtimeErrors([&] { return new rl2::RlPlanner(rl2::RlPlanner::fromFile(path, final_approach)); });
+          },
+          py::arg("path"), py::arg("final_approach") = true)
+      .def_property_readonly("settings", &rl2::RlPlanner::settings)
+      .def("reset", &rl2::RlPlanner::reset)
+      .def_property_readonly("has_scan", &rl2::RlPlanner::hasScan)
+      .def(
+          "push_scan",
+          [](rl2::RlPlanner& p, const FArray& ranges, double angle_min, double angle_increment) {
+            valueErrors([&] { p.pushScan(ranges.data(), static_cast<size_t>(ranges.size()), angle_min, angle_increment); });
+          },
+          py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"))
+      .def(
+          "act",
+          [](rl2::RlPlanner& p, double gx, double gy, double v, double w) {
+            py::gil_scoped_release release;
+            return valueErrors([&] { return p.act(gx, gy, v, w); });
+          },
+          py::arg("goal_x"), py::arg("goal_y"), py::arg("v"), py::arg("w"))
+      .def(
+          "actor_mean",
+          [](rl2::RlPlanner& p, double gx, double gy, double v, double w) {
+            py::gil_scoped_release release;
+            return valueErrors([&] { return p.actorMean(gx, gy, v, w); });
+          },
+          py::arg("goal_x"), py::arg("goal_y"), py::arg("v"), py::arg("w"))
+      .def(
+          "score_goals",
+          [](rl2::RlPlanner& p, const FArray& goals, double v, double w) {
+            if (goals.ndim() != 2 || goals.shape(1) != 2) throw py::value_error("goals must be a [K, 2] array");
+            const PolicyNetwork::RowMatrix g = Eigen::Map<const PolicyNetwork::RowMatrix>(goals.data(), goals.shape(0), 2);
+            Eigen::VectorXf values;
+            {
+              py::gil_scoped_release release;
+              values = valueErrors([&] { return p.scoreGoals(g, v, w); });
+            }
+            auto out = vector1d<float>(values.size());
+            std::copy(values.data(), values.data() + values.size(), out.mutable_data());
+            return out;
+          },
+          py::arg("goals"), py::arg("v"), py::arg("w"))
+      .def_property_readonly("frames",
+                             [](const rl2::RlPlanner& p) {
+                               const auto& s = p.settings().network;
+                               py::array_t<float> a({s.frames, s.beams});
+                               std::copy(p.frames().begin(), p.frames().end(), a.mutable_data());
+                               return a;
+                             })
+      .def_property_readonly("ranges", [](const rl2::RlPlanner& p) {
+        auto a = vector1d<float>(static_cast<py::ssize_t>(p.ranges().size()));
+        std::copy(p.ranges().begin(), p.ranges().end(), a.mutable_data());
+        return a;
+      });
 }

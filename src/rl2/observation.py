@@ -39,17 +39,9 @@ def goal_in_robot_frame(pose: np.ndarray, goal_xy: np.ndarray) -> np.ndarray:
     return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)
 
 
-MAX_INVALID_BEAMS = 0.5  # a scan with a larger fraction of NaN readings is not used
-
-
 def scan_problem(scan: np.ndarray, angle_min: float, angle_increment: float) -> str:
-    """Why a scan is unusable ('' if it is fine): no readings, bad angles, or more than
-    MAX_INVALID_BEAMS of them NaN (REP 117 invalid; +Inf = nothing in range is fine)."""
-    if scan.size == 0:
-        return "no readings"
-    if not (math.isfinite(angle_min) and math.isfinite(angle_increment) and angle_increment != 0):
-        return f"angle_min {angle_min}, angle_increment {angle_increment}"
-    nan = float(np.isnan(scan).mean())
-    if nan > MAX_INVALID_BEAMS:
-        return f"{100 * nan:.0f}% of {scan.size} readings NaN"
-    return ""
+    """Why a scan is unusable ('' if it is fine): no readings, bad angles, or more than half
+    of them NaN (REP 117 invalid; +Inf = nothing in range is fine). The C++ core's check
+    (rl2/scan_input.h), the one the RL planner applies."""
+    from rl2 import _core  # the core's check, shared with the ROS nodelets
+    return _core.scan_problem(np.asarray(scan, dtype=np.float32).ravel(), float(angle_min), float(angle_increment))

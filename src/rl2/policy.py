@@ -11,6 +11,10 @@ observation with one pass through the convolutions.
 
 from __future__ import annotations
 
+import argparse
+import json
+import os
+import struct
 from dataclasses import asdict
 
 import torch
@@ -101,6 +105,29 @@ def save(model: ActorCritic, path: str, meta: dict) -> None:
     torch.save({"state_dict": model.state_dict(), "config": asdict(model.cfg), "meta": meta}, path)
 
 
+def export_safetensors(model: ActorCritic, path: str) -> None:
+    """The network (actor, critic, log_std) as a safetensors file with the PolicyConfig in its
+    metadata: what the C++ LocalPlanner nodelet loads (rl2/safetensors.h; no torch, no
+    pickle). Written atomically (a temporary file, then renamed)."""
+    tensors = {k: v.detach().cpu().float().contiguous().numpy() for k, v in model.state_dict().items()
+               if k.startswith(("actor.", "critic.")) or k == "log_std"}
+    header, offset = {}, 0
+    for name in sorted(tensors):
+        size = tensors[name].nbytes
+        header[name] = {"dtype": "F32", "shape": list(tensors[name].shape), "data_offsets": [offset, offset + size]}
+        offset += size
+    header["__metadata__"] = {k: repr(v) if isinstance(v, float) else str(v) for k, v in asdict(model.cfg).items()}
+    text = json.dumps(header, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 8)  # the format pads the header to 8 bytes
+    tmp = path + ".tmp"
+    with open(tmp, "wb") as f:
+        f.write(struct.pack("<Q", len(text)))
+        f.write(text)
+        for name in sorted(tensors):
+            f.write(tensors[name].astype("<f4").tobytes())
+    os.replace(tmp, path)
+
+
 def load(path: str) -> ActorCritic:
     """Loads a checkpoint written by save(); never unpickles arbitrary objects."""
     try:
@@ -120,3 +147,18 @@ def load(path: str) -> ActorCritic:
         raise ValueError(f"model file '{path}' does not match the network: {e}") from None
     model.eval()
     return model
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description="Export a policy checkpoint (.pt) to safetensors for the C++ LocalPlanner "
+                                            "nodelet: python -m rl2.policy --export models/ppo/model.pt")
+    p.add_argument("--export", required=True, metavar="MODEL.pt")
+    p.add_argument("--out", default="", help="default: the checkpoint's path with .safetensors")
+    a = p.parse_args(argv)
+    out = a.out or os.path.splitext(a.export)[0] + ".safetensors"
+    export_safetensors(load(a.export), out)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -31,7 +31,7 @@ import numpy as np
 import torch
 
 from rl2.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
-from rl2.policy import ActorCritic, PolicyConfig, save
+from rl2.policy import ActorCritic, PolicyConfig, export_safetensors, save
 from rl2.ppo import PPOConfig, compute_gae, ppo_update
 
 DEFAULT_CURRICULUM = [
@@ -299,6 +299,7 @@ class Trainer:
                 "wall_s": round(self.wall_before + time.time() - self.wall_start, 1),
                 "final_stage": self.stage_names[self.stage_idx], "config": asdict(cfg)}
         save(self.model, os.path.join(cfg.out, "model.pt"), meta)
+        export_safetensors(self.model, os.path.join(cfg.out, "model.safetensors"))  # for the C++ LocalPlanner nodelet
         with open(os.path.join(cfg.out, "model.json"), "w") as f:
             json.dump(meta, f, indent=2)
         return meta
@@ -341,6 +342,7 @@ def export_checkpoint(checkpoint: str, out_dir: str) -> dict:
             "config": cfg}
     os.makedirs(out_dir, exist_ok=True)
     save(model, os.path.join(out_dir, "model.pt"), meta)
+    export_safetensors(model, os.path.join(out_dir, "model.safetensors"))
     with open(os.path.join(out_dir, "model.json"), "w") as f:
         json.dump(meta, f, indent=2)
     return meta

@@ -47,3 +47,21 @@ def test_regression_evaluation_reproduces_recorded_outcomes():
     succ = lambda rs: sum(r.outcome == "success" for r in rs)  # noqa: E731
     assert succ(got) >= succ(recorded) - 1
     assert succ(recorded) >= 0.8 * len(recorded)
+
+
+def test_committed_safetensors_export_holds_the_checkpoints_weights():
+    # the C++ LocalPlanner nodelet loads models/ppo/model.safetensors: it must be model.pt's
+    # network exactly (regenerate: python -m rl2.policy --export models/ppo/model.pt)
+    import numpy as np
+
+    from rl2 import _core
+    from rl2.observation import PolicyConfig
+    from dataclasses import asdict
+    model = load(os.path.join(MODEL_DIR, "model.pt"))
+    tensors, meta = _core.read_safetensors(os.path.join(MODEL_DIR, "model.safetensors"))
+    sd = {k: v for k, v in model.state_dict().items() if k.startswith(("actor.", "critic.")) or k == "log_std"}
+    assert sorted(tensors) == sorted(sd)
+    for k, v in sd.items():
+        assert np.array_equal(tensors[k], v.numpy()), k
+    assert {k: float(v) for k, v in meta.items()} == {k: float(v) for k, v in asdict(model.cfg).items()}
+    assert set(meta) == set(asdict(PolicyConfig()))

@@ -145,3 +145,42 @@ def test_local_planner_plugin_uses_the_robot_frame(policy):
     assert (v, w) == policy.act((2.0, 0.0), (0.0, 0.0))
     ext = ExternalLocalPlanner()
     assert ext.compute(obs, (2.0, 3.0), None) == (0.0, 0.0, "") and ext.external
+
+
+def test_safetensors_export_round_trip_and_bad_files(policy, tmp_path):
+    from rl2.policy import export_safetensors
+    path = str(tmp_path / "p.safetensors")
+    export_safetensors(policy.model, path)
+    other = RlPolicy.from_file(path)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        r = rng.uniform(0.2, 7.0, 360)
+        policy.push_scan(r)
+        other.push_scan(r)
+        g, v = rng.normal(0, 3, 2), (0.4, -0.2)
+        assert policy.act(g, v) == other.act(g, v)
+    with pytest.raises(ValueError, match="stochastic actions need the torch checkpoint"):
+        RlPolicy.from_file(path, deterministic=False)
+    blob = open(path, "rb").read()
+    for name, data, why in [("missing.safetensors", None, "cannot be opened"),
+                            ("short.safetensors", blob[:5], "shorter than"),
+                            ("cut.safetensors", blob[: len(blob) // 2], "do not fit"),
+                            ("json.safetensors", blob[:8] + b"x" + blob[9:], "bad JSON header"),
+                            ("huge.safetensors", b"\xff" * 8 + blob[8:], "exceeds the file")]:
+        p = str(tmp_path / name)
+        if data is not None:
+            open(p, "wb").write(data)
+        with pytest.raises(ValueError, match=why) as e:
+            RlPolicy.from_file(p)
+        assert name in str(e.value)  # the error names the file
+    _, meta = _core.read_safetensors(path)
+    assert meta["beams"] == "360" and float(meta["goal_scale"]) == policy.cfg.goal_scale
+
+
+def test_numpy_and_core_scan_normalization_agree(policy):
+    # training normalizes batches in numpy (rl2.observation.preprocess_scans), run time in C++
+    rng = np.random.default_rng(9)
+    r = rng.uniform(-1, 9, 360).astype(np.float32)
+    r[::7], r[::11], r[::13] = np.nan, np.inf, -np.inf
+    policy.push_scan(r)
+    assert np.array_equal(policy.frames[-1], preprocess_scans(r, policy.cfg.max_range))

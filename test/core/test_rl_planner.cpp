@@ -1,0 +1,167 @@
+// The RL planner's run-time pieces: scan checks and layout, the final-approach rule, the
+// safetensors reader and the planner's scan history.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "rl2/final_approach.h"
+#include "rl2/rl_planner.h"
+#include "rl2/safetensors.h"
+#include "rl2/scan_input.h"
+
+namespace {
+
+const float kInf = std::numeric_limits<float>::infinity();
+const float kNan = std::numeric_limits<float>::quiet_NaN();
+
+TEST(ScanInput, ProblemsAreNamed) {
+  std::vector<float> r(360, 2.0f);
+  EXPECT_EQ(rl2::scanProblem(r.data(), r.size(), -M_PI, M_PI / 180), "");
+  EXPECT_EQ(rl2::scanProblem(r.data(), 0, -M_PI, M_PI / 180), "no readings");
+  EXPECT_NE(rl2::scanProblem(r.data(), r.size(), NAN, M_PI / 180).find("angle_min"), std::string::npos);
+  EXPECT_NE(rl2::scanProblem(r.data(), r.size(), -M_PI, 0.0), "");
+  for (int i = 0; i < 180; ++i) r[i] = kNan;  // exactly half: still usable
+  EXPECT_EQ(rl2::scanProblem(r.data(), r.size(), -M_PI, M_PI / 180), "");
+  r[180] = kNan;
+  EXPECT_EQ(rl2::scanProblem(r.data(), r.size(), -M_PI, M_PI / 180), "50% of 360 readings NaN");
+}
+
+TEST(ScanInput, LayoutIsResampledByAngle) {
+  std::vector<float> ref(360);
+  for (int i = 0; i < 360; ++i) ref[i] = 0.5f + 0.01f * i;
+  // the training layout is copied as is
+  EXPECT_EQ(rl2::toTrainingLayout(ref.data(), 360, -M_PI, 2 * M_PI / 360, 360), ref);
+  // 720 beams at half the increment: every other one
+  std::vector<float> fine(720);
+  for (int i = 0; i < 720; ++i) fine[i] = ref[i / 2];
+  EXPECT_EQ(rl2::toTrainingLayout(fine.data(), 720, -M_PI, M_PI / 360, 360), ref);
+  // starting at 0 rad: the same readings rolled by half a turn
+  std::vector<float> rolled(360);
+  for (int i = 0; i < 360; ++i) rolled[i] = ref[(i + 180) % 360];
+  EXPECT_EQ(rl2::toTrainingLayout(rolled.data(), 360, 0.0, 2 * M_PI / 360, 360), ref);
+  // the front half only: the back reads +Inf
+  const auto front = rl2::toTrainingLayout(ref.data() + 90, 180, -M_PI / 2, 2 * M_PI / 360, 360);
+  for (int i = 0; i < 360; ++i) {
+    if (i >= 90 && i < 270) EXPECT_EQ(front[i], ref[i]) << i;
+    else EXPECT_EQ(front[i], kInf) << i;
+  }
+}
+
+TEST(ScanInput, Normalization) {
+  std::vector<float> r = {3.0f, kInf, kNan, -kInf, -0.5f, 7.0f, 0.0f};
+  rl2::normalizeScan(r.data(), r.size(), 6.0);
+  const std::vector<float> expect = {0.5f, 1.0f, 1.0f, 0.0f, 0.0f, 1.0f, 0.0f};
+  EXPECT_EQ(r, expect);
+}
+
+TEST(FinalApproach, Rules) {
+  const rl2::FinalApproach fa;
+  EXPECT_EQ(fa.filter(0.7, -0.3, 3.0, 0.5), std::make_pair(0.7, -0.3));   // far: untouched
+  EXPECT_EQ(fa.filter(0.5, 0.0, -0.6, -0.6), std::make_pair(0.0, -1.0));  // behind right: turn right
+  const auto [v, w] = fa.filter(1.0, 0.0, 1.0, 0.5);
+  const double r = (1.0 + 0.25) / (2 * 0.5);
+  EXPECT_NEAR(v, 0.8 * r, 1e-12);
+  EXPECT_NEAR(w, v / r, 1e-12);
+  rl2::FinalApproachSettings bad;
+  bad.arc_margin = 0;
+  EXPECT_THROW(rl2::FinalApproach{bad}, std::invalid_argument);
+}
+
+// a safetensors file written here by hand: one 2x2 tensor and metadata
+std::string safetensorsBytes(const std::string& header, const std::vector<float>& data) {
+  std::string out(8, '\0');
+  uint64_t n = header.size();
+  for (int b = 0; b < 8; ++b) out[b] = static_cast<char>((n >> (8 * b)) & 0xff);
+  out += header;
+  out.append(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(float));
+  return out;
+}
+
+TEST(Safetensors, ReadsF32TensorsAndMetadata) {
+  const std::string h =
+      R"({"w":{"dtype":"F32","shape":[2,2],"data_offsets":[0,16]},"__metadata__":{"beams":"360","note":"a \"q\""}})";
+  const auto f = rl2::parseSafetensors(safetensorsBytes(h, {1, 2, 3, 4}), "mem");
+  ASSERT_EQ(f.tensors.count("w"), 1u);
+  EXPECT_EQ(f.tensors.at("w").shape, (std::vector<int>{2, 2}));
+  EXPECT_EQ(f.tensors.at("w").values, (std::vector<float>{1, 2, 3, 4}));
+  EXPECT_EQ(f.metadata.at("beams"), "360");
+  EXPECT_EQ(f.metadata.at("note"), "a \"q\"");
+}
+
+TEST(Safetensors, RejectsBrokenFiles) {
+  const std::vector<float> d = {1, 2, 3, 4};
+  auto bad = [&](const std::string& header, const std::string& why) {
+    try {
+      rl2::parseSafetensors(safetensorsBytes(header, d), "f.safetensors");
+      ADD_FAILURE() << "accepted: " << header;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("f.safetensors"), std::string::npos);
+    }
+  };
+  bad(R"({"w":{"dtype":"F16","shape":[2,2],"data_offsets":[0,8]}})", "F16");
+  bad(R"({"w":{"dtype":"F32","shape":[2,3],"data_offsets":[0,16]}})", "do not fit");
+  bad(R"({"w":{"dtype":"F32","shape":[2,2],"data_offsets":[0,32]}})", "do not fit");
+  bad(R"({"w":{"dtype":"F32","shape":[2,2]}})", "data_offsets");
+  bad(R"({"w":{"dtype":"F32","shape":[2,2],"data_offsets":[0,16]})", "bad JSON");
+  bad(R"([1,2])", "not a JSON object");
+  EXPECT_THROW(rl2::parseSafetensors("abc", "x"), std::runtime_error);
+  EXPECT_THROW(rl2::readSafetensors("/nonexistent/model.safetensors"), std::runtime_error);
+}
+
+TEST(RlPlanner, HistoryKeepsTheLastFramesAndBadScansAreNotAdded) {
+  rl2::RlPlannerSettings s;
+  s.network.beams = 36;
+  std::mt19937 rng(3);
+  std::normal_distribution<float> n(0.0f, 0.05f);
+  rl2::WeightMap w;
+  const int n2 = ((36 - 5) / 2 + 1 - 3) / 2 + 1;
+  auto t = [&](std::vector<int> shape) {
+    rl2::WeightTensor x;
+    x.shape = shape;
+    size_t c = 1;
+    for (int d : shape) c *= d;
+    for (size_t i = 0; i < c; ++i) x.values.push_back(n(rng));
+    return x;
+  };
+  for (std::string p : {"actor.", "critic."}) {
+    w[p + "conv1.weight"] = t({32, 3, 5});
+    w[p + "conv1.bias"] = t({32});
+    w[p + "conv2.weight"] = t({32, 32, 3});
+    w[p + "conv2.bias"] = t({32});
+    w[p + "fc1.weight"] = t({256, 32 * n2});
+    w[p + "fc1.bias"] = t({256});
+    w[p + "fc2.weight"] = t({128, 260});
+    w[p + "fc2.bias"] = t({128});
+    w[p + "head.weight"] = t({p == "actor." ? 2 : 1, 128});
+    w[p + "head.bias"] = t({p == "actor." ? 2 : 1});
+  }
+  rl2::RlPlanner planner(s, w);
+  EXPECT_THROW(planner.act(1, 0, 0, 0), std::logic_error);
+  const double inc = 2 * M_PI / 36;
+  for (float r : {1.0f, 2.0f, 3.0f, 4.0f}) {
+    std::vector<float> scan(36, r);
+    planner.pushScan(scan.data(), scan.size(), -M_PI, inc);
+  }
+  EXPECT_FLOAT_EQ(planner.frames()[0], 2.0f / 6);
+  EXPECT_FLOAT_EQ(planner.frames()[36], 3.0f / 6);
+  EXPECT_FLOAT_EQ(planner.frames()[72], 4.0f / 6);
+  std::vector<float> broken(36, kNan);
+  EXPECT_THROW(planner.pushScan(broken.data(), broken.size(), -M_PI, inc), std::invalid_argument);
+  EXPECT_FLOAT_EQ(planner.frames()[72], 4.0f / 6);  // not added
+  const auto [v, wv] = planner.act(5.0, 0.3, 0.2, 0.0);
+  EXPECT_GE(v, 0.0);
+  EXPECT_LE(v, s.network.v_max);
+  EXPECT_LE(std::abs(wv), s.network.w_max);
+  EXPECT_EQ(planner.act(-0.5, 0.1, 0.2, 0.0), std::make_pair(0.0, 1.0));  // the final-approach rule is on
+  EXPECT_THROW(planner.act(NAN, 0, 0, 0), std::invalid_argument);
+  planner.reset();
+  EXPECT_FALSE(planner.hasScan());
+}
+
+}  // namespace
