@@ -84,7 +84,8 @@ add_library(rl2_ros
   src/ros/map_publisher.cpp
   src/ros/scan_simulator.cpp
   src/ros/localizer.cpp
-  src/ros/costmap_server.cpp)
+  src/ros/costmap_server.cpp
+  src/ros/local_planner.cpp)
 target_include_directories(rl2_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(rl2_ros PUBLIC rl2_core ${catkin_LIBRARIES})
 add_dependencies(rl2_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
@@ -93,18 +94,21 @@ add_library(rl2_nodelets
   src/nodelets/map_publisher_nodelet.cpp
   src/nodelets/scan_simulator_nodelet.cpp
   src/nodelets/localizer_nodelet.cpp
-  src/nodelets/costmap_nodelet.cpp)
+  src/nodelets/costmap_nodelet.cpp
+  src/nodelets/local_planner_nodelet.cpp)
 target_link_libraries(rl2_nodelets PRIVATE rl2_ros)
 
 add_executable(map_server src/nodes/map_server_node.cpp)
 target_link_libraries(map_server PRIVATE rl2_ros)
+add_executable(local_planner src/nodes/local_planner_node.cpp)
+target_link_libraries(local_planner PRIVATE rl2_ros)
 
 # --- install ------------------------------------------------------------------------
 install(TARGETS rl2_core rl2_ros rl2_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS map_server RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS map_server local_planner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(DIRECTORY include/rl2/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config maps msg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -11,4 +11,7 @@
   <class name="rl2/Costmap" type="rl2::CostmapNodelet" base_class_type="nodelet::Nodelet">
     <description>Global and rolling local costmaps (costmap_2d costs) from map + scan, published as OccupancyGrid; nav_msgs/GetPlan make_plan with the A*/Dijkstra planner.</description>
   </class>
+  <class name="rl2/LocalPlanner" type="rl2::LocalPlannerNodelet" base_class_type="nodelet::Nodelet">
+    <description>The RL local planner: the trained actor (C++ inference of the safetensors export) on scan, odom and the navigator's sub-goal -> cmd_vel; ~score_goals critic service.</description>
+  </class>
 </library>

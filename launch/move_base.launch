@@ -1,11 +1,11 @@
 <!-- rl2's move_base equivalent: the navigator node (action server move_base,
      /move_base_simple/goal), parameters from config/navigation.yaml. -->
 <launch>
-  <arg name="planner" default="dwa" doc="dwa | rl (the RL actor in the local_planner node)"/>
-  <arg name="model" default="$(find rl2)/models/ppo/model.pt" doc="RL policy for planner:=rl"/>
+  <arg name="planner" default="dwa" doc="dwa | rl (the RL actor: the LocalPlanner nodelet)"/>
+  <arg name="model" default="$(find rl2)/models/ppo/model.safetensors" doc="RL policy for planner:=rl (the safetensors export of a .pt checkpoint: python -m rl2.policy --export)"/>
   <arg name="recovery" default="rotate" doc="rotate | rl2 (needs planner:=rl: the critic) | none"/>
   <arg name="map_file" default="" doc="map YAML for the recovery-point cache (empty: computed from /map)"/>
-  <arg name="manager" default="rl2_manager" doc="nodelet manager for the costmap nodelet"/>
+  <arg name="manager" default="rl2_manager" doc="nodelet manager for the costmap and local planner nodelets"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
   <!-- Costmaps for rviz and nav_msgs/GetPlan on /costmap/make_plan (the C++ core). -->
   <node pkg="nodelet" type="nodelet" name="costmap" args="load rl2/Costmap $(arg manager)" output="screen"/>
@@ -17,9 +17,10 @@
     <rosparam param="dwa">{acc_lim_x: 1.0, acc_lim_theta: 3.0, max_vel_x: 0.55, max_vel_theta: 1.0, min_vel_theta: -1.0}</rosparam>
   </node>
   <!-- planner:=rl: the actor drives /cmd_vel toward the navigator's sub-goal; its critic
-       scores candidate goals on /local_planner/score_goals. -->
-  <node if="$(eval planner == 'rl')" pkg="rl2" type="local_planner" name="local_planner" output="screen"
-        respawn="true">
+       scores candidate goals on /local_planner/score_goals. A nodelet in the manager that
+       also runs the scan simulator: the scan reaches it without serialization. -->
+  <node if="$(eval planner == 'rl')" pkg="nodelet" type="nodelet" name="local_planner"
+        args="load rl2/LocalPlanner $(arg manager)" output="screen" respawn="true">
     <param name="model" value="$(arg model)"/>
     <remap from="subgoal" to="move_base/subgoal"/>
   </node>

@@ -13,7 +13,7 @@
   <arg name="seed" default="0" doc="crowd and start-pose seed"/>
   <arg name="gui" default="true" doc="start rviz with config/rviz/nav.rviz"/>
   <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second (0 = as fast as possible)"/>
-  <arg name="model" default="$(find rl2)/models/ppo/model.pt" doc="RL policy (rl, rl2)"/>
+  <arg name="model" default="$(find rl2)/models/ppo/model.safetensors" doc="RL policy (rl, rl2)"/>
   <arg name="manager" default="rl2_manager"/>
   <arg name="planner" value="$(eval {'baseline': 'dwa', 'rl': 'rl', 'rl2': 'rl'}[method])"/>
   <arg name="recovery" value="$(eval {'baseline': 'rotate', 'rl': 'none', 'rl2': 'rl2'}[method])"/>

@@ -9,7 +9,7 @@
 <launch>
   <arg name="map_file" doc="map_server YAML of the robot's environment"/>
   <arg name="method" default="rl2" doc="baseline | rl | rl2"/>
-  <arg name="model" default="$(find rl2)/models/ppo/model.pt"/>
+  <arg name="model" default="$(find rl2)/models/ppo/model.safetensors"/>
   <arg name="initial_pose_x" default="0.0"/>
   <arg name="initial_pose_y" default="0.0"/>
   <arg name="initial_pose_a" default="0.0"/>

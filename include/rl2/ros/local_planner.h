@@ -1,0 +1,83 @@
+/// @file local_planner.h
+/// @brief The RL local planner in ROS: rl2::RlPlanner (the trained actor, the final-approach
+/// rule, the critic) on /scan, /odom and the navigator's sub-goal -> /cmd_vel.
+///
+/// On every scan (10 Hz) the scan joins the actor's history and, while a fresh sub-goal is
+/// known, the actor's command toward it is published; when the sub-goal goes stale (the
+/// navigator finished, or rotates in recovery) one zero command is published and the planner
+/// stays quiet. It runs as the nodelet rl2/LocalPlanner in the simulator's nodelet manager
+/// (the scan arrives without serialization: scan -> cmd_vel well under a millisecond of
+/// work) or as the node `rosrun rl2 local_planner`.
+///
+/// Topics: scan (sensor_msgs/LaserScan), odom (nav_msgs/Odometry: measured v, w), subgoal
+/// (geometry_msgs/PointStamped in any frame tf knows; NaN x and y = stop now) -> cmd_vel
+/// (geometry_msgs/Twist); ~cmd_stamped (geometry_msgs/TwistStamped: the same command stamped
+/// with the scan it answers, published while subscribed). Service ~score_goals
+/// (rl2/ScoreGoals): critic values of candidate goals for the latest observation.
+/// Parameters: ~model (models/ppo/model.safetensors: the export of a .pt checkpoint by
+/// `python -m rl2.policy --export`), ~base_frame (base_footprint), ~global_frame (map),
+/// ~subgoal_timeout [s] (0.5), ~scan_timeout [s] (0.5: without a scan for that long a zero
+/// command is published, within 0.05 s), ~final_approach (true: rl2/final_approach.h).
+#pragma once
+
+#include <geometry_msgs/PointStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <rl2/ScoreGoals.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "rl2/rl_planner.h"
+
+namespace rl2 {
+namespace ros_glue {
+
+class LocalPlanner {
+ public:
+  /// Throws std::runtime_error naming the model file when it is missing or unusable, and
+  /// std::invalid_argument for a bad parameter.
+  LocalPlanner(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~LocalPlanner();  ///< stops the callback threads before anything they use goes
+
+ private:
+  void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
+  void onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg);
+  void onWatchdog(const ros::TimerEvent&);
+  bool onScore(rl2::ScoreGoals::Request& req, rl2::ScoreGoals::Response& res);
+  struct Planar {  // a planar transform: p_base = (x, y) + R(yaw) p, with c, s = cos, sin(yaw)
+    double x = 0, y = 0, c = 1, s = 0;
+  };
+  /// `frame` -> the robot frame, tf at the latest time; false (and why) if tf cannot.
+  bool baseFrom(const std::string& frame, Planar* t, std::string* why);
+  void stop(const char* why);  ///< one zero command if driving (call with mutex_ held)
+
+  // The planner's callbacks run on a queue and thread of their own: in a nodelet manager
+  // the shared worker threads (2 on a 2-core machine) can be busy for tens of ms with the
+  // localizer's and the costmap's scan updates, and a scan must not wait behind them.
+  ros::CallbackQueue queue_;
+  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  std::mutex mutex_;
+  std::unique_ptr<RlPlanner> planner_;
+  std::string model_, base_frame_, global_frame_;
+  double subgoal_timeout_ = 0.5, scan_timeout_ = 0.5;
+  double v_ = 0, w_ = 0;                       // measured velocity
+  bool have_subgoal_ = false, driving_ = false;
+  geometry_msgs::PointStamped subgoal_;
+  ros::Time subgoal_received_, last_scan_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  ros::Publisher cmd_pub_, stamped_pub_;
+  ros::Subscriber scan_sub_, odom_sub_, subgoal_sub_;
+  ros::ServiceServer score_srv_;
+  ros::Timer watchdog_;
+};
+
+}  // namespace ros_glue
+}  // namespace rl2

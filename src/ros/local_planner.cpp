@@ -1,0 +1,205 @@
+#include "rl2/ros/local_planner.h"
+
+#include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+namespace rl2 {
+namespace ros_glue {
+namespace {
+
+double yawOf(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
+}
+
+bool endsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+std::unique_ptr<RlPlanner> loadPlanner(const std::string& path, bool final_approach) {
+  if (endsWith(path, ".pt") && std::ifstream(path).good()) {
+    throw std::runtime_error("model file '" + path + "' is a torch checkpoint; the local planner reads its safetensors "
+                             "export: python -m rl2.policy --export " + path);
+  }
+  return std::make_unique<RlPlanner>(RlPlanner::fromFile(path, final_approach));
+}
+
+double positiveParam(ros::NodeHandle& pnh, const std::string& name, double fallback) {
+  const double v = pnh.param(name, fallback);
+  if (!(std::isfinite(v) && v > 0)) {
+    throw std::invalid_argument("parameter " + pnh.resolveName(name) + " must be positive, got " + std::to_string(v));
+  }
+  return v;
+}
+
+}  // namespace
+
+LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_listener_(tf_buffer_) {
+  ros::NodeHandle nh(nh_in), pnh(pnh_in);
+  nh.setCallbackQueue(&queue_);
+  pnh.setCallbackQueue(&queue_);
+  model_ = pnh.param<std::string>("model", "");
+  if (model_.empty()) throw std::invalid_argument("parameter " + pnh.resolveName("model") + " (policy .safetensors) is not set");
+  planner_ = loadPlanner(model_, pnh.param("final_approach", true));
+  base_frame_ = pnh.param<std::string>("base_frame", "base_footprint");
+  global_frame_ = pnh.param<std::string>("global_frame", "map");
+  subgoal_timeout_ = positiveParam(pnh, "subgoal_timeout", 0.5);
+  scan_timeout_ = positiveParam(pnh, "scan_timeout", 0.5);
+  last_scan_ = ros::Time(0);
+
+  cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+  stamped_pub_ = pnh.advertise<geometry_msgs::TwistStamped>("cmd_stamped", 1);
+  const auto hints = ros::TransportHints().tcpNoDelay();
+  odom_sub_ = nh.subscribe("odom", 1, &LocalPlanner::onOdom, this, hints);
+  subgoal_sub_ = nh.subscribe("subgoal", 1, &LocalPlanner::onSubgoal, this, hints);
+  scan_sub_ = nh.subscribe("scan", 1, &LocalPlanner::onScan, this, hints);
+  score_srv_ = pnh.advertiseService("score_goals", &LocalPlanner::onScore, this);
+  // scan watchdog: commands answer scans, so without scans a stop must come from here
+  watchdog_ = nh.createTimer(ros::Duration(0.05), &LocalPlanner::onWatchdog, this);
+  // two threads: a scan is answered while a critic request or odometry is being handled
+  spinner_ = std::make_unique<ros::AsyncSpinner>(2, &queue_);
+  spinner_->start();
+  const auto& s = planner_->settings();
+  ROS_INFO("local_planner: RL policy %s (%d beams x %d frames, final approach %s)", model_.c_str(), s.network.beams,
+           s.network.frames, s.final_approach ? "on" : "off");
+}
+
+LocalPlanner::~LocalPlanner() {
+  if (spinner_) spinner_->stop();
+}
+
+void LocalPlanner::stop(const char* why) {
+  if (driving_) {
+    cmd_pub_.publish(geometry_msgs::Twist());
+    ROS_INFO("local_planner: stopping (%s)", why);
+  }
+  driving_ = false;
+}
+
+void LocalPlanner::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
+  const double v = msg->twist.twist.linear.x, w = msg->twist.twist.angular.z;
+  if (!std::isfinite(v) || !std::isfinite(w)) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: odometry twist (%g, %g) is not finite; ignored", v, w);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  v_ = v;
+  w_ = w;
+}
+
+void LocalPlanner::onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (std::isnan(msg->point.x) && std::isnan(msg->point.y)) {  // the navigator's "stop now"
+    have_subgoal_ = false;
+    stop("the navigator ended the goal or is recovering");
+    return;
+  }
+  if (!std::isfinite(msg->point.x) || !std::isfinite(msg->point.y)) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: sub-goal (%g, %g) is not finite; ignored", msg->point.x, msg->point.y);
+    return;
+  }
+  subgoal_ = *msg;
+  subgoal_received_ = ros::Time::now();
+  have_subgoal_ = true;
+}
+
+bool LocalPlanner::baseFrom(const std::string& frame, Planar* t, std::string* why) {
+  geometry_msgs::TransformStamped tf;
+  try {
+    tf = tf_buffer_.lookupTransform(base_frame_, frame.empty() ? global_frame_ : frame, ros::Time(0), ros::Duration(0.05));
+  } catch (const tf2::TransformException& e) {
+    *why = e.what();
+    return false;
+  }
+  const double a = yawOf(tf.transform.rotation);
+  *t = Planar{tf.transform.translation.x, tf.transform.translation.y, std::cos(a), std::sin(a)};
+  return true;
+}
+
+void LocalPlanner::onWatchdog(const ros::TimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  // >= (less a hair): under sim time the clock moves in 0.1 s steps, and ">" would stop one step late
+  const double since = (ros::Time::now() - last_scan_).toSec();
+  if (driving_ && since >= scan_timeout_ - 1e-6) {
+    ROS_ERROR("local_planner: no scan for %.2f s (> ~scan_timeout %.2f s); stopping the robot", since, scan_timeout_);
+    stop("stale scans");
+  }
+}
+
+void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  geometry_msgs::Twist cmd;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const ros::Time now = ros::Time::now();
+    last_scan_ = now;
+    try {
+      planner_->pushScan(msg->ranges.data(), msg->ranges.size(), msg->angle_min, msg->angle_increment);
+    } catch (const std::invalid_argument& e) {
+      ROS_ERROR_THROTTLE(2.0, "local_planner: %s", e.what());
+      stop("bad scan");
+      return;
+    }
+    if (!have_subgoal_ || (now - subgoal_received_).toSec() > subgoal_timeout_) {
+      stop("no fresh sub-goal");
+      return;
+    }
+    Planar t;
+    std::string why;
+    if (!baseFrom(subgoal_.header.frame_id, &t, &why)) {
+      ROS_WARN_THROTTLE(2.0, "local_planner: cannot place the sub-goal in %s: %s", base_frame_.c_str(), why.c_str());
+      stop("no transform");
+      return;
+    }
+    const double gx = t.x + t.c * subgoal_.point.x - t.s * subgoal_.point.y;
+    const double gy = t.y + t.s * subgoal_.point.x + t.c * subgoal_.point.y;
+    const auto [v, w] = planner_->act(gx, gy, v_, w_);
+    cmd.linear.x = v;
+    cmd.angular.z = w;
+    driving_ = true;
+  }
+  cmd_pub_.publish(cmd);
+  if (stamped_pub_.getNumSubscribers() > 0) {
+    geometry_msgs::TwistStamped st;
+    st.header.stamp = msg->header.stamp;
+    st.header.frame_id = base_frame_;
+    st.twist = cmd;
+    stamped_pub_.publish(st);
+  }
+}
+
+bool LocalPlanner::onScore(rl2::ScoreGoals::Request& req, rl2::ScoreGoals::Response& res) {
+  PolicyNetwork::RowMatrix goals(static_cast<Eigen::Index>(req.goals.size()), 2);
+  for (size_t i = 0; i < req.goals.size(); ++i) {
+    if (!std::isfinite(req.goals[i].x) || !std::isfinite(req.goals[i].y)) {
+      ROS_WARN("local_planner: score_goals: candidate goal %zu is not finite; request refused", i);
+      return false;
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!planner_->hasScan()) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: score_goals: no scan received yet; request refused");
+    return false;
+  }
+  if (goals.rows() == 0) return true;
+  Planar t;
+  std::string why;
+  if (!baseFrom(req.header.frame_id, &t, &why)) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: score_goals: cannot transform the goals from '%s': %s",
+                      req.header.frame_id.c_str(), why.c_str());
+    return false;
+  }
+  for (Eigen::Index i = 0; i < goals.rows(); ++i) {
+    const double x = req.goals[i].x, y = req.goals[i].y;
+    goals(i, 0) = static_cast<float>(t.x + t.c * x - t.s * y);
+    goals(i, 1) = static_cast<float>(t.y + t.s * x + t.c * y);
+  }
+  const Eigen::VectorXf values = planner_->scoreGoals(goals, v_, w_);
+  res.values.assign(values.data(), values.data() + values.size());
+  return true;
+}
+
+}  // namespace ros_glue
+}  // namespace rl2
