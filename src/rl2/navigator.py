@@ -5,7 +5,7 @@ stuck or when localization is doubtful, and the result with a reason).
 The rospy node `scripts/navigator` wraps it as the `move_base` action server; the
 benchmark and tests drive it in-process. Local planners implement `LocalPlanner`:
 `DwaLocalPlanner` here, `rl2.rl_planner.RlLocalPlanner` (the RL actor in-process), or
-`ExternalLocalPlanner` (the RL actor in the `local_planner` node).
+`ExternalLocalPlanner` (the RL actor in the LocalPlanner nodelet, `/local_planner`).
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ class DwaLocalPlanner:
 
 
 class ExternalLocalPlanner:
-    """The local planner runs in another process: the `local_planner` node (the RL actor)
+    """The local planner runs in another process: the LocalPlanner nodelet (the RL actor)
     drives /cmd_vel toward the sub-goal the navigator publishes, so the navigator sends no
     command of its own in normal mode (it still plans, checks goals and rotates in recovery)."""
     name = "rl"

@@ -1,9 +1,10 @@
 """The RL local planner at run time: the trained actor drives toward the sub-goal, the
-critic scores candidate goals. It runs in the C++ core (rl2._core.RlPlanner, the class the
-ROS LocalPlanner nodelet runs: scan history, the network - the same layers and weights as the
-torch model, one observation per call, ~2.5x faster than torch there - and the final-approach
-rule for goals close by); torch only loads .pt checkpoints and samples stochastic actions. Used in-process (the benchmark and the evaluation plug
-`RlLocalPlanner` into rl2.navigator.Navigator) and by the `local_planner` ROS node.
+critic scores candidate goals. The work is done by the C++ core's rl2._core.RlPlanner - scan
+history, the network (the same layers and weights as the torch model, one observation per
+call, ~2.5x faster than torch there) and the final-approach rule for goals close by - the
+class the LocalPlanner nodelet runs in ROS; torch only loads .pt checkpoints and samples
+stochastic actions. Used in-process by the benchmark and the evaluation, which plug
+`RlLocalPlanner` into rl2.navigator.Navigator.
 
     from rl2.rl_planner import RlPolicy
     pol = RlPolicy.from_file("models/ppo/model.pt")
