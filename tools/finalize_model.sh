@@ -21,6 +21,7 @@ export OPENBLAS_NUM_THREADS=1
 [ -f "$RUN/model.pt" ] || { echo "no $RUN/model.pt (is the run finished? else: python -m rl2.train --export $RUN/checkpoint.pt $RUN)" >&2; exit 2; }
 mkdir -p "$OUT"
 cp "$RUN/model.pt" "$RUN/model.json" "$RUN/progress.csv" "$OUT/"
+"$PY" -m rl2.policy --export "$OUT/model.pt"   # model.safetensors, for the C++ LocalPlanner nodelet
 cd "$REPO"
 "$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl --episodes "$EPISODES" --jobs 2 \
     --merge "$DWA" --out models/ppo/eval.json --record-in models/ppo/model.json
