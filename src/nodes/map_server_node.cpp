@@ -13,8 +13,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> args;
   ros::removeROSArgs(argc, argv, args);
   const std::string yaml = args.size() > 1 ? args[1] : "";
+  ros::NodeHandle nh, pnh("~");  // held here: the node shuts down with its last NodeHandle, and a fatal error must still reach /rosout
   try {
-    rl2::ros_glue::MapPublisher server(ros::NodeHandle(), ros::NodeHandle("~"), yaml);
+    rl2::ros_glue::MapPublisher server(nh, pnh, yaml);
     ros::spin();
   } catch (const std::exception& e) {
     // Also to stderr directly: rosconsole may not flush before the process exits.
