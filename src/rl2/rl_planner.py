@@ -108,7 +108,7 @@ class RlPolicy:
 
     def _inputs(self, vel: Sequence[float]):
         """The observation as torch tensors ([1, frames, beams], [1, 2])."""
-        if self.frames is None:
+        if not self.planner.has_scan:
             raise RuntimeError("no scan yet: call push_scan first")
         v = np.asarray(vel, dtype=np.float32).reshape(1, 2)
         return torch.from_numpy(self.frames[None].copy()), torch.from_numpy(v)
@@ -122,7 +122,7 @@ class RlPolicy:
             raise ValueError(f"goal {goal_xy} is not finite")
         if not (math.isfinite(v_now) and math.isfinite(w_now)):
             raise ValueError(f"velocity {vel} is not finite")
-        if self.frames is None:
+        if not self.planner.has_scan:
             raise RuntimeError("no scan yet: call push_scan first")
         if self.deterministic:
             cmd_v, cmd_w = self.planner.act(gx, gy, v_now, w_now)
@@ -149,7 +149,7 @@ class RlPolicy:
         v_now, w_now = (float(c) for c in np.asarray(vel, dtype=float).reshape(2))
         if not (math.isfinite(v_now) and math.isfinite(w_now)):
             raise ValueError(f"velocity {vel} is not finite")
-        if self.frames is None:
+        if not self.planner.has_scan:
             raise RuntimeError("no scan yet: call push_scan first")
         return self.planner.score_goals(g, v_now, w_now)
 
