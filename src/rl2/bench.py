@@ -388,15 +388,29 @@ def file_sha256(path: Optional[str]) -> str:
     return h.hexdigest()
 
 
+def code_sha256() -> str:
+    """A fingerprint of the code that runs the episodes: the rl2 Python package and the
+    compiled core. A resume log written by other code is refused: a behaviour change (a
+    planner fix) would otherwise mix two versions' episodes in one table."""
+    from rl2 import _core
+    pkg = os.path.dirname(os.path.abspath(__file__))
+    h = hashlib.sha256()
+    for name in sorted(f for f in os.listdir(pkg) if f.endswith(".py")):
+        h.update(name.encode())
+        h.update(file_sha256(os.path.join(pkg, name)).encode())
+    h.update(file_sha256(_core.__file__).encode())
+    return h.hexdigest()
+
+
 def partial_line(key: str, row: dict, trajectory: np.ndarray) -> str:
     """One finished episode as a line of the resume log."""
     return json.dumps({"key": key, "row": row, "trajectory": np.asarray(trajectory).tolist()}) + "\n"
 
 
-def load_partial(path: str, model_sha: str) -> Dict[str, Tuple[dict, np.ndarray]]:
+def load_partial(path: str, model_sha: str, code_sha: str = "") -> Dict[str, Tuple[dict, np.ndarray]]:
     """The episodes an interrupted run finished (spec key -> (row, trajectory)). Refuses
-    a file written with another model; a torn last line (the run was killed while
-    writing it) is dropped."""
+    a file written with another model or by other code (code_sha: code_sha256(); "" skips
+    that check); a torn last line (the run was killed while writing it) is dropped."""
     done: Dict[str, Tuple[dict, np.ndarray]] = {}
     if not os.path.isfile(path):
         return done
@@ -415,6 +429,10 @@ def load_partial(path: str, model_sha: str) -> Dict[str, Tuple[dict, np.ndarray]
             if d["model_sha256"] != model_sha:
                 raise ValueError(f"{path} was written with another model (sha256 {d['model_sha256'][:12]}..., "
                                  f"now {model_sha[:12]}...); use another --out or delete it")
+            if code_sha and d.get("code_sha256") != code_sha:
+                raise ValueError(f"{path} was written by other rl2 code (code sha256 "
+                                 f"{str(d.get('code_sha256', 'not recorded'))[:12]}..., now {code_sha[:12]}...): its "
+                                 "episodes would not match the ones run now; use another --out or delete it")
             continue
         done[d["key"]] = (d["row"], np.asarray(d["trajectory"], dtype=np.float32).reshape(-1, 6))
     return done
@@ -466,9 +484,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     t0 = time.time()
     os.makedirs(a.out, exist_ok=True)
     partial = os.path.join(a.out, PARTIAL)
-    sha = file_sha256(model or None)
+    sha, code = file_sha256(model or None), code_sha256()
     try:
-        done = load_partial(partial, sha) if a.resume else {}
+        done = load_partial(partial, sha, code) if a.resume else {}
     except ValueError as e:
         ap.error(str(e))
     keys = [spec_key(j) for j in jobs]
@@ -477,7 +495,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     if done:
         print(f"resuming: {len(jobs) - len(todo)} of {len(jobs)} episodes already in {partial}", flush=True)
     with open(partial, "w") as log:  # rewritten: what was kept (a torn last line is gone), then the rest
-        log.write(json.dumps({"model_sha256": sha}) + "\n")
+        log.write(json.dumps({"model_sha256": sha, "code_sha256": code}) + "\n")
         for k, (row, tr) in done.items():
             log.write(partial_line(k, row, tr))
         todo_jobs = [jobs[i] for i in todo]

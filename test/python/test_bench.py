@@ -144,9 +144,13 @@ def test_resume_runs_only_the_missing_episodes_and_matches_a_full_run(tmp_path):
     def rows(d):
         return [{k: v for k, v in r.items() if k != "wall_s"} for r in json.loads((d / "episodes.json").read_text())["episodes"]]
     assert rows(part) == rows(full)
-    # a log written with another model is refused, not mixed in
+    # a log written with another model, or by other code, is refused, not mixed in
     log = (part / bench.PARTIAL).read_text().split("\n")
-    log[0] = json.dumps({"model_sha256": "0" * 64})
-    (part / bench.PARTIAL).write_text("\n".join(log))
-    with pytest.raises(SystemExit):
-        bench.main(args + ["--episodes", "3", "--out", str(part), "--resume"])
+    header = json.loads(log[0])
+    assert header["code_sha256"] == bench.code_sha256()
+    for bad in ({**header, "model_sha256": "0" * 64}, {**header, "code_sha256": "0" * 64},
+                {"model_sha256": header["model_sha256"]}):
+        log[0] = json.dumps(bad)
+        (part / bench.PARTIAL).write_text("\n".join(log))
+        with pytest.raises(SystemExit):
+            bench.main(args + ["--episodes", "3", "--out", str(part), "--resume"])
