@@ -1,4 +1,4 @@
-// Standalone RL local planner: `rosrun rl2 local_planner _model:=models/ppo/model.safetensors`
+// Standalone RL local planner: `rosrun rl2 local_planner _model:=$(rospack find rl2)/models/ppo/model.safetensors`
 // (the nodelet rl2/LocalPlanner in a process of its own). Exits 1 with a clear message on a
 // missing or unusable model file or a bad parameter.
 #include <ros/ros.h>

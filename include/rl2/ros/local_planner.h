@@ -14,8 +14,8 @@
 /// (geometry_msgs/Twist); ~cmd_stamped (geometry_msgs/TwistStamped: the same command stamped
 /// with the scan it answers, published while subscribed). Service ~score_goals
 /// (rl2/ScoreGoals): critic values of candidate goals for the latest observation.
-/// Parameters: ~model (models/ppo/model.safetensors: the export of a .pt checkpoint by
-/// `python -m rl2.policy --export`), ~base_frame (base_footprint), ~global_frame (map),
+/// Parameters: ~model (required; the launch files pass models/ppo/model.safetensors, the
+/// export of a .pt checkpoint by `python -m rl2.policy --export`), ~base_frame (base_footprint), ~global_frame (map),
 /// ~subgoal_timeout [s] (0.5), ~scan_timeout [s] (0.5: without a scan for that long a zero
 /// command is published, within 0.05 s), ~final_approach (true: rl2/final_approach.h).
 #pragma once
