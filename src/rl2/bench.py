@@ -71,11 +71,12 @@ class Spec:
     seed: int
     max_time: float = 240.0
     kidnap: Optional[Tuple[float, float]] = None  # (time [s], distance [m]): the localizer is told the robot is elsewhere
+    eta_c: Optional[float] = None  # [m^2] the mode switcher's covariance threshold (None: its default, the paper's)
 
 
 def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequence[int], episodes: int,
           first_episode: int = 0, max_time: float = 240.0,
-          kidnap: Optional[Tuple[float, float]] = None) -> List[Spec]:
+          kidnap: Optional[Tuple[float, float]] = None, eta_c: Optional[float] = None) -> List[Spec]:
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ValueError(f"unknown methods {bad} (known: {', '.join(METHODS)})")
@@ -86,7 +87,9 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
         raise ValueError("episodes must be > 0, first_episode >= 0, pedestrians >= 0, max_time > 0")
     if kidnap is not None and not (len(kidnap) == 2 and kidnap[0] >= 0 and kidnap[1] > 0):
         raise ValueError(f"kidnap must be (time >= 0 s, distance > 0 m), got {kidnap}")
-    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap) for p in pedestrians for s in scenarios
+    if eta_c is not None and not (math.isfinite(eta_c) and eta_c > 0):
+        raise ValueError(f"eta_c must be positive, got {eta_c}")
+    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap, eta_c) for p in pedestrians for s in scenarios
             for i in range(first_episode, first_episode + episodes) for m in methods]
 
 
@@ -105,6 +108,7 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     """One episode: its row (outcome and measures) and its trajectory (every
     `trajectory_every`-th control cycle: t, true x, y, estimated x, y, in recovery)."""
     from rl2.evaluation import Task, kidnap_for, run_episode
+    from rl2.mode_switcher import SwitcherSettings
     planner, recovery = METHODS[spec.method]
     if planner not in _FACTORIES:
         raise RuntimeError(f"method {spec.method} needs the RL model (--model)")
@@ -112,7 +116,8 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     t0 = time.time()
     r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time), spec.seed, planner, _FACTORIES[planner],
                     localization="pf", recovery=recovery, trajectory=traj,
-                    kidnap=None if spec.kidnap is None else kidnap_for(spec.seed, *spec.kidnap))
+                    kidnap=None if spec.kidnap is None else kidnap_for(spec.seed, *spec.kidnap),
+                    switcher_settings=None if spec.eta_c is None else SwitcherSettings(eta_c=spec.eta_c))
     row = {"method": spec.method, "scenario": spec.scenario, "pedestrians": spec.pedestrians, "seed": spec.seed,
            "outcome": r.outcome, "time": r.time, "path_length": r.path_length,
            "speed": r.speed, "time_to_goal": r.time if r.outcome == "success" else None,
@@ -452,6 +457,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--max-time", type=float, default=240.0, help="[s] per episode, then timeout")
     ap.add_argument("--kidnap", default="", help="T,D: at T s tell the localizer, with confidence, that the robot "
                     "is D m away (direction from the seed); the table adds the re-localized rate")
+    ap.add_argument("--eta-c", type=float, default=None,
+                    help="[m^2] the mode switcher's covariance threshold (default: its own, the paper's 0.2)")
     ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")
     ap.add_argument("--workers", type=int, default=2, help="local worker processes")
     ap.add_argument("--executor", default="process", choices=("process", "ray"))
@@ -469,7 +476,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         kidnap = tuple(float(v) for v in a.kidnap.split(",")) if a.kidnap else None
         jobs = specs(methods, [s for s in a.scenarios.split(",") if s], peds, a.episodes, a.first_episode, a.max_time,
-                     kidnap)
+                     kidnap, a.eta_c)
     except ValueError as e:
         ap.error(str(e))
     if a.workers < 1:

@@ -29,7 +29,7 @@ import numpy as np
 from rl2 import _core
 from rl2.crowd_env import make_arena
 from rl2.metrics import HeldFor
-from rl2.mode_switcher import ModeSwitcher, compose, inverse
+from rl2.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inverse
 from rl2.navigator import DwaLocalPlanner, Navigator, NavigatorSettings, Observation, Status
 from rl2.sampling import sample_points
 from rl2.scenario import load_scenario, sample_free_points
@@ -140,7 +140,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                 nav_settings: Optional[NavigatorSettings] = None, localization: str = "truth",
                 recovery: str = "none", kidnap: Optional[Tuple[float, float, float]] = None,
                 lost_distance: float = 3.0, lost_time: float = 10.0,
-                trace: Optional[list] = None, trajectory: Optional[list] = None) -> EpisodeResult:
+                trace: Optional[list] = None, trajectory: Optional[list] = None,
+                switcher_settings: Optional[SwitcherSettings] = None) -> EpisodeResult:
     """One episode. localization "truth" (ground truth, the default) or "pf" (the particle
     filter in the loop, judged by the mode switcher); recovery rotate | rl2 | none when
     the switcher says localization is doubtful ("rl2:minmax", "rl2:none", "rl2:nocritic":
@@ -149,7 +150,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     trace (pf only): a list that gets one row per localizer update, (t, odom x, y, yaw,
     estimate x, y, yaw, cov_xx, cov_yy, match score, true x, y): what the mode switcher saw
     and the truth (rl2.lost_roc replays it). trajectory: a list that gets one row per
-    control cycle, (t, true x, y, estimated x, y, 1 if in recovery else 0)."""
+    control cycle, (t, true x, y, estimated x, y, 1 if in recovery else 0). switcher_settings:
+    the mode switcher's (pf only; None: its defaults)."""
     if localization not in ("truth", "pf"):
         raise ValueError(f"localization must be truth or pf, got {localization!r}")
     if task.name == "open_crossing":
@@ -179,7 +181,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     lidar = settings.lidar
     inc = lidar.fov / lidar.beams
     loc = PfLocalization(grid, lidar, world.true_poses[0], world.odom_poses[0]) if localization == "pf" else None
-    switcher = ModeSwitcher() if loc is not None else None
+    switcher = ModeSwitcher(switcher_settings) if loc is not None else None
     if switcher is not None:  # the start pose the localizer is given is a trusted fix (as /initialpose in ROS)
         switcher.trust(tuple(world.true_poses[0]), tuple(world.odom_poses[0]))
     recoveries, recovery_time, relocalized_at = 0, 0.0, None

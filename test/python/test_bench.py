@@ -154,3 +154,21 @@ def test_resume_runs_only_the_missing_episodes_and_matches_a_full_run(tmp_path):
         (part / bench.PARTIAL).write_text("\n".join(log))
         with pytest.raises(SystemExit):
             bench.main(args + ["--episodes", "3", "--out", str(part), "--resume"])
+
+
+def test_eta_c_override_reaches_the_switcher_and_is_part_of_the_episode_key(monkeypatch):
+    with pytest.raises(ValueError, match="eta_c"):
+        bench.specs(["baseline"], ["corridor"], [10], 1, eta_c=-1.0)
+    a, b = bench.specs(["baseline"], ["corridor"], [10], 1)[0], bench.specs(["baseline"], ["corridor"], [10], 1, eta_c=0.4)[0]
+    assert bench.spec_key(a) != bench.spec_key(b)  # a resume log never mixes the two
+    seen = []
+    from rl2 import evaluation
+    real = evaluation.run_episode
+
+    def spy(*args, **kw):
+        seen.append(kw.get("switcher_settings"))
+        return real(*args, **kw)
+    monkeypatch.setattr(evaluation, "run_episode", spy)
+    bench.init_worker(None)
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 3.0, None, 0.4))
+    assert seen[-1] is not None and seen[-1].eta_c == 0.4
