@@ -1,4 +1,6 @@
 // Bindings: inference of the RL planner's actor-critic (rl2.rl_planner.RlPolicy uses it).
+#include <algorithm>
+#include <iterator>
 #include <string>
 
 #include "bindings.h"
@@ -37,6 +39,14 @@ const float* scansOf(const PolicyNetwork& net, const FArray& scans) {
 Eigen::Vector2f pairOf(const FArray& a, const char* name) {
   if (a.size() != 2) throw py::value_error(std::string(name) + " must hold 2 values");
   return {a.data()[0], a.data()[1]};
+}
+
+/// A contiguous float32 numpy vector holding [begin, end).
+template <typename It>
+py::array_t<float> floats1d(It begin, It end) {
+  auto out = vector1d<float>(static_cast<py::ssize_t>(std::distance(begin, end)));
+  std::copy(begin, end, out.mutable_data());
+  return out;
 }
 
 py::dict tensorsToPython(const rl2::WeightMap& w) {
@@ -104,9 +114,7 @@ void bindPolicy(py::module_& m) {
               py::gil_scoped_release release;
               values = valueErrors([&] { return net.criticValues(s, g, v); });
             }
-            auto out = vector1d<float>(values.size());
-            std::copy(values.data(), values.data() + values.size(), out.mutable_data());
-            return out;
+            return floats1d(values.data(), values.data() + values.size());
           },
           py::arg("scans"), py::arg("goals"), py::arg("velocity"),
           "scans [frames, beams], goals [K, 2] [m] robot frame, velocity (v, w) -> [K] critic values");
@@ -193,9 +201,7 @@ void bindPolicy(py::module_& m) {
               py::gil_scoped_release release;
               values = valueErrors([&] { return p.scoreGoals(g, v, w); });
             }
-            auto out = vector1d<float>(values.size());
-            std::copy(values.data(), values.data() + values.size(), out.mutable_data());
-            return out;
+            return floats1d(values.data(), values.data() + values.size());
           },
           py::arg("goals"), py::arg("v"), py::arg("w"))
       .def_property_readonly("frames",
@@ -205,9 +211,5 @@ void bindPolicy(py::module_& m) {
                                std::copy(p.frames().begin(), p.frames().end(), a.mutable_data());
                                return a;
                              })
-      .def_property_readonly("ranges", [](const rl2::RlPlanner& p) {
-        auto a = vector1d<float>(static_cast<py::ssize_t>(p.ranges().size()));
-        std::copy(p.ranges().begin(), p.ranges().end(), a.mutable_data());
-        return a;
-      });
+      .def_property_readonly("ranges", [](const rl2::RlPlanner& p) { return floats1d(p.ranges().begin(), p.ranges().end()); });
 }

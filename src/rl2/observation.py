@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rl2 import _core
+
 
 @dataclass
 class PolicyConfig:
@@ -43,5 +45,4 @@ def scan_problem(scan: np.ndarray, angle_min: float, angle_increment: float) -> 
     """Why a scan is unusable ('' if it is fine): no readings, bad angles, or more than half
     of them NaN (REP 117 invalid; +Inf = nothing in range is fine). The C++ core's check
     (rl2/scan_input.h), the one the RL planner applies."""
-    from rl2 import _core  # the core's check, shared with the ROS nodelets
     return _core.scan_problem(np.asarray(scan, dtype=np.float32).ravel(), float(angle_min), float(angle_increment))

@@ -31,11 +31,6 @@ _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(_
 DEFAULT_MODEL = os.path.join(_PACKAGE_DIR, "models", "ppo", "model.pt")
 
 
-def inference_network(model: ActorCritic) -> "_core.PolicyNetwork":
-    """The model's actor and critic as the C++ core's inference network (weights copied)."""
-    return _core.PolicyNetwork(_network_settings(model.cfg), _weights(model))
-
-
 def _network_settings(cfg: PolicyConfig) -> "_core.PolicyNetworkSettings":
     s = _core.PolicyNetworkSettings()
     for name in ("beams", "frames", "v_max", "w_max", "goal_scale", "goal_clip"):
@@ -73,6 +68,8 @@ class RlPolicy:
         if not deterministic and self.model is None:
             raise ValueError("stochastic actions need the torch checkpoint (.pt), not its safetensors export")
         self.deterministic = deterministic
+        # the rule applied after a sampled action (the C++ planner applies it to the mean itself)
+        self._final = _core.FinalApproach(planner.settings.final) if planner.settings.final_approach else None
         self.shield = shield          # None: the actor's command goes out as is
         self.shield_note = ""         # why the shield changed the last command ("" if it did not)
         n = self.cfg.beams
@@ -131,9 +128,8 @@ class RlPolicy:
             with torch.no_grad():
                 a, _, _, _ = self.model.act(scans, torch.tensor([[gx, gy]], dtype=torch.float32), v, deterministic=False)
             cmd_v, cmd_w = float(a[0, 0]), float(a[0, 1])
-            if self.planner.settings.final_approach:
-                cmd_v, cmd_w = _core.FinalApproach(self.planner.settings.final).filter(
-                    cmd_v, cmd_w, float(np.float32(gx)), float(np.float32(gy)))
+            if self._final is not None:
+                cmd_v, cmd_w = self._final.filter(cmd_v, cmd_w, float(np.float32(gx)), float(np.float32(gy)))
         if self.shield is not None:
             cmd_v, cmd_w, self.shield_note = self.shield.filter(cmd_v, cmd_w, v_now, self.ranges, self._angles)
         return cmd_v, cmd_w

@@ -2,6 +2,7 @@
 
 #include <geometry_msgs/Twist.h>
 #include <geometry_msgs/TwistStamped.h>
+#include <tf2/utils.h>
 
 #include <cmath>
 #include <fstream>
@@ -10,10 +11,6 @@
 namespace rl2 {
 namespace ros_glue {
 namespace {
-
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
-}
 
 bool endsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -114,7 +111,7 @@ bool LocalPlanner::baseFrom(const std::string& frame, Planar* t, std::string* wh
     *why = e.what();
     return false;
   }
-  const double a = yawOf(tf.transform.rotation);
+  const double a = tf2::getYaw(tf.transform.rotation);
   *t = Planar{tf.transform.translation.x, tf.transform.translation.y, std::cos(a), std::sin(a)};
   return true;
 }

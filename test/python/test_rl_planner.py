@@ -11,7 +11,7 @@ from rl2.navigator import ExternalLocalPlanner, Observation
 from rl2.observation import preprocess_scans
 from rl2.policy import ActorCritic, PolicyConfig
 from rl2 import _core
-from rl2.rl_planner import DEFAULT_MODEL, RlLocalPlanner, RlPolicy, inference_network
+from rl2.rl_planner import DEFAULT_MODEL, RlLocalPlanner, RlPolicy
 
 
 @pytest.fixture
@@ -92,7 +92,7 @@ def test_inference_network_rejects_weights_that_do_not_fit(policy):
     s.frames = 4  # a network for 4 frames needs 4-channel convolutions
     with pytest.raises(ValueError, match=r"needs \[32, 4, 5\]"):
         _core.PolicyNetwork(s, w)
-    net = inference_network(policy.model)
+    net = _core.PolicyNetwork(_core.PolicyNetworkSettings(), w)  # the defaults are PolicyConfig's
     with pytest.raises(ValueError, match=r"\[3, 360\]"):
         net.actor_mean(np.zeros((3, 359), np.float32), (1.0, 0.0), (0.0, 0.0))
     with pytest.raises(ValueError, match="finite"):
