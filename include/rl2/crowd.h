@@ -44,6 +44,8 @@ struct CrowdSettings {
   double robot_anticipation = 1.0; ///< [s] people judge a robot by the closest approach within
                                    ///< this horizon at current velocities (0 = distance now only)
   double body_stiffness = 120.0;   ///< [1/s^2] contact force per metre of overlap
+  double respawn_clearance = 1.0;  ///< [m] a respawning pedestrian (FlowMode::kRespawn) appears at
+                                   ///< least this far from any robot's body; else it waits
   double cutoff = 2.0;             ///< [m] interactions beyond this are ignored (A e^{-5.7} ~ 0)
   double waypoint_tolerance = 0.5; ///< [m] a waypoint counts as reached this close to its region
   double field_cell = 0.2;         ///< [m] cell of the navigation fields
@@ -104,10 +106,13 @@ class Crowd {
 
  private:
   const NavigationField& field(int flow, int waypoint) const;
-  void advanceWaypoint(Pedestrian& p);
+  void advanceWaypoint(Pedestrian& p, const Agent* agents, int n_agents);
   bool placeOnFlow(Pedestrian& p, int flow, const std::vector<Agent>& keep_clear, int tries);
   bool placeAnywhere(Pedestrian& p, int flow, const std::vector<Agent>& keep_clear, int tries);
-  bool spotIsFree(double x, double y, double r, const std::vector<Agent>& keep_clear, size_t skip) const;
+  /// No wall within r + 0.05 m, no other pedestrian (but `skip`) within their radii + 0.05 m,
+  /// no keep_clear disc within its radius + r + `clear_gap`.
+  bool spotIsFree(double x, double y, double r, const Agent* keep_clear, size_t n_keep, double clear_gap,
+                  size_t skip) const;
   void buildGrid();
   /// Calls fn(i, j) once for every pair of pedestrians in the same or adjacent hash
   /// cells (the cell itself and four forward neighbours), in a fixed order.

@@ -39,6 +39,7 @@ void CrowdSettings::validate() const {
   requireNonNegative(robot_weight, "robot_weight");
   requireNonNegative(robot_anticipation, "robot_anticipation");
   requireNonNegative(body_stiffness, "body_stiffness");
+  requireNonNegative(respawn_clearance, "respawn_clearance");
   requirePositive(cutoff, "cutoff");
   requirePositive(waypoint_tolerance, "waypoint_tolerance");
   requirePositive(field_cell, "field_cell");
@@ -126,15 +127,17 @@ Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettin
 
 const NavigationField& Crowd::field(int flow, int waypoint) const { return *fields_[flow][waypoint]; }
 
-bool Crowd::spotIsFree(double x, double y, double r, const std::vector<Agent>& keep_clear, size_t skip) const {
+bool Crowd::spotIsFree(double x, double y, double r, const Agent* keep_clear, size_t n_keep, double clear_gap,
+                       size_t skip) const {
   if (df_->at(x, y) < r + 0.05) return false;
   for (size_t j = 0; j < peds_.size(); ++j) {
     if (j == skip) continue;
     const double dx = peds_[j].x - x, dy = peds_[j].y - y, rr = peds_[j].radius + r + 0.05;
     if (dx * dx + dy * dy < rr * rr) return false;
   }
-  for (const Agent& a : keep_clear) {
-    const double dx = a.x - x, dy = a.y - y, rr = a.radius + r + 0.3;
+  for (size_t k = 0; k < n_keep; ++k) {
+    const Agent& a = keep_clear[k];
+    const double dx = a.x - x, dy = a.y - y, rr = a.radius + r + clear_gap;
     if (dx * dx + dy * dy < rr * rr) return false;
   }
   return true;
@@ -154,7 +157,7 @@ bool Crowd::placeOnFlow(Pedestrian& p, int f, const std::vector<Agent>& keep_cle
     const double y = ay + s * (by - ay) + rng_.uniform(-jitter, jitter);
     const bool forward = flow.mode != FlowMode::kPingPong || rng_.uniform() < 0.5;
     const int target = forward ? leg + 1 : leg;
-    if (!field(f, target).reachable(x, y) || !spotIsFree(x, y, p.radius, keep_clear, peds_.size())) continue;
+    if (!field(f, target).reachable(x, y) || !spotIsFree(x, y, p.radius, keep_clear.data(), keep_clear.size(), 0.3, peds_.size())) continue;
     p.x = x;
     p.y = y;
     p.vx = p.vy = 0.0;
@@ -173,7 +176,7 @@ bool Crowd::placeAnywhere(Pedestrian& p, int f, const std::vector<Agent>& keep_c
     double x, y;
     g.cellToWorld(static_cast<int>(rng_.below(g.width())), static_cast<int>(rng_.below(g.height())), &x, &y);
     const int target = 1 + static_cast<int>(rng_.below(static_cast<uint64_t>(n - 1)));
-    if (!field(f, target).reachable(x, y) || !spotIsFree(x, y, p.radius, keep_clear, peds_.size())) continue;
+    if (!field(f, target).reachable(x, y) || !spotIsFree(x, y, p.radius, keep_clear.data(), keep_clear.size(), 0.3, peds_.size())) continue;
     p.x = x;
     p.y = y;
     p.vx = p.vy = 0.0;
@@ -185,7 +188,7 @@ bool Crowd::placeAnywhere(Pedestrian& p, int f, const std::vector<Agent>& keep_c
   return false;
 }
 
-void Crowd::advanceWaypoint(Pedestrian& p) {
+void Crowd::advanceWaypoint(Pedestrian& p, const Agent* agents, int n_agents) {
   const Flow& flow = flows_[p.flow];
   const int n = static_cast<int>(flow.waypoints.size() / 2);
   const int next = p.target + p.direction;
@@ -202,12 +205,15 @@ void Crowd::advanceWaypoint(Pedestrian& p) {
       p.target += p.direction;
       break;
     case FlowMode::kRespawn: {
-      // Reappear in the first waypoint's region if there is room; else keep waiting here.
+      // Reappear in the first waypoint's region if there is room (clear of pedestrians, walls
+      // and, by respawn_clearance, robots: nobody materializes on or next to a robot); else
+      // keep waiting here.
       for (int attempt = 0; attempt < 20; ++attempt) {
         const double a = rng_.uniform(0.0, 2.0 * M_PI), r = flow.spread * std::sqrt(rng_.uniform());
         const double x = flow.waypoints[0] + r * std::cos(a), y = flow.waypoints[1] + r * std::sin(a);
         const size_t self = static_cast<size_t>(&p - peds_.data());
-        if (spotIsFree(x, y, p.radius, {}, self) && field(p.flow, 1).reachable(x, y)) {
+        if (spotIsFree(x, y, p.radius, agents, static_cast<size_t>(n_agents), settings_.respawn_clearance, self) &&
+            field(p.flow, 1).reachable(x, y)) {
           p.x = x;
           p.y = y;
           p.vx = p.vy = 0.0;
@@ -278,7 +284,7 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
     Pedestrian& p = peds_[i];
     const NavigationField* nav = &field(p.flow, p.target);
     if (nav->distance(p.x, p.y) <= s.waypoint_tolerance) {
-      advanceWaypoint(p);
+      advanceWaypoint(p, agents, n_agents);
       nav = &field(p.flow, p.target);
     }
     double ex = 0.0, ey = 0.0;

@@ -236,3 +236,34 @@ def test_people_anticipate_robots():
     blind, seeing = contacts(0.0), contacts(1.0)
     assert blind >= 5, blind
     assert seeing * 3 <= blind, (seeing, blind)
+
+
+def _respawn_gaps(clearance, seed=3, steps=600):
+    """Gaps [m] between the robot's body and each pedestrian the moment it respawns, with a
+    robot parked at the edge of the supermarket checkout flow's respawn region."""
+    sc = load_scenario("supermarket", pedestrians=100)
+    st = sc.world_settings()
+    st.crowd.respawn_clearance = clearance
+    robot = (33.0, 4.6, 1.5708)  # the region is a 1 m disc around (33.0, 3.0)
+    w = _core.World(sc.grid, st, sc.core_flows(), 100, np.array([robot]), seed)
+    prev = np.asarray(w.pedestrians)
+    gaps = []
+    for _ in range(steps):  # the robot parked
+        w.step(np.zeros((1, 2)))
+        peds = np.asarray(w.pedestrians)
+        new = peds[:, 5] != prev[:, 5]
+        gaps += list(np.hypot(peds[new, 0] - robot[0], peds[new, 1] - robot[1]) - peds[new, 4] - st.robot.radius)
+        prev = peds
+    return np.array(gaps)
+
+
+def test_respawning_pedestrians_do_not_appear_next_to_a_robot():
+    # The checkout flow respawns people inside the robot's start region: before
+    # respawn_clearance they appeared on a parked robot (a "collision" at t = 0.1 s in 3 of
+    # 100 benchmark episodes).
+    assert load_scenario("supermarket").world_settings().crowd.respawn_clearance == 1.0
+    gaps = _respawn_gaps(1.0)
+    assert len(gaps) >= 5, len(gaps)  # people did respawn (the check below is exercised)
+    assert gaps.min() >= 1.0 - 1e-9, gaps.min()
+    # Without the clearance the same spot gets people closer than that.
+    assert _respawn_gaps(0.0).min() < 1.0
