@@ -1,6 +1,7 @@
 """The navigator: move_base's logic without ROS (goal checks, global planning at a
 planner frequency, sub-goals, a pluggable local planner, rotate-in-place recovery when
-stuck or when localization is doubtful, and the result with a reason).
+stuck or when localization is doubtful - stuck against something in front, it first backs
+away from it, as nav2's back-up behaviour - and the result with a reason).
 
 The rospy node `scripts/navigator` wraps it as the `move_base` action server; the
 benchmark and tests drive it in-process. Local planners implement `LocalPlanner`:
@@ -41,6 +42,9 @@ class NavigatorSettings:
     stuck_timeout: float = 10.0         # [s] without progress -> recovery
     stuck_progress: float = 0.3         # [m] distance that counts as progress
     rotate_speed: float = 1.0           # [rad/s] rotate-in-place recovery
+    backup_distance: float = 0.25       # [m] stuck with an obstacle in front: reverse this far first (0: never)
+    backup_speed: float = 0.1           # [m/s] reversing speed (the base allows down to -0.2)
+    backup_front: float = 0.35          # [m] "in front": a scan return this close within +-60 deg of the heading
     max_recoveries: int = 3             # recoveries per goal before ABORTED
     planner: str = "dwa"                # local planner name
     recovery: str = "rotate"            # when localization is doubtful: rotate (in place) | rl2 | none
@@ -55,6 +59,12 @@ class NavigatorSettings:
             raise ValueError(f"navigator: recovery must be rotate, rl2 or none, got {self.recovery!r}")
         if not (self.planner_frequency >= 0 and self.planner_tolerance >= 0 and self.max_recoveries >= 0):
             raise ValueError("navigator: planner_frequency, planner_tolerance and max_recoveries must be >= 0")
+        for name in ("backup_distance", "backup_speed", "backup_front"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"navigator: {name} must be >= 0, got {v!r}")
+        if self.backup_distance > 0 and self.backup_speed <= 0:
+            raise ValueError("navigator: backup_speed must be positive when backup_distance is")
 
     @classmethod
     def from_dict(cls, d: dict) -> "NavigatorSettings":
@@ -127,6 +137,8 @@ class _Goal:
     progress_time: float = 0.0
     recoveries: int = 0
     rotated: float = 0.0
+    backup_from: Optional[Tuple[float, float]] = None  # where the current back-up started
+    backup_left: float = 0.0                           # [s] the back-up's time allowance
 
 
 class Navigator:
@@ -213,6 +225,18 @@ class Navigator:
             g.recoveries += 1
             g.rotated = 0.0
             self.status, self.mode = Status.RECOVERING, "recovery: rotate"
+            if not doubtful and self._pinned(obs, scan):
+                # pinned against something (a local planner pushing into it would push again
+                # after turning on the spot): reverse away first, then rotate
+                g.backup_from = (x, y)
+                g.backup_left = self.s.backup_distance / self.s.backup_speed + 2.0
+                self.mode = "recovery: back up"
+        if self.status == Status.RECOVERING and self.mode == "recovery: back up":
+            g.backup_left -= 1.0 / self.s.controller_frequency
+            done = math.hypot(x - g.backup_from[0], y - g.backup_from[1]) >= self.s.backup_distance
+            if not (done or g.backup_left <= 0 or not self._rear_clear(obs, scan)):
+                return -self.s.backup_speed, 0.0
+            self.mode = "recovery: rotate"
         if self.status == Status.RECOVERING:
             g.rotated += abs(self.s.rotate_speed) / self.s.controller_frequency
             if g.rotated >= 2 * math.pi:
@@ -263,6 +287,22 @@ class Navigator:
         v, w, err = self.local.compute(obs, self.subgoal, self.local_costmap)
         self.text = err
         return v, w
+
+    def _sector_min(self, obs: Observation, scan: np.ndarray, inside) -> float:
+        """The 3rd-smallest valid range [m] of the beams whose robot-frame bearing satisfies
+        `inside` (the 3rd, not the smallest: one noisy beam must not decide)."""
+        bearing = obs.angle_min + obs.angle_increment * np.arange(len(scan))
+        bearing = np.arctan2(np.sin(bearing), np.cos(bearing))
+        r = scan[inside(np.abs(bearing)) & np.isfinite(scan) & (scan > 0)]
+        return float(np.partition(r, 2)[2]) if len(r) >= 3 else math.inf
+
+    def _pinned(self, obs: Observation, scan: np.ndarray) -> bool:
+        return self.s.backup_distance > 0 and \
+            self._sector_min(obs, scan, lambda b: b <= math.pi / 3) < self.s.backup_front
+
+    def _rear_clear(self, obs: Observation, scan: np.ndarray) -> bool:
+        """Room to keep reversing: nothing within backup_front behind (+-60 deg of the back)."""
+        return self._sector_min(obs, scan, lambda b: b >= 2 * math.pi / 3) >= self.s.backup_front
 
     def _stop(self, text: str) -> Tuple[float, float]:
         self.text = text

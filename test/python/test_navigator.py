@@ -120,11 +120,58 @@ def test_stuck_triggers_rotate_recovery_then_abort():
     assert nav.status == Status.ABORTED and "rotate recoveries" in nav.text
 
 
+class _Pusher:  # a local planner that drives straight ahead whatever is there
+    name = "pusher"
+
+    def reset(self, path):
+        pass
+
+    def compute(self, obs, subgoal, costmap):
+        return 0.3, 0.0, ""
+
+
+def _pin_against_the_pillar(settings):
+    """The robot 0.12 m short of the corridor's pillar (x 7.75-8.25, y 5.75-6.0), facing it,
+    under a planner that pushes on: returns (the modes seen, x per cycle)."""
+    sc = load_scenario("corridor", pedestrians=0)
+    w = World(sc, np.array([[7.45, 5.9, 0.0]]), seed=1)
+    nav = Navigator(sc.grid, settings, local_planner=_Pusher())
+    nav.set_goal(16.0, 6.0)
+    modes, xs = [], []
+    for _ in range(120):
+        obs = Observation(pose=tuple(w.true_poses[0]), velocity=tuple(w.core.velocities[0]), scan=w.scans[0],
+                          angle_min=w.settings.lidar.angle_min, angle_increment=w.settings.lidar.angle_increment,
+                          time=w.time)
+        v, om = nav.step(obs)
+        modes.append(nav.mode)
+        xs.append(float(w.true_poses[0][0]))
+        w.step([[v, om]])
+    return modes, np.array(xs)
+
+
+def test_stuck_against_an_obstacle_backs_up_then_rotates():
+    modes, xs = _pin_against_the_pillar(NavigatorSettings(stuck_timeout=1.0, max_recoveries=1))
+    assert "recovery: back up" in modes, set(modes)
+    first = modes.index("recovery: back up")
+    assert modes[first:].index("recovery: rotate") > 0  # rotates after backing up
+    pinned_x = xs[first]
+    assert pinned_x > 7.5  # it had driven up to the pillar
+    backed = pinned_x - xs[first:first + modes[first:].index("recovery: rotate") + 1].min()
+    assert 0.2 <= backed <= 0.35, backed  # backup_distance 0.25 m
+    # backup_distance 0: rotates where it is pinned
+    modes0, xs0 = _pin_against_the_pillar(NavigatorSettings(stuck_timeout=1.0, max_recoveries=1, backup_distance=0.0))
+    assert "recovery: back up" not in modes0 and "recovery: rotate" in modes0
+    r = modes0.index("recovery: rotate")
+    assert np.ptp(xs0[r:r + 30]) < 0.01
+
+
 def test_settings_validation():
     with pytest.raises(ValueError, match="xy_goal_tolerance"):
         NavigatorSettings(xy_goal_tolerance=-1).validate()
     with pytest.raises(ValueError, match="unknown"):
         NavigatorSettings.from_dict({"colour": 1})
+    with pytest.raises(ValueError, match="backup_speed"):
+        NavigatorSettings(backup_speed=0.0).validate()
 
 
 def test_rl2_recovery_drives_to_the_selected_point_and_returns_to_the_goal():
