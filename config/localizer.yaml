@@ -23,6 +23,7 @@ laser_max_beams: 60
 transform_tolerance: 0.1     # [s]
 global_candidates: 100000    # scan-matched proposals for global localization / injection (0 = amcl)
 match_distance: 0.2          # [m] beam "explained by the map" radius for match_score
+initial_pose_snap: 1.5       # [m] an initial pose in a wall / unknown space moves to the nearest free cell within this
 global_frame_id: map
 odom_frame_id: odom
 base_frame_id: base_footprint

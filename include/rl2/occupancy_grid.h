@@ -80,6 +80,13 @@ class OccupancyGrid {
   /// Number of cells with the given value.
   size_t count(int8_t value) const;
 
+  /// Where a pose that may have drifted into an obstacle or unknown space (an odometry
+  /// prediction through a wall, a careless initial pose) can be put: the point itself when
+  /// its cell is known free, else the centre of the nearest known-free cell (cell-centre
+  /// distance, first in row-major order on ties) within max_r [m]. False when there is
+  /// none or the point is not finite.
+  bool nearestFree(double wx, double wy, double max_r, double* ox, double* oy) const;
+
  private:
   int width_ = 0;
   int height_ = 0;

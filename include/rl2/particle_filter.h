@@ -39,6 +39,9 @@ struct ParticleFilterSettings {
   /// resetting). 0 = amcl's behaviour (plain uniform poses). Dense proposals put particles
   /// near the true pose, which 5,000 uniform ones over a 1,000 m^2 map rarely do.
   int global_candidates = 100000;
+  /// [m] an initial pose (/initialpose, a restart) in an obstacle or unknown space is moved
+  /// to the nearest known-free cell within this (OccupancyGrid::nearestFree); none: rejected
+  double initial_pose_snap = 1.5;
   uint64_t seed = 0;
   void validate() const;  ///< throws std::invalid_argument naming the bad field
 };
@@ -93,6 +96,7 @@ class ParticleFilter {
   /// Recent random-injection probability max(0, 1 - w_fast / w_slow).
   double injectionProbability() const { return w_slow_ > 0.0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0; }
   const ParticleFilterSettings& settings() const { return s_; }
+  const OccupancyGrid& grid() const { return *grid_; }
   const LikelihoodField& likelihoodField() const { return field_; }
   size_t memoryBytes() const;
 

@@ -95,4 +95,32 @@ size_t OccupancyGrid::count(int8_t value) const {
   return static_cast<size_t>(std::count(data_.begin(), data_.end(), value));
 }
 
+bool OccupancyGrid::nearestFree(double wx, double wy, double max_r, double* ox, double* oy) const {
+  if (!std::isfinite(wx) || !std::isfinite(wy) || !std::isfinite(max_r) || max_r < 0.0) return false;
+  const Cell c = worldToCell(wx, wy);
+  if (inBounds(c.x, c.y) && at(c.x, c.y) == kFree) {
+    *ox = wx;
+    *oy = wy;
+    return true;
+  }
+  const long rc = static_cast<long>(std::ceil(max_r / resolution_));
+  const long x0 = std::max(0L, c.x - rc), x1 = std::min<long>(width_, c.x + rc + 1);
+  const long y0 = std::max(0L, c.y - rc), y1 = std::min<long>(height_, c.y + rc + 1);
+  long best = rc * rc + 1, bx = -1, by = -1;
+  for (long y = y0; y < y1; ++y) {
+    for (long x = x0; x < x1; ++x) {
+      if (at(static_cast<int>(x), static_cast<int>(y)) != kFree) continue;
+      const long d2 = (x - c.x) * (x - c.x) + (y - c.y) * (y - c.y);
+      if (d2 < best) {
+        best = d2;
+        bx = x;
+        by = y;
+      }
+    }
+  }
+  if (bx < 0) return false;
+  cellToWorld(static_cast<int>(bx), static_cast<int>(by), ox, oy);
+  return true;
+}
+
 }  // namespace rl2

@@ -41,6 +41,7 @@ void ParticleFilterSettings::validate() const {
   if (!(match_distance > 0.0)) bad("match_distance must be positive");
   if (!(bin_xy > 0.0) || !(bin_yaw > 0.0)) bad("histogram bin sizes must be positive");
   if (global_candidates < 0 || global_candidates > 10000000) bad("global_candidates must be in [0, 1e7]");
+  if (!(initial_pose_snap >= 0.0 && std::isfinite(initial_pose_snap))) bad("initial_pose_snap must be >= 0");
   laser.validate();
 }
 

@@ -105,6 +105,16 @@ void bindMap(py::module_& m) {
            "[N, 2] cells -> [N, 2] world coordinates of the cell centres [m]")
       .def("in_bounds", &OccupancyGrid::inBounds, py::arg("cx"), py::arg("cy"))
       .def("count", &OccupancyGrid::count, py::arg("value"))
+      .def(
+          "nearest_free",
+          [](const OccupancyGrid& g, double x, double y, double max_r) -> py::object {
+            double ox = 0.0, oy = 0.0;
+            if (!g.nearestFree(x, y, max_r, &ox, &oy)) return py::none();
+            return py::make_tuple(ox, oy);
+          },
+          py::arg("x"), py::arg("y"), py::arg("max_r"),
+          "(x, y) itself when its cell is known free, else the nearest known-free cell centre within "
+          "max_r [m]; None when there is none")
       .def("__repr__", [](const OccupancyGrid& g) {
         return "<rl2._core.OccupancyGrid " + std::to_string(g.width()) + "x" +
                std::to_string(g.height()) + " @ " + std::to_string(g.resolution()) + " m>";

@@ -107,7 +107,8 @@ class PfLocalization:
 
     def __init__(self, grid, lidar, true_pose, odom_pose, initial_cov=(0.1, 0.1, 0.05)):
         from rl2.localization import load_settings
-        self.pf = _core.ParticleFilter(grid, load_settings())
+        self.settings = load_settings()
+        self.pf = _core.ParticleFilter(grid, self.settings)
         self.grid = grid
         self.lidar = lidar
         self.pf.set_pose(tuple(true_pose), np.diag(initial_cov))
@@ -127,8 +128,9 @@ class PfLocalization:
     def restart(self, pose, odom_pose, std_xy: float, std_yaw: float) -> bool:
         """Restarts the filter around `pose`; a pose in an obstacle or unknown space (an
         odometry prediction that drifted through a wall) moves to the nearest known free
-        cell within 1.5 m. Returns False (filter unchanged) when there is none."""
-        p = nearest_free(self.grid, pose, 1.5)
+        cell within the filter's initial_pose_snap (1.5 m), as the ROS localizer does.
+        Returns False (filter unchanged) when there is none."""
+        p = nearest_free(self.grid, pose, self.settings.initial_pose_snap)
         if p is None:
             return False
         self.pf.set_pose(p, np.diag([std_xy ** 2, std_xy ** 2, std_yaw ** 2]))
@@ -259,25 +261,10 @@ def _known_free(grid, data: np.ndarray, cx: int, cy: int) -> bool:
 
 
 def nearest_free(grid, pose, max_r: float):
-    """pose, or the nearest known-free cell centre (same yaw) within max_r [m]; None if none."""
-    data = np.asarray(grid.data).reshape(grid.height, grid.width)
-    c = grid.world_to_cell(np.array([[pose[0], pose[1]]], dtype=float))[0]
-    rc = int(math.ceil(max_r / grid.resolution))
-    x0, x1 = max(0, c[0] - rc), min(grid.width, c[0] + rc + 1)
-    y0, y1 = max(0, c[1] - rc), min(grid.height, c[1] + rc + 1)
-    if x0 >= x1 or y0 >= y1:
-        return None
-    if _known_free(grid, data, c[0], c[1]):
-        return (float(pose[0]), float(pose[1]), float(pose[2]))
-    ys, xs = np.nonzero(data[y0:y1, x0:x1] == 0)
-    if len(xs) == 0:
-        return None
-    d2 = (xs + x0 - c[0]) ** 2 + (ys + y0 - c[1]) ** 2
-    k = int(np.argmin(d2))
-    if d2[k] > rc * rc:
-        return None
-    w = grid.cell_to_world(np.array([[xs[k] + x0, ys[k] + y0]], dtype=np.int32))[0]
-    return (float(w[0]), float(w[1]), float(pose[2]))
+    """pose, or the nearest known-free cell centre (same yaw) within max_r [m]; None if none
+    (OccupancyGrid::nearestFree, which the ROS localizer applies to its initial poses too)."""
+    p = grid.nearest_free(float(pose[0]), float(pose[1]), max_r)
+    return None if p is None else (p[0], p[1], float(pose[2]))
 
 
 def kidnap_for(seed: int, time: float, distance: float) -> Tuple[float, float, float]:

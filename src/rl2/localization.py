@@ -26,7 +26,8 @@ _FIELDS = {
     "laser_z_hit": ("laser.z_hit", float), "laser_z_rand": ("laser.z_rand", float),
     "laser_sigma_hit": ("laser.sigma_hit", float), "laser_likelihood_max_dist": ("laser.likelihood_max_dist", float),
     "laser_max_beams": ("laser_max_beams", int), "match_distance": ("match_distance", float),
-    "global_candidates": ("global_candidates", int), "seed": ("seed", int),
+    "global_candidates": ("global_candidates", int), "initial_pose_snap": ("initial_pose_snap", float),
+    "seed": ("seed", int),
 }
 _ROS_ONLY = {"transform_tolerance", "global_frame_id", "odom_frame_id", "base_frame_id", "tf_broadcast",
              "laser_max_range", "laser_min_range", "initial_pose_x", "initial_pose_y", "initial_pose_a",

@@ -52,6 +52,7 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   s.laser_max_beams = pnh.param("laser_max_beams", s.laser_max_beams);
   s.match_distance = pnh.param("match_distance", s.match_distance);
   s.global_candidates = pnh.param("global_candidates", s.global_candidates);
+  s.initial_pose_snap = pnh.param("initial_pose_snap", s.initial_pose_snap);
   s.seed = static_cast<uint64_t>(pnh.param("seed", 0));
   laser_max_range_ = pnh.param("laser_max_range", -1.0);
   laser_min_range_ = pnh.param("laser_min_range", -1.0);
@@ -120,7 +121,21 @@ void Localizer::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
   ROS_INFO("rl2 localizer: map %u x %u at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
 }
 
-void Localizer::applyInitialPose(const Pose2D& mean, const double cov[9]) {
+void Localizer::applyInitialPose(const Pose2D& requested, const double cov[9]) {
+  Pose2D mean = requested;
+  const double snap = pf_->settings().initial_pose_snap;
+  if (std::isfinite(mean.x) && std::isfinite(mean.y)) {
+    // A pose in a wall or unknown space (an odometry prediction through a wall from the mode
+    // switcher, a careless click in rviz) would put every particle where no scan fits.
+    if (!pf_->grid().nearestFree(requested.x, requested.y, snap, &mean.x, &mean.y)) {
+      ROS_ERROR("rl2 localizer: initial pose (%.2f, %.2f) rejected: no known free cell within %.2f m "
+                "(initial_pose_snap)", requested.x, requested.y, snap);
+      return;
+    }
+    if (mean.x != requested.x || mean.y != requested.y)
+      ROS_WARN("rl2 localizer: initial pose (%.2f, %.2f) is in an obstacle or unknown space; moved to the nearest "
+               "free cell (%.2f, %.2f)", requested.x, requested.y, mean.x, mean.y);
+  }
   try {
     pf_->setPose(mean, cov);
     pf_->resetOdometry();

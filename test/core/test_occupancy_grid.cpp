@@ -80,3 +80,56 @@ TEST(OccupancyGrid, NonFinitePointsAreOutOfBounds) {
   }
   EXPECT_EQ(g.valueOr(-1, 3, 42), 42);
 }
+
+// nearestFree against a brute-force reference: every known-free cell, the smallest
+// cell-centre distance to the point's cell within max_r, ties broken in row-major order.
+TEST(OccupancyGrid, NearestFreeMatchesBruteForce) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> cell(0, 9);
+  OccupancyGrid g(30, 20, 0.1, Pose2D{-1.0, 0.5, 0.0}, OccupancyGrid::kOccupied);
+  for (int y = 0; y < g.height(); ++y)
+    for (int x = 0; x < g.width(); ++x) {
+      const int r = cell(rng);
+      g.set(x, y, r < 2 ? OccupancyGrid::kFree : r < 3 ? OccupancyGrid::kUnknown : OccupancyGrid::kOccupied);
+    }
+  std::uniform_real_distribution<double> wx(-1.5, 2.5), wy(0.0, 3.0), rad(0.0, 0.6);
+  int snapped = 0, none = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double px = wx(rng), py = wy(rng), max_r = rad(rng);
+    const Cell c = g.worldToCell(px, py);
+    const long rc = static_cast<long>(std::ceil(max_r / g.resolution()));
+    bool found = false;
+    double ex = 0, ey = 0;
+    if (g.inBounds(c.x, c.y) && g.at(c.x, c.y) == OccupancyGrid::kFree) {
+      found = true;
+      ex = px;
+      ey = py;
+    } else {
+      long best = -1;
+      for (int y = 0; y < g.height(); ++y)
+        for (int x = 0; x < g.width(); ++x) {
+          if (g.at(x, y) != OccupancyGrid::kFree) continue;
+          if (std::labs(x - c.x) > rc || std::labs(y - c.y) > rc) continue;
+          const long d2 = static_cast<long>(x - c.x) * (x - c.x) + static_cast<long>(y - c.y) * (y - c.y);
+          if (d2 > rc * rc || (best >= 0 && d2 >= best)) continue;
+          best = d2;
+          g.cellToWorld(x, y, &ex, &ey);
+          found = true;
+        }
+    }
+    double ox = 0, oy = 0;
+    ASSERT_EQ(g.nearestFree(px, py, max_r, &ox, &oy), found) << px << ", " << py << " r " << max_r;
+    if (found) {
+      EXPECT_DOUBLE_EQ(ox, ex);
+      EXPECT_DOUBLE_EQ(oy, ey);
+      snapped += (ox != px || oy != py);
+    } else {
+      ++none;
+    }
+  }
+  EXPECT_GT(snapped, 100);  // both branches exercised
+  EXPECT_GT(none, 100);
+  double ox = 0, oy = 0;
+  EXPECT_FALSE(g.nearestFree(std::nan(""), 1.0, 1.0, &ox, &oy));
+  EXPECT_FALSE(g.nearestFree(0.0, 1.0, -1.0, &ox, &oy));
+}

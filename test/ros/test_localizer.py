@@ -102,6 +102,28 @@ class LocalizerTest(unittest.TestCase):
             return math.hypot(p.x - m.pose.pose.position.x, p.y - m.pose.pose.position.y) < 0.4
         wait_until(near, 5, "an amcl_pose within 0.4 m of the requested initial pose")
 
+    def test_2b_initialpose_in_a_wall_moves_to_free_space(self):
+        m = PoseWithCovarianceStamped()
+        m.header.frame_id = "map"
+        m.header.stamp = rospy.Time.now()
+        m.pose.pose.position.x, m.pose.pose.position.y = 7.95, 5.9  # inside the corridor's pillar
+        m.pose.pose.orientation.w = 1.0
+        m.pose.covariance[0] = m.pose.covariance[7] = 0.0025
+        m.pose.covariance[35] = 0.01
+        self.initial.publish(m)
+        wait_until(lambda: any("moved to the nearest free cell" in x for x in self.logs), 30, "the snap warning")
+
+        def beside_the_pillar():  # the pillar covers x 7.75-8.25, y 5.75-6.0
+            p = self.pose.msg.pose.pose.position
+            return 0.0 < math.hypot(p.x - 7.95, p.y - 5.9) < 0.5
+        wait_until(beside_the_pillar, 10, "an amcl_pose next to the pillar")
+        # Off the map: nothing free within initial_pose_snap (1.5 m), rejected with the reason.
+        m.pose.pose.position.x, m.pose.pose.position.y = -5.0, -5.0
+        self.initial.publish(m)
+        wait_until(lambda: any("rejected: no known free cell" in x for x in self.logs), 30, "the rejection")
+        p = self.pose.msg.pose.pose.position
+        self.assertGreater(p.x, 0.0)  # the estimate did not go there
+
     def test_3_global_localization_service(self):
         rospy.wait_for_service("/global_localization", 10)
         n = self.cloud.count

@@ -34,7 +34,7 @@ class Localizer {
   void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
   void onInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
   bool onGlobalLocalization(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
-  void applyInitialPose(const Pose2D& mean, const double cov[9]);
+  void applyInitialPose(const Pose2D& requested, const double cov[9]);
   void startGlobalLocalization();
   void publish(const ros::Time& stamp, bool updated);
   void savePose(const PoseEstimate& e);
