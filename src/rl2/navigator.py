@@ -289,11 +289,13 @@ class Navigator:
         return v, w
 
     def _sector_min(self, obs: Observation, scan: np.ndarray, inside) -> float:
-        """The 3rd-smallest valid range [m] of the beams whose robot-frame bearing satisfies
-        `inside` (the 3rd, not the smallest: one noisy beam must not decide)."""
+        """The 3rd-smallest range [m] of the beams whose robot-frame bearing satisfies `inside`
+        (the 3rd, not the smallest: one noisy beam must not decide); -inf (REP 117: closer
+        than range_min) counts as 0, NaN and +inf as nothing there."""
         bearing = obs.angle_min + obs.angle_increment * np.arange(len(scan))
         bearing = np.arctan2(np.sin(bearing), np.cos(bearing))
-        r = scan[inside(np.abs(bearing)) & np.isfinite(scan) & (scan > 0)]
+        ranges = np.where(scan == -np.inf, 0.0, scan)
+        r = ranges[inside(np.abs(bearing)) & np.isfinite(ranges) & (ranges >= 0)]
         return float(np.partition(r, 2)[2]) if len(r) >= 3 else math.inf
 
     def _pinned(self, obs: Observation, scan: np.ndarray) -> bool:
