@@ -10,9 +10,9 @@ local_window: 6.0             # [m] rolling local costmap
 stuck_timeout: 10.0           # [s] no progress -> recovery (the paper's frozen window)
 stuck_progress: 0.3           # [m] progress that counts
 rotate_speed: 1.0             # [rad/s] rotate-in-place recovery
-backup_distance: 0.25         # [m] stuck with something in front: reverse this far before rotating (0: never)
+backup_distance: 0.25         # [m] stuck next to something: turn the back to the open side, reverse this far (0: never)
 backup_speed: 0.1             # [m/s] reversing speed
-backup_front: 0.35            # [m] scan return this close within +-60 deg of the heading = "in front"
+backup_near: 0.35             # [m] "next to": scan returns this close, any bearing
 max_recoveries: 3             # then ABORTED
 planner: dwa                  # dwa | rl
 recovery: rotate              # rotate (in place) | rl2 (selector + mode switcher) | none

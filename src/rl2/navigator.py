@@ -1,7 +1,8 @@
 """The navigator: move_base's logic without ROS (goal checks, global planning at a
 planner frequency, sub-goals, a pluggable local planner, rotate-in-place recovery when
-stuck or when localization is doubtful - stuck against something in front, it first backs
-away from it, as nav2's back-up behaviour - and the result with a reason).
+stuck or when localization is doubtful - stuck against something, it turns its back to
+the open side and backs away from it instead, as nav2's back-up behaviour - and the result
+with a reason).
 
 The rospy node `scripts/navigator` wraps it as the `move_base` action server; the
 benchmark and tests drive it in-process. Local planners implement `LocalPlanner`:
@@ -42,9 +43,9 @@ class NavigatorSettings:
     stuck_timeout: float = 10.0         # [s] without progress -> recovery
     stuck_progress: float = 0.3         # [m] distance that counts as progress
     rotate_speed: float = 1.0           # [rad/s] rotate-in-place recovery
-    backup_distance: float = 0.25       # [m] stuck with an obstacle in front: reverse this far first (0: never)
+    backup_distance: float = 0.25       # [m] stuck next to an obstacle: back away this far (0: never)
     backup_speed: float = 0.1           # [m/s] reversing speed (the base allows down to -0.2)
-    backup_front: float = 0.35          # [m] "in front": a scan return this close within +-60 deg of the heading
+    backup_near: float = 0.35           # [m] "next to": scan returns this close (any bearing)
     max_recoveries: int = 3             # recoveries per goal before ABORTED
     planner: str = "dwa"                # local planner name
     recovery: str = "rotate"            # when localization is doubtful: rotate (in place) | rl2 | none
@@ -59,7 +60,7 @@ class NavigatorSettings:
             raise ValueError(f"navigator: recovery must be rotate, rl2 or none, got {self.recovery!r}")
         if not (self.planner_frequency >= 0 and self.planner_tolerance >= 0 and self.max_recoveries >= 0):
             raise ValueError("navigator: planner_frequency, planner_tolerance and max_recoveries must be >= 0")
-        for name in ("backup_distance", "backup_speed", "backup_front"):
+        for name in ("backup_distance", "backup_speed", "backup_near"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"navigator: {name} must be >= 0, got {v!r}")
@@ -137,7 +138,7 @@ class _Goal:
     progress_time: float = 0.0
     recoveries: int = 0
     rotated: float = 0.0
-    backup_from: Optional[Tuple[float, float]] = None  # where the current back-up started
+    backup_from: Optional[Tuple[float, float]] = None  # where reversing started (None: still turning)
     backup_left: float = 0.0                           # [s] the back-up's time allowance
 
 
@@ -225,18 +226,15 @@ class Navigator:
             g.recoveries += 1
             g.rotated = 0.0
             self.status, self.mode = Status.RECOVERING, "recovery: rotate"
-            if not doubtful and self._pinned(obs, scan):
-                # pinned against something (a local planner pushing into it would push again
-                # after turning on the spot): reverse away first, then rotate
-                g.backup_from = (x, y)
-                g.backup_left = self.s.backup_distance / self.s.backup_speed + 2.0
+            if not doubtful and self.s.backup_distance > 0 and self._away_from_obstacles(scan, obs) is not None:
+                # stuck next to something (a local planner pushing into it would push again
+                # after only turning on the spot): turn the back to the open side, back away
+                # from it, then let the planner try again
+                g.backup_from = None
+                g.backup_left = math.pi / abs(self.s.rotate_speed) + self.s.backup_distance / self.s.backup_speed + 2.0
                 self.mode = "recovery: back up"
         if self.status == Status.RECOVERING and self.mode == "recovery: back up":
-            g.backup_left -= 1.0 / self.s.controller_frequency
-            done = math.hypot(x - g.backup_from[0], y - g.backup_from[1]) >= self.s.backup_distance
-            if not (done or g.backup_left <= 0 or not self._rear_clear(obs, scan)):
-                return -self.s.backup_speed, 0.0
-            self.mode = "recovery: rotate"
+            return self._back_up(obs, scan, g)
         if self.status == Status.RECOVERING:
             g.rotated += abs(self.s.rotate_speed) / self.s.controller_frequency
             if g.rotated >= 2 * math.pi:
@@ -288,23 +286,46 @@ class Navigator:
         self.text = err
         return v, w
 
-    def _sector_min(self, obs: Observation, scan: np.ndarray, inside) -> float:
-        """The 3rd-smallest range [m] of the beams whose robot-frame bearing satisfies `inside`
-        (the 3rd, not the smallest: one noisy beam must not decide); -inf (REP 117: closer
-        than range_min) counts as 0, NaN and +inf as nothing there."""
+    def _back_up(self, obs: Observation, scan: np.ndarray, g: _Goal) -> Tuple[float, float]:
+        """One cycle of the back-up recovery: turn until the back faces away from the close
+        returns (within 20 deg), then reverse backup_distance while nothing is close behind;
+        then (or when its time is up) back to normal with a fresh plan."""
+        x, y, _ = obs.pose
+        g.backup_left -= 1.0 / self.s.controller_frequency
+        if g.backup_left > 0:
+            if g.backup_from is None:
+                away = self._away_from_obstacles(scan, obs)
+                err = math.atan2(math.sin(away - math.pi), math.cos(away - math.pi)) if away is not None else 0.0
+                if abs(err) > math.radians(20):
+                    return 0.0, math.copysign(abs(self.s.rotate_speed), err)
+                g.backup_from = (x, y)
+            moved = math.hypot(x - g.backup_from[0], y - g.backup_from[1])
+            if moved < self.s.backup_distance and self._behind_clear(scan, obs):
+                return -self.s.backup_speed, 0.0
+        self.status, self.mode = Status.ACTIVE, "normal"
+        g.progress_pose, g.progress_time = (x, y), obs.time
+        g.last_plan_time = -math.inf
+        return 0.0, 0.0
+
+    def _close_returns(self, scan: np.ndarray, obs: Observation) -> np.ndarray:
+        """Robot-frame bearings [rad] of the returns closer than backup_near (-inf, REP 117's
+        "closer than range_min", counts as close; NaN / +inf as nothing there)."""
         bearing = obs.angle_min + obs.angle_increment * np.arange(len(scan))
-        bearing = np.arctan2(np.sin(bearing), np.cos(bearing))
-        ranges = np.where(scan == -np.inf, 0.0, scan)
-        r = ranges[inside(np.abs(bearing)) & np.isfinite(ranges) & (ranges >= 0)]
-        return float(np.partition(r, 2)[2]) if len(r) >= 3 else math.inf
+        close = (scan == -np.inf) | (np.isfinite(scan) & (scan >= 0) & (scan < self.s.backup_near))
+        return np.arctan2(np.sin(bearing[close]), np.cos(bearing[close]))
 
-    def _pinned(self, obs: Observation, scan: np.ndarray) -> bool:
-        return self.s.backup_distance > 0 and \
-            self._sector_min(obs, scan, lambda b: b <= math.pi / 3) < self.s.backup_front
+    def _away_from_obstacles(self, scan: np.ndarray, obs: Observation) -> Optional[float]:
+        """Robot-frame direction [rad] away from the close returns (opposite their mean
+        bearing vector); None when fewer than 3 (one noisy beam must not decide)."""
+        b = self._close_returns(scan, obs)
+        if len(b) < 3:
+            return None
+        return math.atan2(-np.sin(b).sum(), -np.cos(b).sum())
 
-    def _rear_clear(self, obs: Observation, scan: np.ndarray) -> bool:
-        """Room to keep reversing: nothing within backup_front behind (+-60 deg of the back)."""
-        return self._sector_min(obs, scan, lambda b: b >= 2 * math.pi / 3) >= self.s.backup_front
+    def _behind_clear(self, scan: np.ndarray, obs: Observation) -> bool:
+        """Room to keep reversing: fewer than 3 close returns within +-60 deg of the back."""
+        b = self._close_returns(scan, obs)
+        return int(np.count_nonzero(np.abs(b) >= 2 * math.pi / 3)) < 3
 
     def _stop(self, text: str) -> Tuple[float, float]:
         self.text = text

@@ -123,46 +123,65 @@ def test_stuck_triggers_rotate_recovery_then_abort():
 class _Pusher:  # a local planner that drives straight ahead whatever is there
     name = "pusher"
 
+    def __init__(self, v=0.3):
+        self.v = v
+
     def reset(self, path):
         pass
 
     def compute(self, obs, subgoal, costmap):
-        return 0.3, 0.0, ""
+        return self.v, 0.0, ""
 
 
-def _pin_against_the_pillar(settings):
-    """The robot 0.12 m short of the corridor's pillar (x 7.75-8.25, y 5.75-6.0), facing it,
-    under a planner that pushes on: returns (the modes seen, x per cycle)."""
+def _next_to_the_pillar(settings, start, v=0.3, cycles=120):
+    """The robot at `start` near the corridor's pillar (x 7.75-8.25, y 5.75-6.0) under a
+    planner that drives ahead at v whatever is there: (modes, true poses) per cycle."""
     sc = load_scenario("corridor", pedestrians=0)
-    w = World(sc, np.array([[7.45, 5.9, 0.0]]), seed=1)
-    nav = Navigator(sc.grid, settings, local_planner=_Pusher())
+    w = World(sc, np.array([start]), seed=1)
+    nav = Navigator(sc.grid, settings, local_planner=_Pusher(v))
     nav.set_goal(16.0, 6.0)
-    modes, xs = [], []
-    for _ in range(120):
+    modes, poses = [], []
+    for _ in range(cycles):
         obs = Observation(pose=tuple(w.true_poses[0]), velocity=tuple(w.core.velocities[0]), scan=w.scans[0],
                           angle_min=w.settings.lidar.angle_min, angle_increment=w.settings.lidar.angle_increment,
                           time=w.time)
         v, om = nav.step(obs)
         modes.append(nav.mode)
-        xs.append(float(w.true_poses[0][0]))
+        poses.append(tuple(w.true_poses[0]))
         w.step([[v, om]])
-    return modes, np.array(xs)
+    return modes, np.array(poses)
 
 
-def test_stuck_against_an_obstacle_backs_up_then_rotates():
-    modes, xs = _pin_against_the_pillar(NavigatorSettings(stuck_timeout=1.0, max_recoveries=1))
+def test_stuck_against_an_obstacle_backs_away_then_drives_again():
+    # Facing the pillar, pushed into it: reverses straight back, then the planner drives again.
+    s = NavigatorSettings(stuck_timeout=1.0, max_recoveries=1)
+    modes, poses = _next_to_the_pillar(s, (7.45, 5.9, 0.0))
     assert "recovery: back up" in modes, set(modes)
     first = modes.index("recovery: back up")
-    assert modes[first:].index("recovery: rotate") > 0  # rotates after backing up
-    pinned_x = xs[first]
-    assert pinned_x > 7.5  # it had driven up to the pillar
-    backed = pinned_x - xs[first:first + modes[first:].index("recovery: rotate") + 1].min()
+    end = first + modes[first:].index("normal")
+    assert poses[first, 0] > 7.5  # it had driven up to the pillar
+    backed = poses[first, 0] - poses[first:end + 1, 0].min()
     assert 0.2 <= backed <= 0.35, backed  # backup_distance 0.25 m
-    # backup_distance 0: rotates where it is pinned
-    modes0, xs0 = _pin_against_the_pillar(NavigatorSettings(stuck_timeout=1.0, max_recoveries=1, backup_distance=0.0))
+    assert abs(poses[end, 2]) < 0.05  # straight back, no turn
+    assert "recovery: rotate" not in modes[first:end]
+    # backup_distance 0: rotates in place where it is pinned
+    modes0, poses0 = _next_to_the_pillar(NavigatorSettings(stuck_timeout=1.0, max_recoveries=1, backup_distance=0.0),
+                                         (7.45, 5.9, 0.0))
     assert "recovery: back up" not in modes0 and "recovery: rotate" in modes0
     r = modes0.index("recovery: rotate")
-    assert np.ptp(xs0[r:r + 30]) < 0.01
+    assert np.ptp(poses0[r:r + 30, 0]) < 0.01
+
+
+def test_stuck_beside_an_obstacle_turns_its_back_to_the_open_side():
+    # Parked (v = 0) just below the pillar, heading east: the pillar is on its left, so it
+    # turns left by about 90 deg (the back to the south) and reverses south.
+    s = NavigatorSettings(stuck_timeout=1.0, max_recoveries=1)
+    modes, poses = _next_to_the_pillar(s, (8.0, 5.45, 0.0), v=0.0)
+    first = modes.index("recovery: back up")
+    end = first + modes[first:].index("normal")
+    assert abs(poses[end, 2] - math.pi / 2) < math.radians(25), math.degrees(poses[end, 2])
+    assert poses[first, 1] - poses[end, 1] >= 0.2, poses[end]
+    assert abs(poses[end, 0] - poses[first, 0]) < 0.1
 
 
 def test_settings_validation():
