@@ -9,8 +9,10 @@ mode switcher in the loop, the Navigator (costmap, Dijkstra global planner, sub-
 recoveries) and the local planner — the same components the ROS graph runs. Methods:
 
 - baseline: Dijkstra + DWA, rotate in place when localization is doubtful or the robot is
-  stuck (the paper's move_base baseline);
-- rl: Dijkstra + the RL actor, no recovery (stuck: rotate in place, as move_base would);
+  stuck (the paper's move_base baseline; stuck next to an obstacle, the navigator backs
+  away from it instead);
+- rl: Dijkstra + the RL actor, no localization recovery (stuck: the navigator's back-up or
+  rotate in place, as move_base would);
 - rl2: Dijkstra + the RL actor + (RL)^2 recovery (critic-selected recovery points);
 - rl-rotate: the RL actor with the baseline's rotate-in-place recovery;
 - rl-shield: the RL actor under rl2.safety_shield (speed cut when it could not stop short
