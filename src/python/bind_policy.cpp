@@ -128,6 +128,19 @@ void bindPolicy(py::module_& m) {
       "why a scan is unusable for the RL planner ('' if it is fine)");
 
   m.def(
+      "normalize_scans",
+      [](const FArray& scans, double max_range) {
+        if (!(max_range > 0.0) || !std::isfinite(max_range)) throw py::value_error("max_range must be positive");
+        py::array_t<float> out(std::vector<py::ssize_t>(scans.shape(), scans.shape() + scans.ndim()));
+        std::copy(scans.data(), scans.data() + scans.size(), out.mutable_data());
+        rl2::normalizeScan(out.mutable_data(), static_cast<size_t>(out.size()), max_range);
+        return out;
+      },
+      py::arg("scans"), py::arg("max_range"),
+      "[..., beams] raw ranges [m] -> the network's [0, 1] input (NaN / +inf / beyond max_range -> 1, "
+      "-inf -> 0), as the run-time planner normalizes them");
+
+  m.def(
       "read_safetensors",
       [](const std::string& path) {
         const rl2::SafetensorsFile f = runtimeErrors([&] { return rl2::readSafetensors(path); });

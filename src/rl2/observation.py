@@ -25,11 +25,9 @@ class PolicyConfig:
 
 
 def preprocess_scans(scans: np.ndarray, max_range: float) -> np.ndarray:
-    """[..., beams] raw readings -> [0, 1] floats (+inf / NaN / > max -> 1, -inf -> 0)."""
-    s = np.asarray(scans, dtype=np.float32)
-    s = np.where(np.isnan(s) | (s > max_range), max_range, s)
-    s = np.where(s < 0, 0.0, s)  # -inf (too close) reads as touching
-    return s / max_range
+    """[..., beams] raw readings -> [0, 1] float32 (+inf / NaN / > max -> 1, -inf -> 0: too
+    close reads as touching). The C++ rl2::normalizeScan, the one the run-time planner uses."""
+    return _core.normalize_scans(scans, max_range)
 
 
 def goal_in_robot_frame(pose: np.ndarray, goal_xy: np.ndarray) -> np.ndarray:

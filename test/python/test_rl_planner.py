@@ -177,10 +177,19 @@ def test_safetensors_export_round_trip_and_bad_files(policy, tmp_path):
     assert meta["beams"] == "360" and float(meta["goal_scale"]) == policy.cfg.goal_scale
 
 
-def test_numpy_and_core_scan_normalization_agree(policy):
-    # training normalizes batches in numpy (rl2.observation.preprocess_scans), run time in C++
+def test_training_and_run_time_scan_normalization_agree(policy):
+    # training normalizes batches (rl2.observation.preprocess_scans -> _core.normalize_scans),
+    # the run-time planner one scan at a time; both against a numpy reference
     rng = np.random.default_rng(9)
-    r = rng.uniform(-1, 9, 360).astype(np.float32)
-    r[::7], r[::11], r[::13] = np.nan, np.inf, -np.inf
-    policy.push_scan(r)
-    assert np.array_equal(policy.frames[-1], preprocess_scans(r, policy.cfg.max_range))
+    r = rng.uniform(-1, 9, (4, 3, 360)).astype(np.float32)
+    r[..., ::7], r[..., ::11], r[..., ::13] = np.nan, np.inf, -np.inf
+    m = policy.cfg.max_range
+    ref = np.where(np.isnan(r) | (r > m), m, r)
+    ref = np.where(ref < 0, 0.0, ref).astype(np.float32) / np.float32(m)
+    batch = preprocess_scans(r, m)
+    assert batch.shape == r.shape and batch.dtype == np.float32
+    assert np.array_equal(batch, ref)
+    policy.push_scan(r[2, 1])
+    assert np.array_equal(policy.frames[-1], ref[2, 1])
+    with pytest.raises(ValueError, match="max_range"):
+        preprocess_scans(r, 0.0)
