@@ -117,12 +117,6 @@ class LocalizerTest(unittest.TestCase):
             p = self.pose.msg.pose.pose.position
             return 0.0 < math.hypot(p.x - 7.95, p.y - 5.9) < 0.5
         wait_until(beside_the_pillar, 10, "an amcl_pose next to the pillar")
-        # Off the map: nothing free within initial_pose_snap (1.5 m), rejected with the reason.
-        m.pose.pose.position.x, m.pose.pose.position.y = -5.0, -5.0
-        self.initial.publish(m)
-        wait_until(lambda: any("rejected: no known free cell" in x for x in self.logs), 30, "the rejection")
-        p = self.pose.msg.pose.pose.position
-        self.assertGreater(p.x, 0.0)  # the estimate did not go there
 
     def test_3_global_localization_service(self):
         rospy.wait_for_service("/global_localization", 10)
@@ -161,10 +155,13 @@ class LocalizerTest(unittest.TestCase):
             rospy.sleep(0.1)
         bad = PoseWithCovarianceStamped()
         bad.header.frame_id = "map"
-        bad.pose.pose.position.x, bad.pose.pose.position.y = 30.0, 8.1  # inside the corridor wall
+        # off the map: no free cell within initial_pose_snap (1.5 m; one in a wall moves to
+        # free space, test 2b), rejected with the reason
+        bad.pose.pose.position.x, bad.pose.pose.position.y = -5.0, -5.0
         bad.pose.pose.orientation.w = 1.0
         self.initial.publish(bad)
-        self.wait_log("inside an obstacle")
+        self.wait_log("rejected: no known free cell")
+        self.assertGreater(self.pose.msg.pose.pose.position.x, 0.0)  # the estimate did not go there
         # Still localizing (re-seeded at the truth: test 3 left a global cloud behind).
         good = PoseWithCovarianceStamped()
         good.header.frame_id = "map"
