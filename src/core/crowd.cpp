@@ -125,6 +125,11 @@ Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettin
   fy_.resize(peds_.size());
 }
 
+namespace {
+/// [m] initial placement keeps this gap to the keep_clear discs (robot start poses)
+constexpr double kPlacementGap = 0.3;
+}  // namespace
+
 const NavigationField& Crowd::field(int flow, int waypoint) const { return *fields_[flow][waypoint]; }
 
 bool Crowd::spotIsFree(double x, double y, double r, const Agent* keep_clear, size_t n_keep, double clear_gap,
@@ -157,7 +162,9 @@ bool Crowd::placeOnFlow(Pedestrian& p, int f, const std::vector<Agent>& keep_cle
     const double y = ay + s * (by - ay) + rng_.uniform(-jitter, jitter);
     const bool forward = flow.mode != FlowMode::kPingPong || rng_.uniform() < 0.5;
     const int target = forward ? leg + 1 : leg;
-    if (!field(f, target).reachable(x, y) || !spotIsFree(x, y, p.radius, keep_clear.data(), keep_clear.size(), 0.3, peds_.size())) continue;
+    if (!field(f, target).reachable(x, y) ||
+        !spotIsFree(x, y, p.radius, keep_clear.data(), keep_clear.size(), kPlacementGap, peds_.size()))
+      continue;
     p.x = x;
     p.y = y;
     p.vx = p.vy = 0.0;
@@ -176,7 +183,9 @@ bool Crowd::placeAnywhere(Pedestrian& p, int f, const std::vector<Agent>& keep_c
     double x, y;
     g.cellToWorld(static_cast<int>(rng_.below(g.width())), static_cast<int>(rng_.below(g.height())), &x, &y);
     const int target = 1 + static_cast<int>(rng_.below(static_cast<uint64_t>(n - 1)));
-    if (!field(f, target).reachable(x, y) || !spotIsFree(x, y, p.radius, keep_clear.data(), keep_clear.size(), 0.3, peds_.size())) continue;
+    if (!field(f, target).reachable(x, y) ||
+        !spotIsFree(x, y, p.radius, keep_clear.data(), keep_clear.size(), kPlacementGap, peds_.size()))
+      continue;
     p.x = x;
     p.y = y;
     p.vx = p.vy = 0.0;
