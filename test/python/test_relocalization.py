@@ -2,7 +2,7 @@
 robot is 4 m from where it is, 10 s into the episode), rl2 re-localizes through recovery in
 >= 80 % of 102 seeded episodes (34 per scenario map, 100 pedestrians, the committed model).
 The same episodes as `python -m rl2.bench --methods rl2 --episodes 34 --kidnap 10,4
---max-time 120` (README: 86 of 102, rotate in place 69 of 102 on the same seeds). ~90 s on
+--max-time 120` (README: 90 of 102, rotate in place 73 of 102 on the same seeds). ~90 s on
 two cores."""
 
 import os
