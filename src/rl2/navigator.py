@@ -238,9 +238,7 @@ class Navigator:
         if self.status == Status.RECOVERING:
             g.rotated += abs(self.s.rotate_speed) / self.s.controller_frequency
             if g.rotated >= 2 * math.pi:
-                self.status, self.mode = Status.ACTIVE, "normal"
-                g.progress_pose, g.progress_time = (x, y), obs.time
-                g.last_plan_time = -math.inf  # re-plan after looking around
+                self._resume_normal(obs, g)  # and re-plan after looking around
             return 0.0, self.s.rotate_speed
         # Global plan at planner_frequency (and whenever there is none).
         due = len(g.path) == 0 or (self.s.planner_frequency > 0 and
@@ -265,9 +263,8 @@ class Navigator:
         point, re-selected every cycle, until localization is trusted again."""
         x, y, _ = obs.pose
         if not doubtful:  # re-localized: back to the goal
-            self.status, self.mode, self.recovery_point = Status.ACTIVE, "normal", None
-            g.last_plan_time = -math.inf
-            g.progress_pose, g.progress_time = (x, y), obs.time
+            self.recovery_point = None
+            self._resume_normal(obs, g)
             return self.step(obs)
         target = tuple(self.recovery_target(obs, (g.x, g.y)))
         if self.mode != "recovery: rl2" or target != self.recovery_point or \
@@ -302,10 +299,14 @@ class Navigator:
             moved = math.hypot(x - g.backup_from[0], y - g.backup_from[1])
             if moved < self.s.backup_distance and self._behind_clear(scan, obs):
                 return -self.s.backup_speed, 0.0
-        self.status, self.mode = Status.ACTIVE, "normal"
-        g.progress_pose, g.progress_time = (x, y), obs.time
-        g.last_plan_time = -math.inf
+        self._resume_normal(obs, g)
         return 0.0, 0.0
+
+    def _resume_normal(self, obs: Observation, g: _Goal) -> None:
+        """Back to normal driving after a recovery: progress counted from here, a fresh plan."""
+        self.status, self.mode = Status.ACTIVE, "normal"
+        g.progress_pose, g.progress_time = tuple(obs.pose[:2]), obs.time
+        g.last_plan_time = -math.inf
 
     def _close_returns(self, scan: np.ndarray, obs: Observation) -> np.ndarray:
         """Robot-frame bearings [rad] of the returns closer than backup_near (-inf, REP 117's
