@@ -168,6 +168,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     ns = nav_settings or NavigatorSettings()
     ns = NavigatorSettings(**{**asdict(ns), "recovery": recovery})
     planner = make_planner()
+    if hasattr(planner, "attach_world"):  # a privileged reference planner (rl2.oracle_planner)
+        planner.attach_world(world)
     target = None
     if recovery == "rl2":
         target = _rl2_target(task, grid, planner, variant or "share")
@@ -341,7 +343,9 @@ def dwa_settings() -> "_core.DwaSettings":
 
 
 def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], object]]:
-    out: Dict[str, Callable[[], object]] = {"dwa": lambda: DwaLocalPlanner(dwa_settings())}
+    from rl2.oracle_planner import OraclePlanner
+    out: Dict[str, Callable[[], object]] = {"dwa": lambda: DwaLocalPlanner(dwa_settings()),
+                                            "oracle": OraclePlanner}
     if model_path:
         import torch
         from rl2.policy import load

@@ -1,0 +1,109 @@
+"""A privileged reference planner for judging how hard a scene is, not a navigation method.
+
+`OraclePlanner` sees what no robot can: every pedestrian's true position and velocity,
+read from the in-process World (`attach_world`). Each control cycle it rolls candidate
+commands forward (constant v, w for `horizon` seconds, the people at their current
+velocities), ranks those that would touch a person or a wall within the horizon below all
+others (a later contact above an earlier one), and among the rest picks the one that makes
+the most progress toward the sub-goal plus `clearance_weight` times its least clearance
+(counted up to `margin`). It has the actor's
+limits (0 <= v <= 1 m/s, |w| <= 1 rad/s, the robot's accelerations), so its success rate
+in an open-flow scene (crossing, corridor, airport) is a rough ceiling for a forward-driving
+planner that predicts the crowd well from its own sensors: where it collides too, the
+crowd left no room. It is greedy (0.5 s lookahead toward the sub-goal, no path following),
+so it stalls at shelf corners in the supermarket and says nothing about that scene.
+Evaluation only (`scripts/evaluate_planner --planners oracle`); ROS never runs it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+import numpy as np
+
+
+@dataclass
+class OracleSettings:
+    horizon: float = 0.5          # [s] how far candidates are rolled forward
+    step: float = 0.1             # [s] rollout time step
+    window: float = 0.3           # [s] dynamic window: commands reachable in this time
+    v_samples: int = 7
+    w_samples: int = 11
+    max_v: float = 1.0            # [m/s] the actor's limits
+    max_w: float = 1.0            # [rad/s]
+    acc_v: float = 1.0            # [m/s^2] the simulated robot's
+    acc_w: float = 3.0            # [rad/s^2]
+    margin: float = 0.5           # [m] clearance below this is penalized
+    clearance_weight: float = 4.0  # score per metre of clearance (up to margin)
+    sensing_range: float = 6.0    # [m] people farther than this are ignored
+    predict: bool = True          # roll people forward at their velocities (False: as standing)
+
+
+class OraclePlanner:
+    """rl2.navigator.LocalPlanner with perfect knowledge of the crowd (see the module doc)."""
+    name = "oracle"
+
+    def __init__(self, settings: Optional[OracleSettings] = None):
+        self.s = settings or OracleSettings()
+        self.world = None
+        self.radius = 0.18
+
+    def attach_world(self, world) -> None:
+        self.world = world
+        self.radius = world.settings.robot.radius
+
+    def reset(self, path: np.ndarray) -> None:
+        pass
+
+    def candidates(self, v0: float, w0: float) -> np.ndarray:
+        s = self.s
+        v = np.linspace(max(0.0, v0 - s.acc_v * s.window), min(s.max_v, v0 + s.acc_v * s.window), s.v_samples)
+        w = np.linspace(max(-s.max_w, w0 - s.acc_w * s.window), min(s.max_w, w0 + s.acc_w * s.window), s.w_samples)
+        vv, ww = np.meshgrid(v, w, indexing="ij")
+        return np.stack([vv.ravel(), ww.ravel()], axis=1)
+
+    def compute(self, obs, subgoal, costmap) -> Tuple[float, float, str]:
+        cmds = self.candidates(float(obs.velocity[0]), float(obs.velocity[1]))
+        score, _ = self.evaluate(obs, subgoal, cmds)
+        best = int(np.argmax(score))
+        return float(cmds[best, 0]), float(cmds[best, 1]), ""
+
+    def evaluate(self, obs, subgoal, cmds: np.ndarray):
+        """Scores [C, 2] commands; returns (score [C], the least clearance along each rollout [C])."""
+        if self.world is None:
+            raise RuntimeError("OraclePlanner needs attach_world(world) before compute()")
+        s = self.s
+        x, y, th = obs.pose
+        k = max(1, int(round(s.horizon / s.step)))
+        t = s.step * np.arange(1, k + 1)                       # [K]
+        v, w = cmds[:, :1], cmds[:, 1:]                        # [C, 1]
+        ang = th + w * t                                       # [C, K]
+        straight = np.abs(w) < 1e-6
+        ws = np.where(straight, 1.0, w)
+        rx = np.where(straight, x + v * t * math.cos(th), x + v / ws * (np.sin(ang) - math.sin(th)))
+        ry = np.where(straight, y + v * t * math.sin(th), y - v / ws * (np.cos(ang) - math.cos(th)))
+        # clearance to walls along each rollout
+        wall = self.world.distance_field.at(np.stack([rx.ravel(), ry.ravel()], axis=1)).reshape(rx.shape) - self.radius
+        clear = wall
+        peds = self.world.pedestrians
+        if len(peds):
+            near = np.hypot(peds[:, 0] - x, peds[:, 1] - y) < s.sensing_range
+            p = peds[near].copy()
+            if not s.predict:
+                p[:, 2:4] = 0.0
+            if len(p):
+                px = p[:, 0][None, None, :] + p[:, 2][None, None, :] * t[None, :, None]   # [1, K, P]
+                py = p[:, 1][None, None, :] + p[:, 3][None, None, :] * t[None, :, None]
+                d = np.hypot(rx[:, :, None] - px, ry[:, :, None] - py) - p[:, 4][None, None, :] - self.radius
+                clear = np.minimum(clear, d.min(axis=2))
+        hit = clear <= 0.0                                      # [C, K]
+        first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)  # steps until the first contact
+        gx, gy = subgoal
+        d0 = math.hypot(gx - x, gy - y)
+        progress = d0 - np.hypot(gx - rx[:, -1], gy - ry[:, -1])
+        least = clear.min(axis=1)
+        score = progress + s.clearance_weight * np.minimum(least, s.margin)
+        # safe candidates first; among unsafe ones, the latest contact
+        return np.where(first_hit >= k, score, -1e3 + first_hit), least
