@@ -1,5 +1,6 @@
 /// @file rl_planner.h
-/// @brief The RL local planner at run time (ROS-free): the last `frames` scans, the trained
+/// @brief The RL local planner at run time (ROS-free): the last `frames` scans (every
+/// `frame_stride`-th of the recent ones), the trained
 /// actor's mean command toward a goal through the final-approach rule, and critic scores of
 /// candidate goals. The ROS LocalPlanner nodelet and rl2.rl_planner.RlPolicy (the in-process
 /// benchmark) both drive this class.
@@ -19,6 +20,8 @@ namespace rl2 {
 struct RlPlannerSettings {
   PolicyNetworkSettings network;       ///< the trained network's layout and limits
   double max_range = 6.0;              ///< [m] readings are clipped here (the training lidar's range)
+  int frame_stride = 1;                ///< the stacked frames are scans t, t-s, ..., t-(frames-1)s
+                                       ///< (s = this; 1 = consecutive scans, Long et al.)
   bool final_approach = true;          ///< drive onto goals closer than final.radius geometrically
   FinalApproachSettings final;         ///< (its w_max is the network's)
 
@@ -56,7 +59,8 @@ class RlPlanner {
   /// [K, 2] goals [m] in the robot frame -> [K] critic values for the latest observation.
   Eigen::VectorXf scoreGoals(const PolicyNetwork::RowMatrix& goals, double v, double w);
 
-  const std::vector<float>& frames() const { return frames_; }  ///< frames x beams in [0, 1], oldest first
+  /// frames x beams in [0, 1], oldest first: the network's input (every frame_stride-th scan)
+  const std::vector<float>& frames() const { return frames_; }
   const std::vector<float>& ranges() const { return ranges_; }  ///< the latest scan [m], training layout
 
  private:
@@ -65,6 +69,7 @@ class RlPlanner {
   RlPlannerSettings s_;
   PolicyNetwork net_;
   FinalApproach final_;
+  std::vector<float> history_;  ///< the last (frames - 1) * frame_stride + 1 scans, oldest first
   std::vector<float> frames_, ranges_;
   bool have_scan_ = false;
 };

@@ -12,6 +12,7 @@ namespace rl2 {
 void RlPlannerSettings::validate() const {
   network.validate();
   if (!(std::isfinite(max_range) && max_range > 0)) throw std::invalid_argument("RlPlannerSettings: max_range must be positive");
+  if (frame_stride < 1) throw std::invalid_argument("RlPlannerSettings: frame_stride must be >= 1");
   final.validate();
 }
 
@@ -27,6 +28,7 @@ RlPlanner::RlPlanner(const RlPlannerSettings& settings, const WeightMap& weights
     : s_(withNetworkTurnRate(settings)), net_(s_.network, weights), final_(s_.final) {
   s_.validate();
   frames_.assign(static_cast<size_t>(s_.network.frames) * s_.network.beams, 0.0f);
+  history_.assign(static_cast<size_t>((s_.network.frames - 1) * s_.frame_stride + 1) * s_.network.beams, 0.0f);
 }
 
 RlPlanner RlPlanner::fromFile(const std::string& path, bool final_approach) {
@@ -50,6 +52,8 @@ RlPlanner RlPlanner::fromFile(const std::string& path, bool final_approach) {
   s.network.goal_scale = number("goal_scale");
   s.network.goal_clip = number("goal_clip");
   s.max_range = number("max_range");
+  // policies exported before frame_stride existed stacked consecutive scans
+  s.frame_stride = f.metadata.count("frame_stride") ? static_cast<int>(number("frame_stride")) : 1;
   s.final_approach = final_approach;
   try {
     return RlPlanner(s, f.tensors);
@@ -70,12 +74,16 @@ void RlPlanner::pushScan(const float* ranges, size_t n, double angle_min, double
   ranges_ = toTrainingLayout(ranges, n, angle_min, angle_increment, beams);
   std::vector<float> scan = ranges_;
   normalizeScan(scan.data(), scan.size(), s_.max_range);
-  const size_t b = static_cast<size_t>(beams), f = static_cast<size_t>(s_.network.frames);
-  if (!have_scan_) {
-    for (size_t k = 0; k < f; ++k) std::copy(scan.begin(), scan.end(), frames_.begin() + k * b);
+  const size_t b = static_cast<size_t>(beams), h = history_.size() / b;
+  if (!have_scan_) {  // the first scan stands for the ones before it
+    for (size_t k = 0; k < h; ++k) std::copy(scan.begin(), scan.end(), history_.begin() + k * b);
   } else {
-    std::copy(frames_.begin() + b, frames_.end(), frames_.begin());
-    std::copy(scan.begin(), scan.end(), frames_.end() - b);
+    std::copy(history_.begin() + b, history_.end(), history_.begin());
+    std::copy(scan.begin(), scan.end(), history_.end() - b);
+  }
+  const size_t stride = static_cast<size_t>(s_.frame_stride);
+  for (size_t k = 0; k < static_cast<size_t>(s_.network.frames); ++k) {
+    std::copy_n(history_.begin() + k * stride * b, b, frames_.begin() + k * b);
   }
   have_scan_ = true;
 }

@@ -167,6 +167,7 @@ void bindPolicy(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("network", &rl2::RlPlannerSettings::network)
       .def_readwrite("max_range", &rl2::RlPlannerSettings::max_range)
+      .def_readwrite("frame_stride", &rl2::RlPlannerSettings::frame_stride)
       .def_readwrite("final_approach", &rl2::RlPlannerSettings::final_approach)
       .def_readwrite("final", &rl2::RlPlannerSettings::final);
 

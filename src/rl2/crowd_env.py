@@ -101,7 +101,9 @@ class CrowdNavEnv:
         poses = np.c_[starts, self.rng.uniform(-math.pi, math.pi, self.n)]
         self.world = _core.World(self.grid, self.settings, flows, stage.pedestrians, poses, int(self.rng.integers(1 << 31)))
         self.dt = self.settings.dt
-        self.frames = np.zeros((self.n, policy.frames, policy.beams), dtype=np.float32)
+        # the last (frames - 1) * frame_stride + 1 scans per robot, oldest first; the
+        # observation stacks every frame_stride-th (as rl2._core.RlPlanner does)
+        self.history = np.zeros((self.n, (policy.frames - 1) * policy.frame_stride + 1, policy.beams), dtype=np.float32)
         self.episodes: List[_Episode] = [_Episode() for _ in range(self.n)]
         self.cmds = np.zeros((self.n, 2))
 
@@ -151,7 +153,7 @@ class CrowdNavEnv:
             p = self._free_points(1, clearance=0.6, separation=1.0, avoid=np.r_[others, peds])[0]
             self.world.reset_robot(i, np.array([p[0], p[1], self.rng.uniform(-math.pi, math.pi)]))
             if self._new_episode(i, tries=50):
-                self.frames[i] = preprocess_scans(self.world.scans[i], self.policy.max_range)[None, :]
+                self.history[i] = preprocess_scans(self.world.scans[i], self.policy.max_range)[None, :]
                 return
         raise RuntimeError(f"no start with a reachable goal found for robot {i} on map '{self.stage.map}'")
 
@@ -161,7 +163,7 @@ class CrowdNavEnv:
             if not self._new_episode(i):
                 self._reset_robot(i)
         scans = preprocess_scans(self.world.scans, self.policy.max_range)
-        self.frames[:] = scans[:, None, :]
+        self.history[:] = scans[:, None, :]
         return self._observe()
 
     def subgoals(self) -> np.ndarray:
@@ -173,7 +175,7 @@ class CrowdNavEnv:
         poses = self.world.true_poses
         goal = goal_in_robot_frame(poses, self.subgoals()).astype(np.float32)
         vel = self.world.velocities.astype(np.float32)
-        return {"scans": self.frames.copy(), "goal": goal, "vel": vel}
+        return {"scans": self.history[:, ::self.policy.frame_stride].copy(), "goal": goal, "vel": vel}
 
     def step(self, actions: np.ndarray):
         rc = self.reward_cfg
@@ -182,8 +184,8 @@ class CrowdNavEnv:
         self.world.step(self.cmds)
         poses = self.world.true_poses
         scans = preprocess_scans(self.world.scans, self.policy.max_range)
-        self.frames[:, :-1] = self.frames[:, 1:]
-        self.frames[:, -1] = scans
+        self.history[:, :-1] = self.history[:, 1:]
+        self.history[:, -1] = scans
         collided = np.zeros(self.n, dtype=bool)
         hit = [""] * self.n
         by_robot = [False] * self.n

@@ -16,6 +16,7 @@ from rl2 import _core
 class PolicyConfig:
     beams: int = 360           # lidar beams per scan
     frames: int = 3            # stacked scans
+    frame_stride: int = 1      # they are scans t, t-s, ..., t-(frames-1)s (1: consecutive, Long et al.)
     max_range: float = 6.0     # [m] readings are clipped here (REP 117 +inf -> max_range)
     v_max: float = 1.0         # [m/s] actor's forward speed limit
     w_max: float = 1.0         # [rad/s] actor's turn-rate limit

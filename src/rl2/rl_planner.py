@@ -58,12 +58,14 @@ class RlPolicy:
             s = _core.RlPlannerSettings()
             s.network = _network_settings(model.cfg)
             s.max_range = model.cfg.max_range
+            s.frame_stride = model.cfg.frame_stride
             s.final_approach = final_approach
             planner = _core.RlPlanner(s, _weights(model))  # a copy: later changes to model's weights are not seen
         self.planner = planner
         ns = planner.settings.network
         self.cfg = model.cfg if model is not None else PolicyConfig(
-            beams=ns.beams, frames=ns.frames, max_range=planner.settings.max_range, v_max=ns.v_max, w_max=ns.w_max,
+            beams=ns.beams, frames=ns.frames, frame_stride=planner.settings.frame_stride,
+            max_range=planner.settings.max_range, v_max=ns.v_max, w_max=ns.w_max,
             goal_scale=ns.goal_scale, goal_clip=ns.goal_clip)
         if not deterministic and self.model is None:
             raise ValueError("stochastic actions need the torch checkpoint (.pt), not its safetensors export")

@@ -92,6 +92,9 @@ class TrainConfig:
     """Updates between checkpoints."""
     resume: str = ""
     """Path of a checkpoint.pt to continue from (its config wins, except the flags given with --resume)."""
+    frame_stride: int = 1
+    """The policy stacks scans t, t-s, t-2s (s = this; 1 = consecutive, Long et al.): a longer
+    history shows how people move. Saved with the model; the run-time planner follows it."""
     proximity_penalty: float = 0.0
     """Reward: minus this per step and metre of clearance below proximity_clearance (0 = Long et al.'s reward)."""
     proximity_clearance: float = 0.3
@@ -140,7 +143,9 @@ class Trainer:
             raise ValueError(f"unknown curriculum stages {unknown} (known: {', '.join(by_name)})")
         self.stages = [[by_name[n] for n in step] for step in steps]
         self.stage_names = [s for s in cfg.stages.split(",")]
-        self.policy_cfg = PolicyConfig()
+        if cfg.frame_stride < 1:
+            raise ValueError(f"frame_stride must be >= 1, got {cfg.frame_stride}")
+        self.policy_cfg = PolicyConfig(frame_stride=cfg.frame_stride)
         self.model = ActorCritic(self.policy_cfg)
         self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr)
         self.ppo = PPOConfig(clip=cfg.clip, epochs=cfg.epochs, minibatch=cfg.minibatch, lr=cfg.lr,
@@ -332,9 +337,9 @@ def command_from_config(cfg: dict) -> str:
 def export_checkpoint(checkpoint: str, out_dir: str) -> dict:
     """Writes model.pt + model.json from a (possibly unfinished) run's checkpoint.pt."""
     blob = torch.load(checkpoint, map_location="cpu", weights_only=True)
-    model = ActorCritic(PolicyConfig())
-    model.load_state_dict(blob["model"])
     cfg = blob["config"]
+    model = ActorCritic(PolicyConfig(frame_stride=int(cfg.get("frame_stride", 1))))
+    model.load_state_dict(blob["model"])
     commands = json.loads(blob["commands"]) if "commands" in blob else [{"command": command_from_config(cfg), "from_step": 0}]
     meta = {"command": commands[0]["command"], "commands": commands, "seed": cfg["seed"], "env_steps": int(blob["steps"]), "updates": int(blob["updates"]),
             "episodes": int(blob["episodes"]), "wall_s": round(float(blob["wall"]), 1),
@@ -362,6 +367,9 @@ def main(argv=None) -> int:
         blob = torch.load(cfg.resume, map_location="cpu", weights_only=True)
         given = {a[2:].split("=")[0].replace("-", "_") for a in argv if a.startswith("--")}
         saved = {k: v for k, v in blob["config"].items() if k in TrainConfig.__dataclass_fields__}
+        if "frame_stride" in given and cfg.frame_stride != saved.get("frame_stride", 1):
+            raise SystemExit(f"--frame-stride {cfg.frame_stride}: the checkpoint's policy stacks every "
+                             f"{saved.get('frame_stride', 1)}. scan; a resumed run cannot change its observation")
         saved.update({k: getattr(cfg, k) for k in given | {"resume"}})
         cfg = TrainConfig(**saved)
     meta = Trainer(cfg, argv).run()

@@ -60,8 +60,8 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   spinner_ = std::make_unique<ros::AsyncSpinner>(2, &queue_);
   spinner_->start();
   const auto& s = planner_->settings();
-  ROS_INFO("local_planner: RL policy %s (%d beams x %d frames, final approach %s)", model_.c_str(), s.network.beams,
-           s.network.frames, s.final_approach ? "on" : "off");
+  ROS_INFO("local_planner: RL policy %s (%d beams x %d frames, every %d. scan; final approach %s)", model_.c_str(),
+           s.network.beams, s.network.frames, s.frame_stride, s.final_approach ? "on" : "off");
 }
 
 LocalPlanner::~LocalPlanner() {

@@ -114,13 +114,11 @@ TEST(Safetensors, RejectsBrokenFiles) {
   EXPECT_THROW(rl2::readSafetensors("/nonexistent/model.safetensors"), std::runtime_error);
 }
 
-TEST(RlPlanner, HistoryKeepsTheLastFramesAndBadScansAreNotAdded) {
-  rl2::RlPlannerSettings s;
-  s.network.beams = 36;
+rl2::WeightMap randomWeights(int beams) {
   std::mt19937 rng(3);
   std::normal_distribution<float> n(0.0f, 0.05f);
   rl2::WeightMap w;
-  const int n2 = ((36 - 5) / 2 + 1 - 3) / 2 + 1;
+  const int n2 = ((beams - 5) / 2 + 1 - 3) / 2 + 1;
   auto t = [&](std::vector<int> shape) {
     rl2::WeightTensor x;
     x.shape = shape;
@@ -141,7 +139,13 @@ TEST(RlPlanner, HistoryKeepsTheLastFramesAndBadScansAreNotAdded) {
     w[p + "head.weight"] = t({p == "actor." ? 2 : 1, 128});
     w[p + "head.bias"] = t({p == "actor." ? 2 : 1});
   }
-  rl2::RlPlanner planner(s, w);
+  return w;
+}
+
+TEST(RlPlanner, HistoryKeepsTheLastFramesAndBadScansAreNotAdded) {
+  rl2::RlPlannerSettings s;
+  s.network.beams = 36;
+  rl2::RlPlanner planner(s, randomWeights(36));
   EXPECT_THROW(planner.act(1, 0, 0, 0), std::logic_error);
   const double inc = 2 * M_PI / 36;
   for (float r : {1.0f, 2.0f, 3.0f, 4.0f}) {
@@ -162,6 +166,26 @@ TEST(RlPlanner, HistoryKeepsTheLastFramesAndBadScansAreNotAdded) {
   EXPECT_THROW(planner.act(NAN, 0, 0, 0), std::invalid_argument);
   planner.reset();
   EXPECT_FALSE(planner.hasScan());
+}
+
+TEST(RlPlanner, FrameStrideStacksEveryStrideThScan) {
+  rl2::RlPlannerSettings s;
+  s.network.beams = 36;
+  s.frame_stride = 2;  // frames: scans t-4, t-2, t
+  rl2::RlPlanner planner(s, randomWeights(36));
+  const double inc = 2 * M_PI / 36;
+  auto push = [&](float r) {
+    std::vector<float> scan(36, r);
+    planner.pushScan(scan.data(), scan.size(), -M_PI, inc);
+  };
+  push(1.0f);  // the first scan fills the whole history
+  for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(planner.frames()[36 * k], 1.0f / 6);
+  for (float r : {1.5f, 2.0f, 2.5f, 3.0f, 3.5f, 4.0f}) push(r);
+  EXPECT_FLOAT_EQ(planner.frames()[0], 2.0f / 6);
+  EXPECT_FLOAT_EQ(planner.frames()[36], 3.0f / 6);
+  EXPECT_FLOAT_EQ(planner.frames()[72], 4.0f / 6);
+  s.frame_stride = 0;
+  EXPECT_THROW(rl2::RlPlanner(s, randomWeights(36)), std::invalid_argument);
 }
 
 }  // namespace

@@ -193,3 +193,41 @@ def test_training_and_run_time_scan_normalization_agree(policy):
     assert np.array_equal(policy.frames[-1], ref[2, 1])
     with pytest.raises(ValueError, match="max_range"):
         preprocess_scans(r, 0.0)
+
+
+def test_frame_stride_training_and_run_time_stack_the_same_scans(tmp_path):
+    """With frame_stride 3 the network sees scans t-6, t-3, t: the training env and the
+    run-time planner (also after a safetensors round trip) stack the same ones."""
+    from rl2.crowd_env import CrowdNavEnv, StageConfig
+    from rl2.policy import export_safetensors
+    torch.manual_seed(0)
+    cfg = PolicyConfig(frame_stride=3)
+    pol = RlPolicy(ActorCritic(cfg))
+    path = str(tmp_path / "s3.safetensors")
+    export_safetensors(pol.model, path)
+    exported = RlPolicy.from_file(path)
+    assert exported.planner.settings.frame_stride == 3 and exported.cfg.frame_stride == 3
+    env = CrowdNavEnv(StageConfig(robots=1, pedestrians=10, goal_distance=(3.0, 6.0), max_steps=100), seed=2, policy=cfg)
+    obs = env.reset()
+    raw = [env.world.scans[0].copy()]
+    for p in (pol, exported):
+        p.push_scan(raw[0])
+    for k in range(8):
+        obs, _, done, _ = env.step(np.array([[0.5, 0.3]]))
+        assert not done[0]
+        raw.append(env.world.scans[0].copy())
+        for p in (pol, exported):
+            p.push_scan(raw[-1])
+        expect = preprocess_scans(np.stack([raw[max(0, len(raw) - 1 - j)] for j in (6, 3, 0)]), 6.0)
+        assert np.allclose(obs["scans"][0], expect)
+        assert np.allclose(pol.frames, expect) and np.allclose(exported.frames, expect)
+    from rl2.rl_planner import _weights
+    s = _core.RlPlannerSettings()
+    s.frame_stride = 0
+    with pytest.raises(ValueError, match="frame_stride must be >= 1"):
+        _core.RlPlanner(s, _weights(pol.model))
+
+
+def test_the_committed_model_stacks_consecutive_scans():
+    assert RlPolicy.from_file(DEFAULT_MODEL).cfg.frame_stride == 1
+    assert _core.RlPlanner.from_file(DEFAULT_MODEL.replace(".pt", ".safetensors")).settings.frame_stride == 1

@@ -96,6 +96,9 @@ def test_resume_overrides_given_flags_and_records_every_command(tmp_path):
     assert "--proximity-penalty 1.5" in meta["commands"][1]["command"] and "--seed 5" in meta["command"]
     updates = [int(r[0]) for r in list(csv.reader(open(out / "progress.csv")))[1:]]
     assert updates == sorted(set(updates)) and 99 not in updates
+    # the observation cannot change in a resumed run
+    with pytest.raises(SystemExit, match="cannot change its observation"):
+        main(["--resume", str(out / "checkpoint.pt"), "--frame-stride", "3"])
 
 
 def test_resume_without_total_steps_keeps_the_checkpoints(tmp_path):
