@@ -101,9 +101,9 @@ class CrowdNavEnv:
         poses = np.c_[starts, self.rng.uniform(-math.pi, math.pi, self.n)]
         self.world = _core.World(self.grid, self.settings, flows, stage.pedestrians, poses, int(self.rng.integers(1 << 31)))
         self.dt = self.settings.dt
-        # the last (frames - 1) * frame_stride + 1 scans per robot, oldest first; the
-        # observation stacks every frame_stride-th (as rl2._core.RlPlanner does)
-        self.history = np.zeros((self.n, (policy.frames - 1) * policy.frame_stride + 1, policy.beams), dtype=np.float32)
+        # the last policy.history scans per robot, oldest first; the observation stacks
+        # every frame_stride-th (as rl2._core.RlPlanner does)
+        self.history = np.zeros((self.n, policy.history, policy.beams), dtype=np.float32)
         self.episodes: List[_Episode] = [_Episode() for _ in range(self.n)]
         self.cmds = np.zeros((self.n, 2))
 

@@ -24,6 +24,19 @@ class PolicyConfig:
     goal_clip: float = 3.0     # after scaling, coordinates are clipped to [-goal_clip, goal_clip]
     init_log_std: float = -0.5  # initial log-std of both action dimensions
 
+    def __post_init__(self):
+        for name in ("beams", "frames", "frame_stride"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"PolicyConfig.{name} must be >= 1, got {getattr(self, name)}")
+        for name in ("max_range", "v_max", "w_max", "goal_scale", "goal_clip"):
+            if not float(getattr(self, name)) > 0.0:
+                raise ValueError(f"PolicyConfig.{name} must be > 0, got {getattr(self, name)}")
+
+    @property
+    def history(self) -> int:
+        """Scans a planner keeps to stack frames t, t-s, ..., t-(frames-1)s."""
+        return (self.frames - 1) * self.frame_stride + 1
+
 
 def preprocess_scans(scans: np.ndarray, max_range: float) -> np.ndarray:
     """[..., beams] raw readings -> [0, 1] float32 (+inf / NaN / > max -> 1, -inf -> 0: too

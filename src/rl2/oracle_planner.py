@@ -84,20 +84,16 @@ class OraclePlanner:
         ws = np.where(straight, 1.0, w)
         rx = np.where(straight, x + v * t * math.cos(th), x + v / ws * (np.sin(ang) - math.sin(th)))
         ry = np.where(straight, y + v * t * math.sin(th), y - v / ws * (np.cos(ang) - math.cos(th)))
-        # clearance to walls along each rollout
-        wall = self.world.distance_field.at(np.stack([rx.ravel(), ry.ravel()], axis=1)).reshape(rx.shape) - self.radius
-        clear = wall
-        peds = self.world.pedestrians
-        if len(peds):
-            near = np.hypot(peds[:, 0] - x, peds[:, 1] - y) < s.sensing_range
-            p = peds[near].copy()
-            if not s.predict:
-                p[:, 2:4] = 0.0
-            if len(p):
-                px = p[:, 0][None, None, :] + p[:, 2][None, None, :] * t[None, :, None]   # [1, K, P]
-                py = p[:, 1][None, None, :] + p[:, 3][None, None, :] * t[None, :, None]
-                d = np.hypot(rx[:, :, None] - px, ry[:, :, None] - py) - p[:, 4][None, None, :] - self.radius
-                clear = np.minimum(clear, d.min(axis=2))
+        # clearance to walls along each rollout, then to the people within sensing range
+        clear = self.world.distance_field.at(np.stack([rx.ravel(), ry.ravel()], axis=1)).reshape(rx.shape) - self.radius
+        peds = np.asarray(self.world.pedestrians, dtype=float).reshape(-1, 7)
+        p = peds[np.hypot(peds[:, 0] - x, peds[:, 1] - y) < s.sensing_range]
+        if len(p):
+            vel = p[:, 2:4] if s.predict else np.zeros_like(p[:, 2:4])
+            px = p[:, 0][None, None, :] + vel[:, 0][None, None, :] * t[None, :, None]   # [1, K, P]
+            py = p[:, 1][None, None, :] + vel[:, 1][None, None, :] * t[None, :, None]
+            d = np.hypot(rx[:, :, None] - px, ry[:, :, None] - py) - p[:, 4][None, None, :] - self.radius
+            clear = np.minimum(clear, d.min(axis=2))
         hit = clear <= 0.0                                      # [C, K]
         first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)  # steps until the first contact
         gx, gy = subgoal

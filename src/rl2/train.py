@@ -143,8 +143,6 @@ class Trainer:
             raise ValueError(f"unknown curriculum stages {unknown} (known: {', '.join(by_name)})")
         self.stages = [[by_name[n] for n in step] for step in steps]
         self.stage_names = [s for s in cfg.stages.split(",")]
-        if cfg.frame_stride < 1:
-            raise ValueError(f"frame_stride must be >= 1, got {cfg.frame_stride}")
         self.policy_cfg = PolicyConfig(frame_stride=cfg.frame_stride)
         self.model = ActorCritic(self.policy_cfg)
         self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr)

@@ -228,6 +228,15 @@ def test_frame_stride_training_and_run_time_stack_the_same_scans(tmp_path):
         _core.RlPlanner(s, _weights(pol.model))
 
 
+def test_policy_config_checks_its_fields_and_counts_the_history():
+    from rl2.observation import PolicyConfig
+    assert PolicyConfig().history == 3 and PolicyConfig(frame_stride=3).history == 7
+    assert PolicyConfig(frames=4, frame_stride=2).history == 7
+    for bad in ({"frame_stride": 0}, {"frames": 0}, {"v_max": 0.0}, {"max_range": -1.0}):
+        with pytest.raises(ValueError, match=f"PolicyConfig.{next(iter(bad))} must be"):
+            PolicyConfig(**bad)
+
+
 def test_the_committed_model_stacks_consecutive_scans():
     assert RlPolicy.from_file(DEFAULT_MODEL).cfg.frame_stride == 1
     assert _core.RlPlanner.from_file(DEFAULT_MODEL.replace(".pt", ".safetensors")).settings.frame_stride == 1
