@@ -6,7 +6,8 @@
 #
 #   tools/finalize_model.sh RUN_DIR DWA_JSON [EPISODES]
 #
-# RUN_DIR holds model.pt/model.json/progress.csv written by `python -m rl2.train`;
+# RUN_DIR holds model.pt/model.json/progress.csv written by `python -m rl2.train` (or
+# model.pt/model.json/imitation.csv by `python -m rl2.imitation`);
 # DWA_JSON is `scripts/evaluate_planner --planners dwa --episodes N --out DWA_JSON` (DWA does
 # not depend on the model, so it is run once). Needs the workspace sourced.
 set -euo pipefail
@@ -20,7 +21,12 @@ export OPENBLAS_NUM_THREADS=1
 
 [ -f "$RUN/model.pt" ] || { echo "no $RUN/model.pt (is the run finished? else: python -m rl2.train --export $RUN/checkpoint.pt $RUN)" >&2; exit 2; }
 mkdir -p "$OUT"
-cp "$RUN/model.pt" "$RUN/model.json" "$RUN/progress.csv" "$OUT/"
+cp "$RUN/model.pt" "$RUN/model.json" "$OUT/"
+# progress.csv: PPO updates (rl2.train); imitation.csv: DAgger iterations (rl2.imitation, a
+# fine-tune of a PPO model whose progress.csv stays)
+for f in progress.csv imitation.csv; do
+    if [ -f "$RUN/$f" ]; then cp "$RUN/$f" "$OUT/"; fi
+done
 "$PY" -m rl2.policy --export "$OUT/model.pt"   # model.safetensors, for the C++ LocalPlanner nodelet
 cd "$REPO"
 "$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl --episodes "$EPISODES" --jobs 2 \

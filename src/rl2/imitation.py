@@ -1,0 +1,325 @@
+"""Fine-tunes the RL actor by imitation (DAgger, Ross et al. 2011) of a privileged teacher.
+
+The teacher is rl2.oracle_planner.OraclePlanner: it reads the people's true positions and
+velocities, which the actor has to infer from its three scans. Each iteration plays
+`episodes` evaluation-style episodes (rl2.evaluation.run_episode: one robot, the navigator's
+sub-goals, ground-truth localization) on training seeds, executes the teacher's command
+with probability beta (halved every iteration) and the student's otherwise, and records
+what the student saw (scans, goal, velocity) with the teacher's command as the label; the
+actor tower is then fitted to all data so far (mean squared error of the mean command,
+per unit of each limit). The critic and the log-std are left as they are (the recovery
+selector keeps its critic). In the `self_taught` tasks the label is the starting actor's
+own command (the oracle is greedy and stalls at the supermarket's shelf corners), so the
+student keeps what it did there.
+
+    python -m rl2.imitation --init models/ppo/model.pt --out runs/dagger --seed 1
+
+Writes OUT/model.pt (loadable with weights_only=True), OUT/model.json (the starting
+model's record plus this run under "imitation", its command appended to "commands") and
+OUT/imitation.csv (one row per iteration). Every field of ImitationConfig is a flag.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import json
+import os
+import shlex
+import sys
+import time
+from dataclasses import asdict, dataclass, fields
+from multiprocessing import get_context
+from typing import Dict, List, Optional
+
+import numpy as np
+
+SEED_BASE = 500_000        # imitation episodes use seeds SEED_BASE + seed * SEEDS_PER_RUN + k (< 1e6: training)
+SEEDS_PER_RUN = 20_000
+
+
+@dataclass
+class ImitationConfig:
+    init: str = "models/ppo/model.pt"
+    """Actor-critic to start from (a checkpoint written by rl2.train)."""
+    out: str = "runs/dagger"
+    """Output folder (model.pt, model.json, imitation.csv, data.npz)."""
+    seed: int = 1
+    """Seeds the episodes (SEED_BASE + seed * 20000 + k), the mixing draws and the fit's minibatch order."""
+    iterations: int = 4
+    """DAgger iterations (collect, then fit on everything collected)."""
+    episodes: int = 160
+    """Episodes per iteration, over the task mix in turn."""
+    tasks: str = "corridor+corridor+open_crossing+airport+supermarket"
+    """'+'-joined task mix (rl2.evaluation task names; repeat one to weight it)."""
+    self_taught: str = "supermarket"
+    """'+'-joined tasks labelled by the starting actor's own command instead of the oracle."""
+    pedestrians: int = 100
+    """Pedestrians in the scenario maps (the open crossing has its 50)."""
+    max_time: float = 120.0
+    """[s] episode cap."""
+    beta: float = 0.5
+    """Probability of executing the teacher's command in iteration 0; halved every iteration."""
+    epochs: int = 3
+    """Passes over the aggregated data per iteration."""
+    lr: float = 1e-4
+    """Adam learning rate (actor tower only)."""
+    minibatch: int = 256
+    """Samples per gradient step."""
+    workers: int = 2
+    """Processes collecting episodes."""
+    threads: int = 2
+    """torch intra-op threads for the fit."""
+    max_minutes: float = 0.0
+    """Stop before an iteration that would end after this much wall time (0 = no limit)."""
+
+    def validate(self) -> None:
+        from rl2.evaluation import default_tasks
+        known = {t.name for t in default_tasks()}
+        for name in self.task_list() + self.self_taught_list():
+            if name not in known:
+                raise ValueError(f"unknown task {name!r} (known: {', '.join(sorted(known))})")
+        if not 0 <= self.seed < (1_000_000 - SEED_BASE) // SEEDS_PER_RUN:
+            raise ValueError(f"seed must be in [0, {(1_000_000 - SEED_BASE) // SEEDS_PER_RUN}) (training seeds stay below 1e6)")
+        if self.iterations * self.episodes > SEEDS_PER_RUN:
+            raise ValueError(f"iterations * episodes must be at most {SEEDS_PER_RUN}")
+        for name in ("iterations", "episodes", "epochs", "minibatch", "workers", "threads", "pedestrians"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not 0.0 <= self.beta <= 1.0:
+            raise ValueError(f"beta must be in [0, 1], got {self.beta}")
+        if self.lr <= 0 or self.max_time <= 0 or self.max_minutes < 0:
+            raise ValueError("lr and max_time must be > 0, max_minutes >= 0")
+
+    def task_list(self) -> List[str]:
+        return [t for t in self.tasks.split("+") if t]
+
+    def self_taught_list(self) -> List[str]:
+        return [t for t in self.self_taught.split("+") if t]
+
+
+class Collector:
+    """rl2.navigator.LocalPlanner that drives with the student (or, with probability beta,
+    the teacher) and records every control cycle's student input with the teacher's command."""
+    name = "dagger"
+
+    def __init__(self, student, teacher, beta: float, rng: np.random.Generator):
+        self.student = student      # rl2.rl_planner.RlPolicy (deterministic)
+        self.teacher = teacher      # OraclePlanner, or an RlPolicy without the final-approach rule
+        self.beta = beta
+        self.rng = rng
+        self.frames: List[np.ndarray] = []
+        self.goals: List[np.ndarray] = []
+        self.vels: List[tuple] = []
+        self.labels: List[tuple] = []
+
+    def attach_world(self, world) -> None:
+        if hasattr(self.teacher, "attach_world"):
+            self.teacher.attach_world(world)
+
+    def reset(self, path: np.ndarray) -> None:
+        pass
+
+    def compute(self, obs, subgoal, costmap):
+        from rl2.observation import goal_in_robot_frame
+        self.student.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
+        goal = goal_in_robot_frame(np.asarray(obs.pose, dtype=float), np.asarray(subgoal, dtype=float))[0]
+        own = self.student.act(goal, obs.velocity)
+        if hasattr(self.teacher, "attach_world"):
+            label = self.teacher.compute(obs, subgoal, costmap)[:2]
+        else:
+            self.teacher.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
+            label = self.teacher.act(goal, obs.velocity)
+        self.frames.append(self.student.frames.astype(np.float16))
+        self.goals.append(goal.astype(np.float32))
+        self.vels.append(obs.velocity)
+        self.labels.append(label)
+        v, w = label if self.rng.random() < self.beta else own
+        return float(v), float(w), ""
+
+    def arrays(self) -> Dict[str, np.ndarray]:
+        n = len(self.labels)
+        if n == 0:
+            return {}
+        return {"scans": np.stack(self.frames), "goal": np.stack(self.goals),
+                "vel": np.asarray(self.vels, dtype=np.float32).reshape(n, 2),
+                "label": np.asarray(self.labels, dtype=np.float32).reshape(n, 2)}
+
+
+_worker: dict = {}
+
+
+def _init_worker(init_path: str) -> None:
+    import torch
+    from rl2.policy import load
+    torch.set_num_threads(1)
+    _worker["reference"] = load(init_path)
+
+
+def _episode(job):
+    """(task name, pedestrians, max_time, seed, student weights path, beta, self_taught) -> (outcome, arrays)."""
+    from rl2.evaluation import Task, run_episode
+    from rl2.oracle_planner import OraclePlanner
+    from rl2.policy import load
+    from rl2.rl_planner import RlPolicy
+    name, peds, max_time, seed, student_path, beta, self_taught = job
+    student = RlPolicy(load(student_path))
+    teacher = RlPolicy(_worker["reference"], final_approach=False) if self_taught else OraclePlanner()
+    col = Collector(student, teacher, beta, np.random.default_rng(seed))
+    task = Task(name, 50 if name == "open_crossing" else peds, max_time)
+    r = run_episode(task, seed, "dagger", lambda: col)
+    return name, r.outcome, col.arrays()
+
+
+def _concat(parts: List[Dict[str, np.ndarray]]) -> Dict[str, np.ndarray]:
+    parts = [p for p in parts if p]
+    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]} if parts else {}
+
+
+def fit(model, data: Dict[str, np.ndarray], epochs: int, minibatch: int, opt, gen) -> float:
+    """Fits the actor's mean command to data["label"]; returns the last epoch's mean loss
+    (squared error per unit of each limit)."""
+    import torch
+    scans = torch.from_numpy(data["scans"])
+    goal, vel, label = (torch.from_numpy(data[k]) for k in ("goal", "vel", "label"))
+    n = len(label)
+    model.train()
+    total = 0.0
+    for _ in range(epochs):
+        perm = torch.randperm(n, generator=gen)
+        total, count = 0.0, 0
+        for i in range(0, n, minibatch):
+            idx = perm[i:i + minibatch]
+            pred = model.mean(scans[idx].float(), goal[idx], vel[idx])
+            loss = (((pred - label[idx]) / model.limits) ** 2).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            total += float(loss.detach()) * len(idx)
+            count += len(idx)
+        total /= max(count, 1)
+    model.eval()
+    return total
+
+
+def mse(model, data: Dict[str, np.ndarray]) -> float:
+    """The fit's loss on data without changing the model."""
+    import torch
+    with torch.no_grad():
+        pred = model.mean(torch.from_numpy(data["scans"]).float(), torch.from_numpy(data["goal"]),
+                          torch.from_numpy(data["vel"]))
+        return float((((pred - torch.from_numpy(data["label"])) / model.limits) ** 2).mean())
+
+
+def _sha256(path: str) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
+    import torch
+    from rl2.policy import load, save
+    cfg.validate()
+    if not os.path.isfile(cfg.init):
+        raise FileNotFoundError(f"starting model {cfg.init!r} does not exist")
+    start = time.monotonic()
+    os.makedirs(cfg.out, exist_ok=True)
+    torch.manual_seed(cfg.seed)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    model = load(cfg.init)
+    opt = torch.optim.Adam(model.actor.parameters(), lr=cfg.lr)
+    student_path = os.path.join(cfg.out, "student.pt")
+    save(model, student_path, {"imitation_iteration": 0})
+    tasks, self_taught = cfg.task_list(), set(cfg.self_taught_list())
+    data: Dict[str, np.ndarray] = {}
+    rows, episodes = [], 0
+    base = SEED_BASE + cfg.seed * SEEDS_PER_RUN
+    last_iteration_s = 0.0
+    ctx = get_context("fork")
+    with ctx.Pool(cfg.workers, initializer=_init_worker, initargs=(cfg.init,)) as pool:
+        for it in range(cfg.iterations):
+            elapsed = time.monotonic() - start
+            if cfg.max_minutes and elapsed + last_iteration_s > 60.0 * cfg.max_minutes:
+                log(f"stopping before iteration {it}: {elapsed:.0f} s + ~{last_iteration_s:.0f} s would pass "
+                    f"max_minutes {cfg.max_minutes}")
+                break
+            t0 = time.monotonic()
+            beta = cfg.beta * 0.5 ** it
+            jobs = [(tasks[k % len(tasks)], cfg.pedestrians, cfg.max_time, base + it * cfg.episodes + k, student_path,
+                     beta, tasks[k % len(tasks)] in self_taught) for k in range(cfg.episodes)]
+            results = pool.map(_episode, jobs, chunksize=1)
+            episodes += len(results)
+            new = _concat([r[2] for r in results])
+            before = mse(model, new) if new else float("nan")
+            data = _concat([data, new])
+            torch.set_num_threads(cfg.threads)
+            loss = fit(model, data, cfg.epochs, cfg.minibatch, opt, gen) if data else float("nan")
+            torch.set_num_threads(1)
+            save(model, student_path, {"imitation_iteration": it + 1})
+            outcomes: Dict[str, Dict[str, int]] = {}
+            for name, outcome, _ in results:
+                outcomes.setdefault(name, {}).setdefault(outcome, 0)
+                outcomes[name][outcome] += 1
+            success = {n: round(o.get("success", 0) / sum(o.values()), 3) for n, o in outcomes.items()}
+            last_iteration_s = time.monotonic() - t0
+            row = {"iteration": it, "beta": beta, "episodes": len(results), "new_samples": len(new.get("label", [])),
+                   "samples": len(data.get("label", [])), "loss_new_before": round(before, 5),
+                   "loss_after": round(loss, 5), "success": json.dumps(success), "seconds": round(last_iteration_s, 1),
+                   "wall_s": round(time.monotonic() - start, 1)}
+            rows.append(row)
+            log(f"iteration {it}: beta {beta:.3f}, {row['new_samples']} new samples ({row['samples']} in all), "
+                f"loss on the new data {before:.4f} before the fit, {loss:.4f} after; episode success {success}; "
+                f"{last_iteration_s:.0f} s")
+    wall = time.monotonic() - start
+    with open(os.path.join(cfg.out, "imitation.csv"), "w", newline="") as f:
+        if rows:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    record = {}
+    init_json = os.path.splitext(cfg.init)[0] + ".json"
+    if os.path.isfile(init_json):
+        with open(init_json) as f:
+            record = json.load(f)
+    record.pop("evaluation", None)  # it was the starting model's
+    imitation = {"command": command, "seed": cfg.seed, "config": asdict(cfg), "init_sha256": _sha256(cfg.init),
+                 "iterations": len(rows), "episodes": episodes, "samples": len(data.get("label", [])),
+                 "wall_s": round(wall, 1)}
+    record["imitation"] = imitation
+    record.setdefault("commands", []).append({"command": command, "from_step": record.get("env_steps", 0)})
+    if "wall_s" in record:
+        record["wall_s_total"] = round(float(record["wall_s"]) + wall, 1)
+    save(model, os.path.join(cfg.out, "model.pt"), {**record, "config": record.get("config", {})})
+    with open(os.path.join(cfg.out, "model.json"), "w") as f:
+        json.dump(record, f, indent=1)
+    os.remove(student_path)
+    log(f"wrote {os.path.join(cfg.out, 'model.pt')} after {len(rows)} iterations, {imitation['samples']} samples, "
+        f"{wall:.0f} s")
+    return record
+
+
+def parse_args(argv: List[str]) -> ImitationConfig:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    for f in fields(ImitationConfig):
+        ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
+    return ImitationConfig(**vars(ap.parse_args(argv)))
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    cfg = parse_args(argv)
+    try:
+        run(cfg, "python -m rl2.imitation " + " ".join(shlex.quote(a) for a in argv))
+    except (ValueError, FileNotFoundError) as e:
+        print(f"rl2.imitation: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
