@@ -44,7 +44,7 @@ class ImitationConfig:
     init: str = "models/ppo/model.pt"
     """Actor-critic to start from (a checkpoint written by rl2.train)."""
     out: str = "runs/dagger"
-    """Output folder (model.pt, model.json, imitation.csv, data.npz)."""
+    """Output folder (model.pt, model.json, imitation.csv)."""
     seed: int = 1
     """Seeds the episodes (SEED_BASE + seed * 20000 + k), the mixing draws and the fit's minibatch order."""
     iterations: int = 4
