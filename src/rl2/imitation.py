@@ -62,7 +62,10 @@ class ImitationConfig:
     beta: float = 0.5
     """Probability of executing the teacher's command in iteration 0; halved every iteration."""
     epochs: int = 3
-    """Passes over the aggregated data per iteration."""
+    """Passes of the fit per iteration."""
+    fit_samples: int = 0
+    """Samples per pass, drawn from all data collected so far (0 = all of it: full epochs);
+    bounds the fit's time as the data grows."""
     lr: float = 1e-4
     """Adam learning rate (actor tower only)."""
     minibatch: int = 256
@@ -84,6 +87,8 @@ class ImitationConfig:
             raise ValueError(f"seed must be in [0, {(1_000_000 - SEED_BASE) // SEEDS_PER_RUN}) (training seeds stay below 1e6)")
         if self.iterations * self.episodes > SEEDS_PER_RUN:
             raise ValueError(f"iterations * episodes must be at most {SEEDS_PER_RUN}")
+        if self.fit_samples < 0:
+            raise ValueError(f"fit_samples must be >= 0, got {self.fit_samples}")
         for name in ("iterations", "episodes", "epochs", "minibatch", "workers", "threads", "pedestrians"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
@@ -177,9 +182,10 @@ def _concat(parts: List[Dict[str, np.ndarray]]) -> Dict[str, np.ndarray]:
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]} if parts else {}
 
 
-def fit(model, data: Dict[str, np.ndarray], epochs: int, minibatch: int, opt, gen) -> float:
-    """Fits the actor's mean command to data["label"]; returns the last epoch's mean loss
-    (squared error per unit of each limit)."""
+def fit(model, data: Dict[str, np.ndarray], epochs: int, minibatch: int, opt, gen, samples: int = 0) -> float:
+    """Fits the actor's mean command to data["label"] in `epochs` passes, each over all data
+    or, with samples > 0, over that many samples drawn from it (without replacement); returns
+    the last pass's mean loss (squared error per unit of each limit)."""
     import torch
     scans = torch.from_numpy(data["scans"])
     goal, vel, label = (torch.from_numpy(data[k]) for k in ("goal", "vel", "label"))
@@ -188,8 +194,10 @@ def fit(model, data: Dict[str, np.ndarray], epochs: int, minibatch: int, opt, ge
     total = 0.0
     for _ in range(epochs):
         perm = torch.randperm(n, generator=gen)
+        if samples > 0:
+            perm = perm[:samples]
         total, count = 0.0, 0
-        for i in range(0, n, minibatch):
+        for i in range(0, len(perm), minibatch):
             idx = perm[i:i + minibatch]
             pred = model.mean(scans[idx].float(), goal[idx], vel[idx])
             loss = (((pred - label[idx]) / model.limits) ** 2).mean()
@@ -257,7 +265,7 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
             before = mse(model, new) if new else float("nan")
             data = _concat([data, new])
             torch.set_num_threads(cfg.threads)
-            loss = fit(model, data, cfg.epochs, cfg.minibatch, opt, gen) if data else float("nan")
+            loss = fit(model, data, cfg.epochs, cfg.minibatch, opt, gen, cfg.fit_samples) if data else float("nan")
             torch.set_num_threads(1)
             save(model, student_path, {"imitation_iteration": it + 1})
             outcomes: Dict[str, Dict[str, int]] = {}

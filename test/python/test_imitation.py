@@ -84,6 +84,21 @@ def test_fit_moves_the_actor_to_the_labels_and_leaves_the_critic():
     assert torch.equal(model.log_std.detach(), log_std)
 
 
+def test_fit_samples_bounds_each_pass():
+    model = ActorCritic()
+    n = 300
+    data = {"scans": np.zeros((n, 3, 360), np.float16), "goal": np.zeros((n, 2), np.float32),
+            "vel": np.zeros((n, 2), np.float32), "label": np.full((n, 2), 0.5, np.float32)}
+    steps = []
+    opt = torch.optim.Adam(model.actor.parameters(), lr=1e-3)
+    opt.step = (lambda step: lambda *a, **k: (steps.append(1), step(*a, **k))[1])(opt.step)
+    fit(model, data, 2, 64, opt, torch.Generator().manual_seed(0), samples=100)
+    assert len(steps) == 2 * 2          # 100 samples in minibatches of 64: 2 steps per pass
+    steps.clear()
+    fit(model, data, 1, 64, opt, torch.Generator().manual_seed(0))
+    assert len(steps) == 5              # a full epoch: ceil(300 / 64)
+
+
 def test_a_tiny_run_writes_a_loadable_model_and_its_record(tmp_path):
     out = str(tmp_path / "dagger")
     cfg = ImitationConfig(init=DEFAULT_MODEL, out=out, iterations=2, episodes=2, tasks="open_crossing+supermarket",
@@ -107,7 +122,7 @@ def test_a_tiny_run_writes_a_loadable_model_and_its_record(tmp_path):
 
 @pytest.mark.parametrize("kw, match", [({"tasks": "corridor+mall"}, "unknown task 'mall'"),
                                        ({"beta": 1.5}, "beta"), ({"episodes": 0}, "episodes"),
-                                       ({"seed": 25}, "seed")])
+                                       ({"seed": 25}, "seed"), ({"fit_samples": -1}, "fit_samples")])
 def test_bad_configs_are_refused(kw, match):
     with pytest.raises(ValueError, match=match):
         ImitationConfig(**kw).validate()
