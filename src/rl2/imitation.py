@@ -55,8 +55,9 @@ class ImitationConfig:
     """'+'-joined task mix (rl2.evaluation task names; repeat one to weight it)."""
     self_taught: str = "supermarket"
     """'+'-joined tasks labelled by the starting actor's own command instead of the oracle."""
-    pedestrians: int = 100
-    """Pedestrians in the scenario maps (the open crossing has its 50)."""
+    pedestrians: str = "100"
+    """'+'-joined pedestrian counts for the scenario maps, cycled so every task gets each (the
+    open crossing keeps its 50)."""
     max_time: float = 120.0
     """[s] episode cap."""
     beta: float = 0.5
@@ -89,7 +90,13 @@ class ImitationConfig:
             raise ValueError(f"iterations * episodes must be at most {SEEDS_PER_RUN}")
         if self.fit_samples < 0:
             raise ValueError(f"fit_samples must be >= 0, got {self.fit_samples}")
-        for name in ("iterations", "episodes", "epochs", "minibatch", "workers", "threads", "pedestrians"):
+        try:
+            counts = self.pedestrian_counts()
+        except ValueError:
+            counts = []
+        if not counts or min(counts) < 1:
+            raise ValueError(f"pedestrians must be '+'-joined counts >= 1, got {self.pedestrians!r}")
+        for name in ("iterations", "episodes", "epochs", "minibatch", "workers", "threads"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not 0.0 <= self.beta <= 1.0:
@@ -99,6 +106,9 @@ class ImitationConfig:
 
     def task_list(self) -> List[str]:
         return [t for t in self.tasks.split("+") if t]
+
+    def pedestrian_counts(self) -> List[int]:
+        return [int(n) for n in str(self.pedestrians).split("+") if n]
 
     def self_taught_list(self) -> List[str]:
         return [t for t in self.self_taught.split("+") if t]
@@ -242,7 +252,7 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
     opt = torch.optim.Adam(model.actor.parameters(), lr=cfg.lr)
     student_path = os.path.join(cfg.out, "student.pt")
     save(model, student_path, {"imitation_iteration": 0})
-    tasks, self_taught = cfg.task_list(), set(cfg.self_taught_list())
+    tasks, self_taught, counts = cfg.task_list(), set(cfg.self_taught_list()), cfg.pedestrian_counts()
     data: Dict[str, np.ndarray] = {}
     rows, episodes = [], 0
     base = SEED_BASE + cfg.seed * SEEDS_PER_RUN
@@ -257,7 +267,8 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
                 break
             t0 = time.monotonic()
             beta = cfg.beta * 0.5 ** it
-            jobs = [(tasks[k % len(tasks)], cfg.pedestrians, cfg.max_time, base + it * cfg.episodes + k, student_path,
+            jobs = [(tasks[k % len(tasks)], counts[(k // len(tasks)) % len(counts)], cfg.max_time,
+                     base + it * cfg.episodes + k, student_path,
                      beta, tasks[k % len(tasks)] in self_taught) for k in range(cfg.episodes)]
             results = pool.map(_episode, jobs, chunksize=1)
             episodes += len(results)

@@ -122,7 +122,8 @@ def test_a_tiny_run_writes_a_loadable_model_and_its_record(tmp_path):
 
 @pytest.mark.parametrize("kw, match", [({"tasks": "corridor+mall"}, "unknown task 'mall'"),
                                        ({"beta": 1.5}, "beta"), ({"episodes": 0}, "episodes"),
-                                       ({"seed": 25}, "seed"), ({"fit_samples": -1}, "fit_samples")])
+                                       ({"seed": 25}, "seed"), ({"fit_samples": -1}, "fit_samples"),
+                                       ({"pedestrians": "100+x"}, "pedestrians"), ({"pedestrians": "0"}, "pedestrians")])
 def test_bad_configs_are_refused(kw, match):
     with pytest.raises(ValueError, match=match):
         ImitationConfig(**kw).validate()
