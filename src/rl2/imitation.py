@@ -256,13 +256,16 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
     data: Dict[str, np.ndarray] = {}
     rows, episodes = [], 0
     base = SEED_BASE + cfg.seed * SEEDS_PER_RUN
-    last_iteration_s = 0.0
+    last_iteration_s = previous_iteration_s = 0.0
     ctx = get_context("fork")
     with ctx.Pool(cfg.workers, initializer=_init_worker, initargs=(cfg.init,)) as pool:
         for it in range(cfg.iterations):
             elapsed = time.monotonic() - start
-            if cfg.max_minutes and elapsed + last_iteration_s > 60.0 * cfg.max_minutes:
-                log(f"stopping before iteration {it}: {elapsed:.0f} s + ~{last_iteration_s:.0f} s would pass "
+            # the next iteration is predicted to grow as the last one did (its fit covers more data)
+            expect = last_iteration_s * max(1.0, last_iteration_s / previous_iteration_s) if previous_iteration_s else \
+                last_iteration_s
+            if cfg.max_minutes and elapsed + expect > 60.0 * cfg.max_minutes:
+                log(f"stopping before iteration {it}: {elapsed:.0f} s + ~{expect:.0f} s would pass "
                     f"max_minutes {cfg.max_minutes}")
                 break
             t0 = time.monotonic()
@@ -284,7 +287,7 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
                 outcomes.setdefault(name, {}).setdefault(outcome, 0)
                 outcomes[name][outcome] += 1
             success = {n: round(o.get("success", 0) / sum(o.values()), 3) for n, o in outcomes.items()}
-            last_iteration_s = time.monotonic() - t0
+            previous_iteration_s, last_iteration_s = last_iteration_s, time.monotonic() - t0
             row = {"iteration": it, "beta": beta, "episodes": len(results), "new_samples": len(new.get("label", [])),
                    "samples": len(data.get("label", [])), "loss_new_before": round(before, 5),
                    "loss_after": round(loss, 5), "success": json.dumps(success), "seconds": round(last_iteration_s, 1),
