@@ -122,6 +122,7 @@ class Collector:
     def __init__(self, student, teacher, beta: float, rng: np.random.Generator):
         self.student = student      # rl2.rl_planner.RlPolicy (deterministic)
         self.teacher = teacher      # OraclePlanner, or an RlPolicy without the final-approach rule
+        self.privileged = hasattr(teacher, "attach_world")  # the oracle reads the World
         self.beta = beta
         self.rng = rng
         self.frames: List[np.ndarray] = []
@@ -130,7 +131,7 @@ class Collector:
         self.labels: List[tuple] = []
 
     def attach_world(self, world) -> None:
-        if hasattr(self.teacher, "attach_world"):
+        if self.privileged:
             self.teacher.attach_world(world)
 
     def reset(self, path: np.ndarray) -> None:
@@ -141,12 +142,12 @@ class Collector:
         self.student.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
         goal = goal_in_robot_frame(np.asarray(obs.pose, dtype=float), np.asarray(subgoal, dtype=float))[0]
         own = self.student.act(goal, obs.velocity)
-        if hasattr(self.teacher, "attach_world"):
+        if self.privileged:
             label = self.teacher.compute(obs, subgoal, costmap)[:2]
         else:
             self.teacher.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
             label = self.teacher.act(goal, obs.velocity)
-        self.frames.append(self.student.frames.astype(np.float16))
+        self.frames.append(self.student.frames.astype(np.float16))  # [0, 1]: float16 keeps ~3 digits, half the memory
         self.goals.append(goal.astype(np.float32))
         self.vels.append(obs.velocity)
         self.labels.append(label)
