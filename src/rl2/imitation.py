@@ -21,15 +21,13 @@ OUT/imitation.csv (one row per iteration). Every field of ImitationConfig is a f
 
 from __future__ import annotations
 
-import argparse
 import csv
-import hashlib
 import json
 import os
 import shlex
 import sys
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from multiprocessing import get_context
 from typing import Dict, List, Optional
 
@@ -193,6 +191,11 @@ def _concat(parts: List[Dict[str, np.ndarray]]) -> Dict[str, np.ndarray]:
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]} if parts else {}
 
 
+def _loss(model, scans, goal, vel, label):
+    """Squared error of the actor's mean command against the labels, per unit of each limit."""
+    return (((model.mean(scans.float(), goal, vel) - label) / model.limits) ** 2).mean()
+
+
 def fit(model, data: Dict[str, np.ndarray], epochs: int, minibatch: int, opt, gen, samples: int = 0) -> float:
     """Fits the actor's mean command to data["label"] in `epochs` passes, each over all data
     or, with samples > 0, over that many samples drawn from it (without replacement); returns
@@ -210,8 +213,7 @@ def fit(model, data: Dict[str, np.ndarray], epochs: int, minibatch: int, opt, ge
         total, count = 0.0, 0
         for i in range(0, len(perm), minibatch):
             idx = perm[i:i + minibatch]
-            pred = model.mean(scans[idx].float(), goal[idx], vel[idx])
-            loss = (((pred - label[idx]) / model.limits) ** 2).mean()
+            loss = _loss(model, scans[idx], goal[idx], vel[idx], label[idx])
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -226,21 +228,12 @@ def mse(model, data: Dict[str, np.ndarray]) -> float:
     """The fit's loss on data without changing the model."""
     import torch
     with torch.no_grad():
-        pred = model.mean(torch.from_numpy(data["scans"]).float(), torch.from_numpy(data["goal"]),
-                          torch.from_numpy(data["vel"]))
-        return float((((pred - torch.from_numpy(data["label"])) / model.limits) ** 2).mean())
-
-
-def _sha256(path: str) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+        return float(_loss(model, *(torch.from_numpy(data[k]) for k in ("scans", "goal", "vel", "label"))))
 
 
 def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
     import torch
+    from rl2.bench import file_sha256
     from rl2.policy import load, save
     cfg.validate()
     if not os.path.isfile(cfg.init):
@@ -309,7 +302,7 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
         with open(init_json) as f:
             record = json.load(f)
     record.pop("evaluation", None)  # it was the starting model's
-    imitation = {"command": command, "seed": cfg.seed, "config": asdict(cfg), "init_sha256": _sha256(cfg.init),
+    imitation = {"command": command, "seed": cfg.seed, "config": asdict(cfg), "init_sha256": file_sha256(cfg.init),
                  "iterations": len(rows), "episodes": episodes, "samples": len(data.get("label", [])),
                  "wall_s": round(wall, 1)}
     record["imitation"] = imitation
@@ -326,10 +319,8 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
 
 
 def parse_args(argv: List[str]) -> ImitationConfig:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    for f in fields(ImitationConfig):
-        ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
-    return ImitationConfig(**vars(ap.parse_args(argv)))
+    from rl2.train import parse_config
+    return parse_config(ImitationConfig, argv, __doc__)
 
 
 def main(argv: Optional[List[str]] = None) -> int:

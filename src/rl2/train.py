@@ -105,15 +105,21 @@ class TrainConfig:
     """Show a tqdm progress bar."""
 
 
-def parse_args(argv: List[str]) -> TrainConfig:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    for f in fields(TrainConfig):
+def parse_config(cls, argv: List[str], description: str):
+    """A config dataclass from the command line: every field is a flag (--field-name, typed
+    by its default; bools take 1/true/yes)."""
+    ap = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+    for f in fields(cls):
         flag = "--" + f.name.replace("_", "-")
         if f.type in ("bool", bool):
             ap.add_argument(flag, type=lambda s: s.lower() in ("1", "true", "yes"), default=f.default)
         else:
             ap.add_argument(flag, type=type(f.default), default=f.default)
-    return TrainConfig(**vars(ap.parse_args(argv)))
+    return cls(**vars(ap.parse_args(argv)))
+
+
+def parse_args(argv: List[str]) -> TrainConfig:
+    return parse_config(TrainConfig, argv, __doc__)
 
 
 def bf16_is_fast() -> bool:
