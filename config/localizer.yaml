@@ -23,6 +23,15 @@ laser_max_beams: 60
 transform_tolerance: 0.1     # [s]
 global_candidates: 100000    # scan-matched proposals for global localization / injection (0 = amcl)
 match_distance: 0.2          # [m] beam "explained by the map" radius for match_score
+# amcl's beam skipping (amcl's default is off): beams that fewer than 30 % of the particles
+# place within 0.5 m of a mapped obstacle are pedestrians, not walls, and are left out of
+# the update (all beams count when over 90 % would be). In the airport at 100 pedestrians
+# it cut the RL planner's lost rate from 61 to 12 % (python -m rl2.bench --methods rl
+# --scenarios airport --episodes 100; README "The localizer").
+do_beamskip: true
+beam_skip_distance: 0.5      # [m]
+beam_skip_threshold: 0.3
+beam_skip_error_threshold: 0.9
 initial_pose_snap: 1.5       # [m] an initial pose in a wall / unknown space moves to the nearest free cell within this
 global_frame_id: map
 odom_frame_id: odom

@@ -31,6 +31,15 @@ struct ParticleFilterSettings {
   LaserModelSettings laser;          ///< amcl laser_z_hit, laser_z_rand, laser_sigma_hit, laser_likelihood_max_dist
   int laser_max_beams = 30;          ///< amcl laser_max_beams
   double match_distance = 0.2;       ///< [m] a beam is "explained" when its endpoint is this close to an obstacle
+  /// amcl's beam skipping (likelihood_field_prob): a beam whose endpoint lies within
+  /// beam_skip_distance of an obstacle for fewer than beam_skip_threshold of the
+  /// particles is taken for an unmapped (moving) obstacle and left out of the sensor
+  /// update, unless more than beam_skip_error_threshold of the beams would be left out
+  /// (the filter disagrees with the map everywhere: then all beams count).
+  bool do_beamskip = false;          ///< amcl do_beamskip
+  double beam_skip_distance = 0.5;   ///< [m] amcl beam_skip_distance
+  double beam_skip_threshold = 0.3;  ///< amcl beam_skip_threshold (fraction of particles)
+  double beam_skip_error_threshold = 0.9;  ///< amcl beam_skip_error_threshold (fraction of beams)
   double bin_xy = 0.5;               ///< [m] KLD / cluster histogram cell
   double bin_yaw = 10.0 * M_PI / 180.0;  ///< [rad] KLD / cluster histogram cell
   /// Global localization and random injection: the first scan after globalLocalization()
@@ -93,6 +102,10 @@ class ParticleFilter {
   /// x, y, yaw, weight per particle (interleaved).
   const std::vector<double>& particles() const { return particles_; }
   long updates() const { return updates_; }
+  /// Beams the last sensor update weighed with, and how many of the selected ones beam
+  /// skipping left out (0 when do_beamskip is off or the error threshold forced a full update).
+  int beamsUsed() const { return beams_; }
+  int beamsSkipped() const { return beams_skipped_; }
   /// Recent random-injection probability max(0, 1 - w_fast / w_slow).
   double injectionProbability() const { return w_slow_ > 0.0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0; }
   const ParticleFilterSettings& settings() const { return s_; }
@@ -109,6 +122,7 @@ class ParticleFilter {
 
  private:
   void selectBeams(const ScanData& scan);
+  void skipBeams();
   void motionUpdate(const Pose2D& from, const Pose2D& to);
   void globalProposal();
   int scoreProposals();
@@ -134,6 +148,8 @@ class ParticleFilter {
   int pool_ = 0;
   std::vector<float> bx_, by_;      // beam endpoints in the base frame (padded)
   int beams_ = 0;
+  int beams_skipped_ = 0;
+  std::vector<int> beam_hits_;      // beam skipping: particles that explain each beam
   // Histogram for KLD and clustering: open addressing on bin keys.
   std::vector<int64_t> bin_keys_;
   std::vector<int> bin_ids_, parent_;

@@ -39,6 +39,11 @@ void ParticleFilterSettings::validate() const {
   }
   if (laser_max_beams < 2) bad("laser_max_beams must be >= 2");
   if (!(match_distance > 0.0)) bad("match_distance must be positive");
+  if (!(beam_skip_distance > 0.0) || !std::isfinite(beam_skip_distance)) bad("beam_skip_distance must be positive");
+  if (!(beam_skip_threshold >= 0.0 && beam_skip_threshold <= 1.0)) bad("beam_skip_threshold must be in [0, 1]");
+  if (!(beam_skip_error_threshold >= 0.0 && beam_skip_error_threshold <= 1.0)) {
+    bad("beam_skip_error_threshold must be in [0, 1]");
+  }
   if (!(bin_xy > 0.0) || !(bin_yaw > 0.0)) bad("histogram bin sizes must be positive");
   if (global_candidates < 0 || global_candidates > 10000000) bad("global_candidates must be in [0, 1e7]");
   if (!(initial_pose_snap >= 0.0 && std::isfinite(initial_pose_snap))) bad("initial_pose_snap must be >= 0");
@@ -60,6 +65,7 @@ ParticleFilter::ParticleFilter(std::shared_ptr<const OccupancyGrid> grid, const 
   const size_t beams_cap = (static_cast<size_t>(s_.laser_max_beams) + 15) / 16 * 16;
   bx_.assign(beams_cap, 0.0f);
   by_.assign(beams_cap, 0.0f);
+  beam_hits_.assign(beams_cap, 0);
   size_t cap = 1;
   while (cap < 2 * n + 64) cap <<= 1;
   bin_keys_.assign(cap, kEmpty);
@@ -247,6 +253,40 @@ void ParticleFilter::selectBeams(const ScanData& scan) {
   }
 }
 
+void ParticleFilter::skipBeams() {
+  // amcl counts over all particles; an even stride over at most kSample of them estimates
+  // the same fraction at a bounded cost (kSample x beams distance lookups).
+  constexpr int kSample = 1000;
+  beams_skipped_ = 0;
+  const int n = numParticles();
+  if (n == 0 || beams_ == 0) return;
+  const int step = std::max(1, n / kSample);
+  std::fill(beam_hits_.begin(), beam_hits_.begin() + beams_, 0);
+  int counted = 0;
+  const float near = static_cast<float>(s_.beam_skip_distance);
+  for (int i = 0; i < n; i += step, ++counted) {
+    const double* p = &particles_[4 * i];
+    const double c = std::cos(p[2]), sn = std::sin(p[2]);
+    for (int b = 0; b < beams_; ++b) {
+      const double wx = p[0] + c * bx_[b] - sn * by_[b], wy = p[1] + sn * bx_[b] + c * by_[b];
+      beam_hits_[b] += field_.distanceAt(wx, wy) < near;
+    }
+  }
+  const double need = s_.beam_skip_threshold * counted;
+  int kept = 0;
+  for (int b = 0; b < beams_; ++b) kept += beam_hits_[b] >= need;
+  if (beams_ - kept > s_.beam_skip_error_threshold * beams_ || kept == 0) return;  // bad convergence: all beams
+  int k = 0;
+  for (int b = 0; b < beams_; ++b) {
+    if (beam_hits_[b] < need) continue;
+    bx_[k] = bx_[b];
+    by_[k] = by_[b];
+    ++k;
+  }
+  beams_skipped_ = beams_ - k;
+  beams_ = k;
+}
+
 void ParticleFilter::likelihoods(const double* poses, int n, const ScanData& scan, double* out) {
   selectBeams(scan);
   field_.score(poses, 3, n, bx_.data(), by_.data(), beams_, out);
@@ -254,9 +294,11 @@ void ParticleFilter::likelihoods(const double* poses, int n, const ScanData& sca
 
 void ParticleFilter::sensorUpdate(const ScanData& scan) {
   selectBeams(scan);
+  beams_skipped_ = 0;
   const int n = numParticles();
   if (beams_ == 0) return;  // nothing to weigh with
   if (global_pending_) globalProposal();
+  if (s_.do_beamskip) skipBeams();
   field_.score(particles_.data(), 4, n, bx_.data(), by_.data(), beams_, lik_.data());
   double total = 0.0;
   for (int i = 0; i < n; ++i) {

@@ -48,6 +48,7 @@ void bindLocalization(py::module_& m) {
       RL2_PF(update_min_a) RL2_PF(resample_interval) RL2_PF(recovery_alpha_slow) RL2_PF(recovery_alpha_fast)
       RL2_PF(odom) RL2_PF(laser) RL2_PF(laser_max_beams) RL2_PF(match_distance) RL2_PF(bin_xy) RL2_PF(bin_yaw)
       RL2_PF(global_candidates) RL2_PF(initial_pose_snap) RL2_PF(seed)
+      RL2_PF(do_beamskip) RL2_PF(beam_skip_distance) RL2_PF(beam_skip_threshold) RL2_PF(beam_skip_error_threshold)
 #undef RL2_PF
       .def("validate", [](const rl2::ParticleFilterSettings& s) { valueErrors([&] { s.validate(); }); });
 
@@ -119,6 +120,10 @@ void bindLocalization(py::module_& m) {
       .def_property_readonly("match_score", &ParticleFilter::matchScore)
       .def_property_readonly("num_particles", &ParticleFilter::numParticles)
       .def_property_readonly("updates", &ParticleFilter::updates)
+      .def_property_readonly("beams_used", &ParticleFilter::beamsUsed,
+                             "beams the last sensor update weighed with")
+      .def_property_readonly("beams_skipped", &ParticleFilter::beamsSkipped,
+                             "selected beams that beam skipping left out of the last sensor update")
       .def_property_readonly("injection_probability", &ParticleFilter::injectionProbability)
       .def_property_readonly("memory_bytes", &ParticleFilter::memoryBytes)
       .def_property_readonly("particles", [](const ParticleFilter& pf) {

@@ -396,15 +396,22 @@ def file_sha256(path: Optional[str]) -> str:
 
 
 def code_sha256() -> str:
-    """A fingerprint of the code that runs the episodes: the rl2 Python package and the
-    compiled core. A resume log written by other code is refused: a behaviour change (a
-    planner fix) would otherwise mix two versions' episodes in one table."""
+    """A fingerprint of the code that runs the episodes: the rl2 Python package, the
+    compiled core and the parameter files the episodes read (config/*.yaml, scenarios
+    included). A resume log written by other code is refused: a behaviour change (a
+    planner fix, a localizer parameter) would otherwise mix two versions' episodes in one
+    table."""
     from rl2 import _core
     pkg = os.path.dirname(os.path.abspath(__file__))
+    config = os.path.join(pkg, "..", "..", "config")
+    files = [os.path.join(pkg, f) for f in sorted(os.listdir(pkg)) if f.endswith(".py")]
+    for root, dirs, names in os.walk(config):
+        dirs.sort()
+        files += [os.path.join(root, f) for f in sorted(names) if f.endswith(".yaml")]
     h = hashlib.sha256()
-    for name in sorted(f for f in os.listdir(pkg) if f.endswith(".py")):
-        h.update(name.encode())
-        h.update(file_sha256(os.path.join(pkg, name)).encode())
+    for path in files:
+        h.update(os.path.relpath(path, pkg).encode())
+        h.update(file_sha256(path).encode())
     h.update(file_sha256(_core.__file__).encode())
     return h.hexdigest()
 

@@ -14,6 +14,12 @@ from rl2 import _core
 
 CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config", "localizer.yaml")
 
+def _bool(value) -> bool:
+    if isinstance(value, bool):
+        return value
+    raise ValueError(f"expected true or false, got {value!r}")
+
+
 # amcl parameter name -> (settings path, type)
 _FIELDS = {
     "min_particles": ("min_particles", int), "max_particles": ("max_particles", int),
@@ -28,6 +34,9 @@ _FIELDS = {
     "laser_max_beams": ("laser_max_beams", int), "match_distance": ("match_distance", float),
     "global_candidates": ("global_candidates", int), "initial_pose_snap": ("initial_pose_snap", float),
     "seed": ("seed", int),
+    "do_beamskip": ("do_beamskip", _bool), "beam_skip_distance": ("beam_skip_distance", float),
+    "beam_skip_threshold": ("beam_skip_threshold", float),
+    "beam_skip_error_threshold": ("beam_skip_error_threshold", float),
 }
 _ROS_ONLY = {"transform_tolerance", "global_frame_id", "odom_frame_id", "base_frame_id", "tf_broadcast",
              "laser_max_range", "laser_min_range", "initial_pose_x", "initial_pose_y", "initial_pose_a",
@@ -42,13 +51,17 @@ def settings_from_dict(d: dict, source: str = "<dict>") -> "_core.ParticleFilter
         if key not in _FIELDS:
             raise ValueError(f"{source}: unknown localizer parameter '{key}'")
         path, typ = _FIELDS[key]
+        try:
+            value = typ(value)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"{source}: localizer parameter '{key}': {e}") from None
         if "." in path:
             group, field = path.split(".")
             sub = getattr(s, group)
-            setattr(sub, field, typ(value))
+            setattr(sub, field, value)
             setattr(s, group, sub)
         else:
-            setattr(s, path, typ(value))
+            setattr(s, path, value)
     s.validate()
     return s
 

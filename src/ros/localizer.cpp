@@ -51,6 +51,10 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   s.laser.likelihood_max_dist = pnh.param("laser_likelihood_max_dist", s.laser.likelihood_max_dist);
   s.laser_max_beams = pnh.param("laser_max_beams", s.laser_max_beams);
   s.match_distance = pnh.param("match_distance", s.match_distance);
+  s.do_beamskip = pnh.param("do_beamskip", s.do_beamskip);
+  s.beam_skip_distance = pnh.param("beam_skip_distance", s.beam_skip_distance);
+  s.beam_skip_threshold = pnh.param("beam_skip_threshold", s.beam_skip_threshold);
+  s.beam_skip_error_threshold = pnh.param("beam_skip_error_threshold", s.beam_skip_error_threshold);
   s.global_candidates = pnh.param("global_candidates", s.global_candidates);
   s.initial_pose_snap = pnh.param("initial_pose_snap", s.initial_pose_snap);
   s.seed = static_cast<uint64_t>(pnh.param("seed", 0));

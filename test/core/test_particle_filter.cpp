@@ -106,10 +106,12 @@ TEST(ParticleFilter, TracksInSupermarket) {
   trackingAccuracy("supermarket", Pose2D{33.0, 3.5, M_PI / 2}, 6.1, 28.0);
 }
 
-TEST(ParticleFilter, GlobalLocalizationConvergesInSupermarketAndKldShrinks) {
+void globalConvergence(bool beamskip) {
   auto g = scene("supermarket");
   Drive d(g, Pose2D{33.0, 3.5, M_PI / 2}, 6.1, 28.0, 3);
-  ParticleFilter pf(g, tuned());
+  ParticleFilterSettings st = tuned();
+  st.do_beamskip = beamskip;
+  ParticleFilter pf(g, st);
   pf.globalLocalization();
   EXPECT_EQ(pf.numParticles(), 5000);
   int converged_at = -1;
@@ -126,6 +128,57 @@ TEST(ParticleFilter, GlobalLocalizationConvergesInSupermarketAndKldShrinks) {
   EXPECT_LT(d.error(pf), 0.3);
   EXPECT_LT(pf.numParticles(), 1500);  // KLD: far fewer particles once converged
   EXPECT_GE(pf.numParticles(), tuned().min_particles);
+}
+
+TEST(ParticleFilter, GlobalLocalizationConvergesInSupermarketAndKldShrinks) { globalConvergence(false); }
+// Uniform particles disagree with the map on most beams: the error threshold keeps the
+// update on all beams until the filter has converged.
+TEST(ParticleFilter, GlobalLocalizationConvergesWithBeamSkipping) { globalConvergence(true); }
+
+/// Beams [from, from + count) of the scan replaced by `range` (an unmapped obstacle).
+std::vector<float> occlude(const ScanData& scan, int from, int count, float range) {
+  std::vector<float> r(scan.ranges, scan.ranges + scan.count);
+  for (int i = from; i < from + count; ++i) r[i % scan.count] = range;
+  return r;
+}
+
+TEST(ParticleFilter, BeamSkippingLeavesOutWhatTheMapDoesNotExplain) {
+  auto g = scene("supermarket");
+  Drive d(g, Pose2D{20.0, 17.2, 0.3}, 6.1, 28.0, 5);  // an open aisle crossing
+  ParticleFilterSettings st = tuned();
+  st.do_beamskip = true;
+  const double cov[9] = {0.01, 0, 0, 0, 0.01, 0, 0, 0, 0.001};
+  ScanData scan = d.scan();
+  // Reference: what skipping would leave out, computed directly from the particles.
+  ParticleFilter pf(g, st);
+  pf.setPose(d.world.robot(0).pose, cov);
+  pf.sensorUpdate(scan);
+  const int all = pf.beamsUsed() + pf.beamsSkipped();
+  EXPECT_EQ(all, st.laser_max_beams);
+  EXPECT_LE(pf.beamsSkipped(), 2) << "the map explains a clean scan";
+  // A person 0.6 m away fills 60 of the 360 beams (1/6 of the selected ones).
+  const std::vector<float> person = occlude(scan, 100, 60, 0.6f);
+  scan.ranges = person.data();
+  pf.setPose(d.world.robot(0).pose, cov);
+  pf.sensorUpdate(scan);
+  EXPECT_EQ(pf.beamsUsed() + pf.beamsSkipped(), all);
+  EXPECT_GE(pf.beamsSkipped(), all / 6 - 1);
+  EXPECT_LE(pf.beamsSkipped(), all / 6 + 3);
+  // Off: every selected beam counts.
+  ParticleFilterSettings off = st;
+  off.do_beamskip = false;
+  ParticleFilter plain(g, off);
+  plain.setPose(d.world.robot(0).pose, cov);
+  plain.sensorUpdate(scan);
+  EXPECT_EQ(plain.beamsSkipped(), 0);
+  EXPECT_EQ(plain.beamsUsed(), all);
+  // Surrounded: more than beam_skip_error_threshold of the beams disagree, so all count.
+  const std::vector<float> crowd = occlude(d.scan(), 0, 360, 0.6f);
+  scan.ranges = crowd.data();
+  pf.setPose(d.world.robot(0).pose, cov);
+  pf.sensorUpdate(scan);
+  EXPECT_EQ(pf.beamsSkipped(), 0);
+  EXPECT_EQ(pf.beamsUsed(), all);
 }
 
 TEST(ParticleFilter, KidnappedRobotRecoversThroughRandomInjection) {
@@ -210,6 +263,13 @@ TEST(ParticleFilter, BadInput) {
   bad.max_particles = 10;
   bad.min_particles = 20;
   EXPECT_THROW(ParticleFilter(g, bad), std::invalid_argument);
+  for (auto set : {+[](ParticleFilterSettings& b) { b.beam_skip_distance = 0.0; },
+                   +[](ParticleFilterSettings& b) { b.beam_skip_threshold = 1.5; },
+                   +[](ParticleFilterSettings& b) { b.beam_skip_error_threshold = -0.1; }}) {
+    ParticleFilterSettings b = tuned();
+    set(b);
+    EXPECT_THROW(b.validate(), std::invalid_argument);
+  }
 }
 
 // --- allocation check -------------------------------------------------------------
@@ -243,4 +303,12 @@ TEST(ParticleFilter, SensorAndMotionUpdatesDoNotAllocate) {
   for (int k = 0; k < 20; ++k) pf.sensorUpdate(scan);
   for (int k = 0; k < 20; ++k) pf.update(Pose2D{0.05 * k, 0.0, 0.01 * k}, scan, true);  // motion + sensor + resample
   EXPECT_EQ(g_allocations.load() - before, 0);
+  ParticleFilterSettings st = tuned();
+  st.do_beamskip = true;
+  ParticleFilter skipping(g, st);
+  skipping.setPose(d.world.robot(0).pose, cov);
+  skipping.update(d.world.odometry(0).pose(), scan, true);
+  const long before_skip = g_allocations.load();
+  for (int k = 0; k < 20; ++k) skipping.update(Pose2D{0.05 * k, 0.0, 0.01 * k}, scan, true);
+  EXPECT_EQ(g_allocations.load() - before_skip, 0);
 }

@@ -15,6 +15,8 @@ def test_config_loads_and_maps_amcl_names():
     assert s.laser_max_beams == 60 and s.odom.alpha1 == pytest.approx(0.1) and s.laser.sigma_hit == pytest.approx(0.15)
     d = settings_from_dict({"odom_alpha3": 0.3, "laser_z_hit": 0.9, "transform_tolerance": 0.2})
     assert d.odom.alpha3 == pytest.approx(0.3) and d.laser.z_hit == pytest.approx(0.9)
+    b = settings_from_dict({"do_beamskip": True, "beam_skip_distance": 0.4})
+    assert b.do_beamskip and b.beam_skip_distance == pytest.approx(0.4) and not d.do_beamskip
     defaults = _core.ParticleFilterSettings()  # amcl's defaults
     assert (defaults.min_particles, defaults.max_particles, defaults.laser_max_beams) == (100, 5000, 30)
     assert defaults.update_min_a == pytest.approx(math.pi / 6) and defaults.odom.alpha1 == pytest.approx(0.2)
@@ -23,7 +25,9 @@ def test_config_loads_and_maps_amcl_names():
 @pytest.mark.parametrize("bad,msg", [({"odom_alphaX": 1}, "unknown localizer parameter"),
                                      ({"max_particles": 10}, "max_particles"),
                                      ({"kld_err": 0}, "kld_err"),
-                                     ({"laser_sigma_hit": -1}, "sigma_hit")])
+                                     ({"laser_sigma_hit": -1}, "sigma_hit"),
+                                     ({"do_beamskip": "yes"}, "do_beamskip"),
+                                     ({"beam_skip_threshold": 2.0}, "beam_skip_threshold")])
 def test_bad_settings(bad, msg):
     with pytest.raises(ValueError, match=msg):
         settings_from_dict(bad)

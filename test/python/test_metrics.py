@@ -43,6 +43,11 @@ def test_wilson_interval_reference_values():
     assert lo == pytest.approx(0.4902, abs=1e-3) and hi == pytest.approx(0.9433, abs=1e-3)
     assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == 1.0
     assert all(math.isnan(v) for v in wilson(0, 0))
+    # the interval holds p for every count (0 of 11 once gave a lower bound of 1e-17 > 0,
+    # which made the bench's error bars negative)
+    for n in range(1, 300):
+        assert wilson(0, n)[0] == 0.0 and wilson(n, n)[1] == 1.0
+        assert all(wilson(k, n)[0] <= k / n <= wilson(k, n)[1] for k in range(n + 1))
     # it contains p and shrinks with n
     for n in (10, 100, 1000):
         lo, hi = wilson(n // 2, n)
