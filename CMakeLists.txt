@@ -58,6 +58,7 @@ add_library(rl2_core
   src/core/policy_network.cpp
   src/core/scan_input.cpp
   src/core/final_approach.cpp
+  src/core/static_guard.cpp
   src/core/rl_planner.cpp
   src/core/safetensors.cpp)
 target_include_directories(rl2_core PUBLIC
@@ -130,6 +131,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_navigation.cpp
     test/core/test_policy_network.cpp
     test/core/test_rl_planner.cpp
+    test/core/test_static_guard.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -8,6 +8,7 @@
 #include "rl2/rl_planner.h"
 #include "rl2/safetensors.h"
 #include "rl2/scan_input.h"
+#include "rl2/static_guard.h"
 
 namespace {
 
@@ -162,6 +163,33 @@ void bindPolicy(py::module_& m) {
       .def_property_readonly("settings", &rl2::FinalApproach::settings)
       .def("filter", &rl2::FinalApproach::filter, py::arg("v"), py::arg("w"), py::arg("goal_x"), py::arg("goal_y"),
            "the actor's (v, w) and the goal in the robot frame [m] -> the command (v, w)");
+
+  py::class_<rl2::StaticGuardSettings>(m, "StaticGuardSettings")
+      .def(py::init<>())
+      .def_readwrite("radius", &rl2::StaticGuardSettings::radius)
+      .def_readwrite("margin", &rl2::StaticGuardSettings::margin)
+      .def_readwrite("acc_v", &rl2::StaticGuardSettings::acc_v)
+      .def_readwrite("period", &rl2::StaticGuardSettings::period)
+      .def_readwrite("step", &rl2::StaticGuardSettings::step);
+
+  py::class_<rl2::StaticGuard>(m, "StaticGuard", "the actor's command against the static map (rl2/static_guard.h)")
+      .def(py::init([](const rl2::OccupancyGrid& g, const rl2::StaticGuardSettings& s) {
+             return valueErrors([&] { return std::make_unique<rl2::StaticGuard>(g, s); });
+           }),
+           py::arg("map"), py::arg("settings") = rl2::StaticGuardSettings())
+      .def_property_readonly("settings", &rl2::StaticGuard::settings)
+      .def(
+          "filter",
+          [](const rl2::StaticGuard& g, py::sequence pose, double v_now, double v, double w) {
+            if (py::len(pose) != 3) throw py::value_error("static guard: pose must be (x, y, yaw)");
+            const rl2::Pose2D p{pose[0].cast<double>(), pose[1].cast<double>(), pose[2].cast<double>()};
+            const rl2::GuardedCommand c = valueErrors([&] { return g.filter(p, v_now, v, w); });
+            return py::make_tuple(c.v, c.w, c.scale);
+          },
+          py::arg("pose"), py::arg("v_now"), py::arg("v"), py::arg("w"),
+          "robot pose (x, y, yaw) in the map frame, measured speed, command -> (v, w, kept speed fraction)")
+      .def("clearance", &rl2::StaticGuard::clearance, py::arg("x"), py::arg("y"),
+           "distance [m] from the robot's body at (x, y) to the map");
 
   py::class_<rl2::RlPlannerSettings>(m, "RlPlannerSettings")
       .def(py::init<>())

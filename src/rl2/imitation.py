@@ -127,10 +127,17 @@ class Collector:
         self.goals: List[np.ndarray] = []
         self.vels: List[tuple] = []
         self.labels: List[tuple] = []
+        self.guard = None  # set_map: the static-map guard on the student's own command
 
     def attach_world(self, world) -> None:
         if self.privileged:
             self.teacher.attach_world(world)
+
+    def set_map(self, grid) -> None:
+        """The student drives as the deployed planner does, under the static-map guard
+        (rl2.rl_planner.RlLocalPlanner); the labels stay the teacher's."""
+        from rl2 import _core
+        self.guard = _core.StaticGuard(grid, _core.StaticGuardSettings())
 
     def reset(self, path: np.ndarray) -> None:
         pass
@@ -140,6 +147,8 @@ class Collector:
         self.student.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
         goal = goal_in_robot_frame(np.asarray(obs.pose, dtype=float), np.asarray(subgoal, dtype=float))[0]
         own = self.student.act(goal, obs.velocity)
+        if self.guard is not None:
+            own = self.guard.filter(tuple(obs.pose), float(obs.velocity[0]), *own)[:2]
         if self.privileged:
             label = self.teacher.compute(obs, subgoal, costmap)[:2]
         else:

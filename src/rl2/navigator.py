@@ -162,6 +162,8 @@ class Navigator:
         self.local_costmap = _core.Costmap(grid, self.s.local_window, cs)
         self.planner = _core.GlobalPlanner(planner_settings or _core.PlannerSettings())
         self.local = local_planner or DwaLocalPlanner()
+        if hasattr(self.local, "set_map"):  # a local planner that checks against the static map
+            self.local.set_map(grid)
         self.status = Status.IDLE
         self.text = ""
         self.goal: Optional[_Goal] = None

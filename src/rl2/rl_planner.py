@@ -154,11 +154,24 @@ class RlPolicy:
 
 class RlLocalPlanner:
     """rl2.navigator.LocalPlanner over RlPolicy: the sub-goal (map frame) goes to the actor
-    in the robot frame of the navigator's pose estimate."""
+    in the robot frame of the navigator's pose estimate. With `static_guard` (the default)
+    the actor's command is checked against the static map at that pose
+    (rl2/static_guard.h: it must be able to stop short of every mapped wall and pillar;
+    `guard_settings`, default StaticGuardSettings()) once the navigator hands over its map
+    (set_map)."""
     name = "rl"
 
-    def __init__(self, policy: RlPolicy):
+    def __init__(self, policy: RlPolicy, static_guard: bool = True,
+                 guard_settings: Optional["_core.StaticGuardSettings"] = None):
         self.policy = policy
+        self.guard_settings = (guard_settings or _core.StaticGuardSettings()) if static_guard else None
+        self.guard: Optional["_core.StaticGuard"] = None
+        self.guard_scale = 1.0  # speed fraction the guard kept on the last command
+
+    def set_map(self, grid: "_core.OccupancyGrid") -> None:
+        """The static map (the navigator's); builds the guard's distance field."""
+        if self.guard_settings is not None:
+            self.guard = _core.StaticGuard(grid, self.guard_settings)
 
     def reset(self, path: np.ndarray) -> None:
         pass  # the scan history carries over re-plans
@@ -167,4 +180,6 @@ class RlLocalPlanner:
         self.policy.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
         goal = goal_in_robot_frame(np.asarray(obs.pose, dtype=float), np.asarray(subgoal, dtype=float))[0]
         v, w = self.policy.act(goal, obs.velocity)
+        if self.guard is not None:
+            v, w, self.guard_scale = self.guard.filter(tuple(obs.pose), float(obs.velocity[0]), v, w)
         return v, w, ""

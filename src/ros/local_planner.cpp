@@ -4,6 +4,8 @@
 #include <geometry_msgs/TwistStamped.h>
 #include <tf2/utils.h>
 
+#include "rl2/ros/conversions.h"
+
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -45,6 +47,10 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   global_frame_ = pnh.param<std::string>("global_frame", "map");
   subgoal_timeout_ = positiveParam(pnh, "subgoal_timeout", 0.5);
   scan_timeout_ = positiveParam(pnh, "scan_timeout", 0.5);
+  use_guard_ = pnh.param("static_guard", true);
+  guard_settings_.radius = positiveParam(pnh, "robot_radius", guard_settings_.radius);
+  guard_settings_.margin = pnh.param("static_guard_margin", guard_settings_.margin);
+  guard_settings_.validate();  // throws std::invalid_argument naming the bad value
   last_scan_ = ros::Time(0);
 
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
@@ -53,6 +59,7 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   odom_sub_ = nh.subscribe("odom", 1, &LocalPlanner::onOdom, this, hints);
   subgoal_sub_ = nh.subscribe("subgoal", 1, &LocalPlanner::onSubgoal, this, hints);
   scan_sub_ = nh.subscribe("scan", 1, &LocalPlanner::onScan, this, hints);
+  if (use_guard_) map_sub_ = nh.subscribe("map", 1, &LocalPlanner::onMap, this);
   score_srv_ = pnh.advertiseService("score_goals", &LocalPlanner::onScore, this);
   // scan watchdog: commands answer scans, so without scans a stop must come from here
   watchdog_ = nh.createTimer(ros::Duration(0.05), &LocalPlanner::onWatchdog, this);
@@ -101,6 +108,43 @@ void LocalPlanner::onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg) {
   subgoal_ = *msg;
   subgoal_received_ = ros::Time::now();
   have_subgoal_ = true;
+}
+
+void LocalPlanner::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
+  std::unique_ptr<StaticGuard> guard;
+  try {
+    guard = std::make_unique<StaticGuard>(fromMessage(*msg), guard_settings_);
+  } catch (const std::exception& e) {
+    ROS_ERROR("local_planner: map rejected, static guard off until a usable one arrives: %s", e.what());
+    std::lock_guard<std::mutex> lock(mutex_);
+    guard_.reset();
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  guard_ = std::move(guard);
+  ROS_INFO("local_planner: static guard on a %u x %u map (margin %.3f m)", msg->info.width, msg->info.height,
+           guard_settings_.margin);
+}
+
+void LocalPlanner::guard(double* v, double* w) {
+  if (!use_guard_) return;
+  if (!guard_) {
+    ROS_WARN_THROTTLE(5.0, "local_planner: static guard waiting for a map on %s", map_sub_.getTopic().c_str());
+    return;
+  }
+  Planar t;  // map -> base; the robot's pose in the map is its inverse
+  std::string why;
+  if (!baseFrom(global_frame_, &t, &why)) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: static guard skipped, no %s pose: %s", global_frame_.c_str(), why.c_str());
+    return;
+  }
+  const Pose2D pose{-(t.c * t.x + t.s * t.y), t.s * t.x - t.c * t.y, std::atan2(-t.s, t.c)};
+  const GuardedCommand g = guard_->filter(pose, v_, *v, *w);
+  if (g.scale < 1.0) {
+    ROS_DEBUG_THROTTLE(1.0, "local_planner: static guard kept %.0f %% of %.2f m/s", 100 * g.scale, *v);
+  }
+  *v = g.v;
+  *w = g.w;
 }
 
 bool LocalPlanner::baseFrom(const std::string& frame, Planar* t, std::string* why) {
@@ -152,7 +196,8 @@ void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     }
     const double gx = t.x + t.c * subgoal_.point.x - t.s * subgoal_.point.y;
     const double gy = t.y + t.s * subgoal_.point.x + t.c * subgoal_.point.y;
-    const auto [v, w] = planner_->act(gx, gy, v_, w_);
+    auto [v, w] = planner_->act(gx, gy, v_, w_);
+    guard(&v, &w);
     cmd.linear.x = v;
     cmd.angular.z = w;
     driving_ = true;

@@ -240,3 +240,33 @@ def test_policy_config_checks_its_fields_and_counts_the_history():
 def test_the_committed_model_stacks_consecutive_scans():
     assert RlPolicy.from_file(DEFAULT_MODEL).cfg.frame_stride == 1
     assert _core.RlPlanner.from_file(DEFAULT_MODEL.replace(".pt", ".safetensors")).settings.frame_stride == 1
+
+
+def test_static_guard_holds_the_actor_short_of_a_mapped_wall(policy):
+    from rl2.navigator import Navigator
+    data = np.zeros((80, 160), np.int8)
+    data[:, 100:] = 100  # a wall from x = 5 m
+    grid = _core.OccupancyGrid(data, 0.05, (0.0, 0.0, 0.0))
+    scan = np.full(360, 5.0, dtype=np.float32)
+    plain = RlLocalPlanner(RlPolicy(policy.model), static_guard=False)
+    guarded = RlLocalPlanner(RlPolicy(policy.model))
+    Navigator(grid, None, plain)
+    Navigator(grid, None, guarded)  # the navigator hands its map over
+    assert plain.guard is None and guarded.guard is not None
+    far = Observation(pose=(2.0, 2.0, 0.0), velocity=(0.5, 0.0), scan=scan)
+    assert guarded.compute(far, (4.0, 2.0), None) == plain.compute(far, (4.0, 2.0), None)
+    assert guarded.guard_scale == 1.0
+    # 0.24 m before the wall at 0.5 m/s: braking alone needs 0.125 m; no forward speed is safe
+    near = Observation(pose=(4.76, 2.0, 0.0), velocity=(0.5, 0.0), scan=scan)
+    v, w, _ = guarded.compute(near, (6.0, 2.0), None)
+    vp, wp, _ = plain.compute(near, (6.0, 2.0), None)
+    assert vp > 0 and v == 0.0 and w == wp and guarded.guard_scale == 0.0
+    g = _core.StaticGuard(grid)
+    with pytest.raises(ValueError, match="finite"):
+        g.filter((float("nan"), 2.0, 0.0), 0.0, 0.5, 0.0)
+    with pytest.raises(ValueError, match="pose"):
+        g.filter((2.0, 2.0), 0.0, 0.5, 0.0)
+    bad = _core.StaticGuardSettings()
+    bad.margin = -1.0
+    with pytest.raises(ValueError, match="margin"):
+        _core.StaticGuard(grid, bad)

@@ -17,10 +17,15 @@
 /// Parameters: ~model (required; the launch files pass models/ppo/model.safetensors, the
 /// export of a .pt checkpoint by `python -m rl2.policy --export`), ~base_frame (base_footprint), ~global_frame (map),
 /// ~subgoal_timeout [s] (0.5), ~scan_timeout [s] (0.5: without a scan for that long a zero
-/// command is published, within 0.05 s), ~final_approach (true: rl2/final_approach.h).
+/// command is published, within 0.05 s), ~final_approach (true: rl2/final_approach.h),
+/// ~static_guard (true: every command is checked against the static map on `map`, at the
+/// robot's pose from tf global_frame -> base_frame, rl2/static_guard.h), ~static_guard_margin
+/// [m] (0.05), ~robot_radius [m] (0.18). Without a map yet, or without that transform, the
+/// actor's command goes out unguarded with a throttled warning.
 #pragma once
 
 #include <geometry_msgs/PointStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
@@ -34,6 +39,7 @@
 #include <string>
 
 #include "rl2/rl_planner.h"
+#include "rl2/static_guard.h"
 
 namespace rl2 {
 namespace ros_glue {
@@ -50,6 +56,9 @@ class LocalPlanner {
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
   void onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent&);
+  void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg);
+  /// The static-map guard on (v, w) (call with mutex_ held); no-op when off or not ready.
+  void guard(double* v, double* w);
   bool onScore(rl2::ScoreGoals::Request& req, rl2::ScoreGoals::Response& res);
   struct Planar {  // a planar transform: p_base = (x, y) + R(yaw) p, with c, s = cos, sin(yaw)
     double x = 0, y = 0, c = 1, s = 0;
@@ -65,6 +74,9 @@ class LocalPlanner {
   std::unique_ptr<ros::AsyncSpinner> spinner_;
   std::mutex mutex_;
   std::unique_ptr<RlPlanner> planner_;
+  bool use_guard_ = true;
+  StaticGuardSettings guard_settings_;
+  std::unique_ptr<StaticGuard> guard_;
   std::string model_, base_frame_, global_frame_;
   double subgoal_timeout_ = 0.5, scan_timeout_ = 0.5;
   double v_ = 0, w_ = 0;                       // measured velocity
@@ -74,7 +86,7 @@ class LocalPlanner {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Publisher cmd_pub_, stamped_pub_;
-  ros::Subscriber scan_sub_, odom_sub_, subgoal_sub_;
+  ros::Subscriber scan_sub_, odom_sub_, subgoal_sub_, map_sub_;
   ros::ServiceServer score_srv_;
   ros::Timer watchdog_;
 };

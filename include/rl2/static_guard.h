@@ -1,0 +1,64 @@
+/// @file static_guard.h
+/// @brief The RL actor's command checked against the static map: the robot must be able
+/// to stop along its arc short of every mapped wall, shelf and pillar.
+///
+/// The actor sees the map only through its scans and, dodging people, now and then grazes
+/// a pillar at walking pace (in the corridor, 10 of 100 episodes ended at one of its two
+/// pillars; the privileged oracle, which checks its candidates against the map, never
+/// did). Like every move_base local planner checks its trajectories against the costmap,
+/// this guard checks the actor's: over the next control period the speed moves from the
+/// measured v toward the command within the acceleration limit, then the robot brakes at
+/// that limit along the same arc. The command is unsafe when a pose on that stopping arc
+/// has less than `margin` clearance to the map *and* less than the robot has now (driving
+/// away from a wall it is already close to stays allowed). An unsafe command keeps its turn
+/// rate and has its speed scaled down to the largest safe fraction of 1, 0.75, 0.5, 0.25,
+/// else 0. People are not the guard's business (they move; the actor handles them), so it
+/// reads the map, never the scan, and costs a few dozen distance lookups.
+#pragma once
+
+#include <memory>
+
+#include "rl2/distance_field.h"
+#include "rl2/occupancy_grid.h"
+#include "rl2/pose2d.h"
+
+namespace rl2 {
+
+struct StaticGuardSettings {
+  double radius = 0.18;  ///< [m] robot body radius (the simulated Turtlebot's)
+  double margin = 0.05;  ///< [m] clearance kept beyond the radius
+  double acc_v = 1.0;    ///< [m/s^2] braking (= acceleration) limit
+  double period = 0.1;   ///< [s] control period: the command runs this long before braking
+  double step = 0.05;    ///< [m] spacing of the checked poses along the arc
+
+  void validate() const;  ///< throws std::invalid_argument naming the bad field
+};
+
+struct GuardedCommand {
+  double v = 0.0, w = 0.0;  ///< [m/s, rad/s] the command to send
+  double scale = 1.0;       ///< fraction of the commanded speed kept (1: unchanged)
+};
+
+class StaticGuard {
+ public:
+  /// Obstacles are the grid's occupied and unknown cells (rl2::ObstaclePolicy's default).
+  StaticGuard(const OccupancyGrid& map, const StaticGuardSettings& settings = StaticGuardSettings());
+
+  /// `pose`: the robot in the map frame; v_now: measured forward speed; (v, w): the command.
+  /// Throws std::invalid_argument for non-finite input. Reverse commands (v <= 0) pass.
+  GuardedCommand filter(const Pose2D& pose, double v_now, double v, double w) const;
+  /// True when the robot can stop short of the map along the arc of (v, w) from `pose`.
+  bool safe(const Pose2D& pose, double v_now, double v, double w) const;
+  /// Clearance [m] from the robot's body at a point to the map, measured as the World
+  /// measures contact (its cell-centre distance, here interpolated, less half a cell, less
+  /// the radius; < 0: touching).
+  double clearance(double x, double y) const;
+  const StaticGuardSettings& settings() const { return s_; }
+
+ private:
+  std::shared_ptr<const OccupancyGrid> map_;
+  DistanceField field_;
+  StaticGuardSettings s_;
+};
+
+}  // namespace rl2
