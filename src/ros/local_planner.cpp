@@ -6,6 +6,7 @@
 
 #include "rl2/ros/conversions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -50,6 +51,8 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   use_guard_ = pnh.param("static_guard", true);
   guard_settings_.radius = positiveParam(pnh, "robot_radius", guard_settings_.radius);
   guard_settings_.margin = pnh.param("static_guard_margin", guard_settings_.margin);
+  // a command acts a cycle after the scan it answers, and for a cycle: two periods
+  guard_settings_.period = positiveParam(pnh, "static_guard_period", 0.2);
   guard_settings_.validate();  // throws std::invalid_argument naming the bad value
   last_scan_ = ros::Time(0);
 
@@ -92,6 +95,13 @@ void LocalPlanner::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   v_ = v;
   w_ = w;
+  const auto& p = msg->pose.pose;
+  const Pose2D pose{p.position.x, p.position.y, tf2::getYaw(p.orientation)};
+  if (pose.isFinite()) {  // for the static guard: where the robot is, in the odometry frame
+    odom_pose_ = pose;
+    odom_frame_ = msg->header.frame_id;
+    odom_stamp_ = msg->header.stamp;
+  }
 }
 
 void LocalPlanner::onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg) {
@@ -132,13 +142,31 @@ void LocalPlanner::guard(double* v, double* w) {
     ROS_WARN_THROTTLE(5.0, "local_planner: static guard waiting for a map on %s", map_sub_.getTopic().c_str());
     return;
   }
-  Planar t;  // map -> base; the robot's pose in the map is its inverse
-  std::string why;
-  if (!baseFrom(global_frame_, &t, &why)) {
-    ROS_WARN_THROTTLE(2.0, "local_planner: static guard skipped, no %s pose: %s", global_frame_.c_str(), why.c_str());
+  if (odom_frame_.empty()) {
+    ROS_WARN_THROTTLE(5.0, "local_planner: static guard waiting for odometry");
     return;
   }
-  const Pose2D pose{-(t.c * t.x + t.s * t.y), t.s * t.x - t.c * t.y, std::atan2(-t.s, t.c)};
+  // The robot's pose in the map: the latest odometry pose, through tf's map -> odom
+  // (which changes slowly), and driven on at the measured velocity for the odometry's age.
+  geometry_msgs::TransformStamped tf;
+  try {
+    tf = tf_buffer_.lookupTransform(global_frame_, odom_frame_, ros::Time(0), ros::Duration(0.05));
+  } catch (const tf2::TransformException& e) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: static guard skipped, no %s -> %s transform: %s", global_frame_.c_str(),
+                      odom_frame_.c_str(), e.what());
+    return;
+  }
+  const double a = tf2::getYaw(tf.transform.rotation), c = std::cos(a), s = std::sin(a);
+  const Pose2D& o = odom_pose_;
+  Pose2D pose{tf.transform.translation.x + c * o.x - s * o.y, tf.transform.translation.y + s * o.x + c * o.y,
+              a + o.yaw};
+  const double age = std::clamp((ros::Time::now() - odom_stamp_).toSec(), 0.0, 0.5);
+  if (age > 0.0 && v_ > 0.0) {
+    const double mid = pose.yaw + 0.5 * w_ * age;  // midpoint heading of the arc
+    pose.x += v_ * age * std::cos(mid);
+    pose.y += v_ * age * std::sin(mid);
+    pose.yaw += w_ * age;
+  }
   const GuardedCommand g = guard_->filter(pose, v_, *v, *w);
   if (g.scale < 1.0) {
     ROS_DEBUG_THROTTLE(1.0, "local_planner: static guard kept %.0f %% of %.2f m/s", 100 * g.scale, *v);

@@ -2,7 +2,8 @@
 """rostest: the local_planner node drives toward a sub-goal on /cmd_vel at the scan rate,
 stops on the NaN "stop" sub-goal and when sub-goals go stale, its critic service scores
 goals (and rejects bad requests); without scans for 0.5 s it stops within 0.2 s, and on
-empty or all-NaN scans it stops, logs, and drives again when good scans return."""
+empty or all-NaN scans it stops, logs, and drives again when good scans return; its static
+guard stops it short of a wall that only its map has."""
 
 import math
 import sys
@@ -12,7 +13,7 @@ import unittest
 import rospy
 import rostest
 from geometry_msgs.msg import Point, PointStamped, Twist
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid, Odometry
 
 from rl2.srv import ScoreGoals, ScoreGoalsRequest
 from wait_util import ScanRelay, wait_until
@@ -26,6 +27,8 @@ class LocalPlannerTest(unittest.TestCase):
         cls.truth = None
         rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=50)
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=1)
+        cls.believed = None  # /odom: with the identity map -> odom, where the robot thinks it is
+        rospy.Subscriber("/odom", Odometry, cls.on_odom, queue_size=1)
         cls.pub = rospy.Publisher("/subgoal", PointStamped, queue_size=1)
         cls.scan_relay = ScanRelay()
         rospy.wait_for_service("/local_planner/score_goals", timeout=60)
@@ -36,6 +39,11 @@ class LocalPlannerTest(unittest.TestCase):
     def on_cmd(cls, msg):
         with cls.lock:
             cls.cmds.append((rospy.get_time(), msg.linear.x, msg.angular.z))
+
+    @classmethod
+    def on_odom(cls, msg):
+        p = msg.pose.pose
+        cls.believed = (p.position.x, p.position.y)
 
     @classmethod
     def on_truth(cls, msg):
@@ -166,6 +174,37 @@ class LocalPlannerTest(unittest.TestCase):
         with self.lock:
             cmds = list(self.cmds)
         self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"moving without a transform: {cmds[:3]}")
+
+    def test_9_static_guard_stops_short_of_a_mapped_wall(self):
+        # The planner's map (remapped to /guard_map here) gets a wall 1 m ahead that the
+        # simulator does not have: the actor sees a free corridor and drives on, the guard
+        # must stop it short of the wall.
+        # (in the frame the guard sees: odometry, which has drifted from the truth by now)
+        start = self.believed
+        wall_x = start[0] + 1.0
+        grid = OccupancyGrid()
+        grid.header.frame_id, grid.header.stamp = "map", rospy.Time.now()
+        res, w, h = 0.05, 200, 120
+        grid.info.resolution, grid.info.width, grid.info.height = res, w, h
+        grid.info.origin.position.x, grid.info.origin.position.y = start[0] - 5.0, start[1] - 3.0
+        grid.info.origin.orientation.w = 1.0
+        first_wall = int(round((wall_x - grid.info.origin.position.x) / res))
+        grid.data = [100 if i % w >= first_wall else 0 for i in range(w * h)]
+        pub = rospy.Publisher("/guard_map", OccupancyGrid, queue_size=1, latch=True)
+        pub.publish(grid)
+        rospy.sleep(1.0)  # the planner builds its distance field
+        self.drive_to(start[0] + 3.0, start[1], 6.0)
+        # The guard keeps 0.05 m (cell-centre distance less half a cell, so +-0.025 m) and
+        # predicts the odometry pose forward by its age and assumes a command acts for two
+        # cycles; a loaded machine that slows the graph may eat the margin and a few cm more,
+        # but the robot must not drive through.
+        front = self.believed[0] + 0.18
+        print(f"static guard: robot front {wall_x - front:.3f} m before the mapped wall", flush=True)
+        self.assertLess(front, wall_x + 0.1, f"robot front at x = {front:.2f} m, the mapped wall at {wall_x:.2f} m")
+        self.assertGreater(self.believed[0] - start[0], 0.3, "the robot did not drive toward the wall")
+        with self.lock:
+            last = [v for t, v, _ in self.cmds if t > rospy.get_time() - 1.0]
+        self.assertTrue(last and max(last) < 0.05, f"still commanding {max(last or [0]):.2f} m/s at the wall")
 
 
 if __name__ == "__main__":

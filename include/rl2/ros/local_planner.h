@@ -19,9 +19,12 @@
 /// ~subgoal_timeout [s] (0.5), ~scan_timeout [s] (0.5: without a scan for that long a zero
 /// command is published, within 0.05 s), ~final_approach (true: rl2/final_approach.h),
 /// ~static_guard (true: every command is checked against the static map on `map`, at the
-/// robot's pose from tf global_frame -> base_frame, rl2/static_guard.h), ~static_guard_margin
-/// [m] (0.05), ~robot_radius [m] (0.18). Without a map yet, or without that transform, the
-/// actor's command goes out unguarded with a throttled warning.
+/// robot's pose from odom through tf global_frame -> odom, rl2/static_guard.h), ~static_guard_margin
+/// [m] (0.05), ~static_guard_period [s] (0.2: how long a command runs before it could brake,
+/// one control period plus the graph's one-cycle latency), ~robot_radius [m] (0.18). Without a map yet, or without that transform, the
+/// actor's command goes out unguarded with a throttled warning. The guard assumes the command
+/// acts within ~static_guard_period; the odometry pose is advanced by its age at the measured
+/// velocity; a real robot with more scan-to-motor latency needs a longer period or a larger margin.
 #pragma once
 
 #include <geometry_msgs/PointStamped.h>
@@ -80,6 +83,9 @@ class LocalPlanner {
   std::string model_, base_frame_, global_frame_;
   double subgoal_timeout_ = 0.5, scan_timeout_ = 0.5;
   double v_ = 0, w_ = 0;                       // measured velocity
+  Pose2D odom_pose_;                           // latest odometry pose (static guard)
+  std::string odom_frame_;                     // its frame ("" until the first)
+  ros::Time odom_stamp_;
   bool have_subgoal_ = false, driving_ = false;
   geometry_msgs::PointStamped subgoal_;
   ros::Time subgoal_received_, last_scan_;
