@@ -74,11 +74,13 @@ class Spec:
     max_time: float = 240.0
     kidnap: Optional[Tuple[float, float]] = None  # (time [s], distance [m]): the localizer is told the robot is elsewhere
     eta_c: Optional[float] = None  # [m^2] the mode switcher's covariance threshold (None: its default, the paper's)
+    localizer: Tuple[Tuple[str, object], ...] = ()  # localizer parameters over config/localizer.yaml (amcl names)
 
 
 def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequence[int], episodes: int,
           first_episode: int = 0, max_time: float = 240.0,
-          kidnap: Optional[Tuple[float, float]] = None, eta_c: Optional[float] = None) -> List[Spec]:
+          kidnap: Optional[Tuple[float, float]] = None, eta_c: Optional[float] = None,
+          localizer: Optional[dict] = None) -> List[Spec]:
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ValueError(f"unknown methods {bad} (known: {', '.join(METHODS)})")
@@ -91,7 +93,11 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
         raise ValueError(f"kidnap must be (time >= 0 s, distance > 0 m), got {kidnap}")
     if eta_c is not None and not (math.isfinite(eta_c) and eta_c > 0):
         raise ValueError(f"eta_c must be positive, got {eta_c}")
-    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap, eta_c) for p in pedestrians for s in scenarios
+    overrides = tuple(sorted((localizer or {}).items()))
+    if overrides:
+        from rl2.localization import load_settings
+        load_settings(overrides=dict(overrides))  # unknown names and bad values fail here, not in a worker
+    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap, eta_c, overrides) for p in pedestrians for s in scenarios
             for i in range(first_episode, first_episode + episodes) for m in methods]
 
 
@@ -119,7 +125,8 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time), spec.seed, planner, _FACTORIES[planner],
                     localization="pf", recovery=recovery, trajectory=traj,
                     kidnap=None if spec.kidnap is None else kidnap_for(spec.seed, *spec.kidnap),
-                    switcher_settings=None if spec.eta_c is None else SwitcherSettings(eta_c=spec.eta_c))
+                    switcher_settings=None if spec.eta_c is None else SwitcherSettings(eta_c=spec.eta_c),
+                    localizer_overrides=dict(spec.localizer) or None)
     row = {"method": spec.method, "scenario": spec.scenario, "pedestrians": spec.pedestrians, "seed": spec.seed,
            "outcome": r.outcome, "time": r.time, "path_length": r.path_length,
            "speed": r.speed, "time_to_goal": r.time if r.outcome == "success" else None,
@@ -381,6 +388,20 @@ def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: st
 PARTIAL = "episodes.partial.jsonl"  # in --out: one line per finished episode, for --resume
 
 
+def parse_assignments(text: str) -> dict:
+    """"a=1,b=false" -> {"a": 1, "b": False} (values read as YAML scalars)."""
+    import yaml
+    out = {}
+    for item in (t.strip() for t in text.split(",")):
+        if not item:
+            continue
+        name, eq, value = item.partition("=")
+        if not eq or not name.strip():
+            raise ValueError(f"--localizer-set wants NAME=VALUE pairs, got {item!r}")
+        out[name.strip()] = yaml.safe_load(value)
+    return out
+
+
 def spec_key(spec: Spec) -> str:
     return json.dumps(asdict(spec), sort_keys=True)
 
@@ -468,6 +489,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                     "is D m away (direction from the seed); the table adds the re-localized rate")
     ap.add_argument("--eta-c", type=float, default=None,
                     help="[m^2] the mode switcher's covariance threshold (default: its own, the paper's 0.2)")
+    ap.add_argument("--localizer-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
+                    help="localizer parameters over config/localizer.yaml, amcl names (e.g. do_beamskip=false)")
     ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")
     ap.add_argument("--workers", type=int, default=2, help="local worker processes")
     ap.add_argument("--executor", default="process", choices=("process", "ray"))
@@ -484,8 +507,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     methods = [m for m in a.methods.split(",") if m]
     try:
         kidnap = tuple(float(v) for v in a.kidnap.split(",")) if a.kidnap else None
+        localizer = parse_assignments(a.localizer_set)
         jobs = specs(methods, [s for s in a.scenarios.split(",") if s], peds, a.episodes, a.first_episode, a.max_time,
-                     kidnap, a.eta_c)
+                     kidnap, a.eta_c, localizer)
     except ValueError as e:
         ap.error(str(e))
     if a.workers < 1:

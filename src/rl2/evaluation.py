@@ -105,9 +105,9 @@ class PfLocalization:
     and the scan when the robot moved enough; between updates the estimate follows the
     odometry from the last update (amcl's map -> odom transform)."""
 
-    def __init__(self, grid, lidar, true_pose, odom_pose, initial_cov=(0.1, 0.1, 0.05)):
+    def __init__(self, grid, lidar, true_pose, odom_pose, initial_cov=(0.1, 0.1, 0.05), overrides=None):
         from rl2.localization import load_settings
-        self.settings = load_settings()
+        self.settings = load_settings(overrides=overrides)
         self.pf = _core.ParticleFilter(grid, self.settings)
         self.grid = grid
         self.lidar = lidar
@@ -143,7 +143,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                 recovery: str = "none", kidnap: Optional[Tuple[float, float, float]] = None,
                 lost_distance: float = 3.0, lost_time: float = 10.0,
                 trace: Optional[list] = None, trajectory: Optional[list] = None,
-                switcher_settings: Optional[SwitcherSettings] = None) -> EpisodeResult:
+                switcher_settings: Optional[SwitcherSettings] = None,
+                localizer_overrides: Optional[dict] = None) -> EpisodeResult:
     """One episode. localization "truth" (ground truth, the default) or "pf" (the particle
     filter in the loop, judged by the mode switcher); recovery rotate | rl2 | none when
     the switcher says localization is doubtful ("rl2:minmax", "rl2:none", "rl2:nocritic":
@@ -153,7 +154,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     estimate x, y, yaw, cov_xx, cov_yy, match score, true x, y): what the mode switcher saw
     and the truth (rl2.lost_roc replays it). trajectory: a list that gets one row per
     control cycle, (t, true x, y, estimated x, y, 1 if in recovery else 0). switcher_settings:
-    the mode switcher's (pf only; None: its defaults)."""
+    the mode switcher's (pf only; None: its defaults). localizer_overrides: localizer
+    parameters (amcl names) over config/localizer.yaml (pf only)."""
     if localization not in ("truth", "pf"):
         raise ValueError(f"localization must be truth or pf, got {localization!r}")
     if task.name == "open_crossing":
@@ -184,7 +186,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     outcome, hit, by_robot = "timeout", "", False
     lidar = settings.lidar
     inc = lidar.fov / lidar.beams
-    loc = PfLocalization(grid, lidar, world.true_poses[0], world.odom_poses[0]) if localization == "pf" else None
+    loc = PfLocalization(grid, lidar, world.true_poses[0], world.odom_poses[0],
+                         overrides=localizer_overrides) if localization == "pf" else None
     switcher = ModeSwitcher(switcher_settings) if loc is not None else None
     if switcher is not None:  # the start pose the localizer is given is a trusted fix (as /initialpose in ROS)
         switcher.trust(tuple(world.true_poses[0]), tuple(world.odom_poses[0]))

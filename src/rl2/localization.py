@@ -66,9 +66,11 @@ def settings_from_dict(d: dict, source: str = "<dict>") -> "_core.ParticleFilter
     return s
 
 
-def load_settings(path: str = CONFIG) -> "_core.ParticleFilterSettings":
+def load_settings(path: str = CONFIG, overrides: Optional[dict] = None) -> "_core.ParticleFilterSettings":
+    """The settings of a localizer YAML (amcl names), with `overrides` (same names) on top."""
     with open(path) as f:
-        return settings_from_dict(yaml.safe_load(f) or {}, path)
+        d = yaml.safe_load(f) or {}
+    return settings_from_dict({**d, **(overrides or {})}, path + (f" + {overrides}" if overrides else ""))
 
 
 class Tracker:

@@ -172,3 +172,28 @@ def test_eta_c_override_reaches_the_switcher_and_is_part_of_the_episode_key(monk
     bench.init_worker(None)
     bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 3.0, None, 0.4))
     assert seen[-1] is not None and seen[-1].eta_c == 0.4
+
+
+def test_localizer_overrides_reach_the_filter_and_are_part_of_the_episode_key(monkeypatch):
+    assert bench.parse_assignments("do_beamskip=false, beam_skip_distance=0.4") == \
+        {"do_beamskip": False, "beam_skip_distance": 0.4}
+    for bad in ("do_beamskip", "=1"):
+        with pytest.raises(ValueError, match="NAME=VALUE"):
+            bench.parse_assignments(bad)
+    with pytest.raises(ValueError, match="unknown localizer parameter"):
+        bench.specs(["baseline"], ["corridor"], [10], 1, localizer={"no_such": 1})
+    a = bench.specs(["baseline"], ["corridor"], [10], 1)[0]
+    b = bench.specs(["baseline"], ["corridor"], [10], 1, localizer={"do_beamskip": False})[0]
+    assert bench.spec_key(a) != bench.spec_key(b) and b.localizer == (("do_beamskip", False),)
+    from rl2 import evaluation
+    seen = []
+    real = evaluation.PfLocalization.__init__
+
+    def spy(self, *args, **kw):
+        real(self, *args, **kw)
+        seen.append(self.settings.do_beamskip)
+    monkeypatch.setattr(evaluation.PfLocalization, "__init__", spy)
+    bench.init_worker(None)
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0, localizer=b.localizer))
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0))
+    assert seen == [False, True]  # the override, then config/localizer.yaml's beam skipping
