@@ -26,8 +26,8 @@ match_distance: 0.2          # [m] beam "explained by the map" radius for match_
 # amcl's beam skipping (amcl's default is off): beams that fewer than 30 % of the particles
 # place within 0.5 m of a mapped obstacle are pedestrians, not walls, and are left out of
 # the update (all beams count when over 90 % would be). In the airport at 100 pedestrians
-# it cut the RL planner's lost rate from 61 to 12 % (python -m rl2.bench --methods rl
-# --scenarios airport --episodes 100; README "The localizer").
+# it cut the RL planner's lost rate from 70 to 12 % (python -m rl2.bench --episodes 100
+# with and without --localizer-set do_beamskip=false; README "The localizer").
 do_beamskip: true
 beam_skip_distance: 0.5      # [m]
 beam_skip_threshold: 0.3

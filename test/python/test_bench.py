@@ -197,3 +197,16 @@ def test_localizer_overrides_reach_the_filter_and_are_part_of_the_episode_key(mo
     bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0, localizer=b.localizer))
     bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0))
     assert seen == [False, True]  # the override, then config/localizer.yaml's beam skipping
+
+
+def test_code_fingerprint_covers_the_parameter_files(tmp_path, monkeypatch):
+    """A changed config/*.yaml (a localizer parameter) must change the resume fingerprint."""
+    import shutil
+    pkg = tmp_path / "src" / "rl2"
+    shutil.copytree(os.path.dirname(bench.__file__), pkg, ignore=shutil.ignore_patterns("__pycache__", "*.so"))
+    shutil.copytree(os.path.join(os.path.dirname(bench.__file__), "..", "..", "config"), tmp_path / "config")
+    monkeypatch.setattr(bench, "__file__", str(pkg / "bench.py"))
+    before = bench.code_sha256()
+    with open(tmp_path / "config" / "localizer.yaml", "a") as f:
+        f.write("\nbeam_skip_distance: 0.4\n")
+    assert bench.code_sha256() != before
