@@ -8,8 +8,11 @@ match score):
 - covariance [m²]: the trace of the localizer's x/y covariance (σx² + σy²).
 
 Enter recovery when deviation > eta or covariance > eta_c has held for `enter_hold`
-seconds; on entering, the localizer should restart from `restart_pose` (the odometry
-prediction from the last trusted fix). Leave recovery when covariance < eta_rc and the
+seconds; on entering because of the deviation, the localizer should restart from
+`restart_pose` (the odometry prediction from the last trusted fix; None when only the
+covariance test fired: an uncertain filter that has not jumped is left to converge, since a
+restart from drifting odometry along a featureless corridor put it confidently in the wrong
+place: rl2 lost in 5 of 100 corridor runs against rl's 0, none with this rule). Leave recovery when covariance < eta_rc and the
 match score >= min_match have held for `leave_hold` seconds. A fix is trusted (it becomes
 the anchor of the odometry prediction) in normal mode when covariance < eta_rc and the
 match score agrees; a fix given from outside (the robot's initial pose, a user's "2D Pose
@@ -112,7 +115,8 @@ class ModeSwitcher:
                 self._enter_since = t if self._enter_since is None else self._enter_since
                 if t - self._enter_since >= s.enter_hold - 1e-9:
                     self.mode, self.reason = self.RECOVERY, "; ".join(why)
-                    self.restart_pose = pred if pred is not None else pose
+                    jumped = self.deviation > s.eta
+                    self.restart_pose = (pred if pred is not None else pose) if jumped else None
                     self._enter_since = self._leave_since = None
                     return True
             else:

@@ -113,6 +113,7 @@ def test_covariance_hysteresis_does_not_flap():
     # clearly above eta_c: one entry after the hold
     ch = stream(sw, 3, 4, odom, pose, lambda t: 0.15)
     assert len(ch) == 1 and ch[0][1] == "recovery" and 3.0 <= ch[0][0] <= 3.5 and "covariance" in sw.reason
+    assert sw.restart_pose is None  # unsure but not jumped: no restart from odometry
     # hovering about eta_c or about eta_rc (dips shorter than leave_hold): stays in recovery
     assert stream(sw, 4, 6, odom, pose, hover_c) == []
     hover_rc = lambda t: 0.5 * (0.08 + 0.01 * math.sin(9 * t))  # noqa: E731
