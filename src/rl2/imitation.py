@@ -118,7 +118,11 @@ class Collector:
     name = "dagger"
 
     def __init__(self, student, teacher, beta: float, rng: np.random.Generator):
+        from rl2.rl_planner import RlLocalPlanner
         self.student = student      # rl2.rl_planner.RlPolicy (deterministic)
+        # the student's own command comes from the deployed planner around it (actor + static
+        # guard once the navigator hands over its map); the labels stay the teacher's
+        self.driver = RlLocalPlanner(student)
         self.teacher = teacher      # OraclePlanner, or an RlPolicy without the final-approach rule
         self.privileged = hasattr(teacher, "attach_world")  # the oracle reads the World
         self.beta = beta
@@ -127,28 +131,21 @@ class Collector:
         self.goals: List[np.ndarray] = []
         self.vels: List[tuple] = []
         self.labels: List[tuple] = []
-        self.guard = None  # set_map: the static-map guard on the student's own command
 
     def attach_world(self, world) -> None:
         if self.privileged:
             self.teacher.attach_world(world)
 
     def set_map(self, grid) -> None:
-        """The student drives as the deployed planner does, under the static-map guard
-        (rl2.rl_planner.RlLocalPlanner); the labels stay the teacher's."""
-        from rl2 import _core
-        self.guard = _core.StaticGuard(grid, _core.StaticGuardSettings())
+        self.driver.set_map(grid)
 
     def reset(self, path: np.ndarray) -> None:
         pass
 
     def compute(self, obs, subgoal, costmap):
         from rl2.observation import goal_in_robot_frame
-        self.student.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
+        own = self.driver.compute(obs, subgoal, costmap)[:2]  # pushes the scan into the student's history
         goal = goal_in_robot_frame(np.asarray(obs.pose, dtype=float), np.asarray(subgoal, dtype=float))[0]
-        own = self.student.act(goal, obs.velocity)
-        if self.guard is not None:
-            own = self.guard.filter(tuple(obs.pose), float(obs.velocity[0]), *own)[:2]
         if self.privileged:
             label = self.teacher.compute(obs, subgoal, costmap)[:2]
         else:
