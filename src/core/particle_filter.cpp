@@ -257,7 +257,6 @@ void ParticleFilter::skipBeams() {
   // amcl counts over all particles; an even stride over at most kSample of them estimates
   // the same fraction at a bounded cost (kSample x beams distance lookups).
   constexpr int kSample = 1000;
-  beams_skipped_ = 0;
   const int n = numParticles();
   if (n == 0 || beams_ == 0) return;
   const int step = std::max(1, n / kSample);

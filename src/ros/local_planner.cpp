@@ -148,18 +148,15 @@ void LocalPlanner::guard(double* v, double* w) {
   }
   // The robot's pose in the map: the latest odometry pose, through tf's map -> odom
   // (which changes slowly), and driven on at the measured velocity for the odometry's age.
-  geometry_msgs::TransformStamped tf;
-  try {
-    tf = tf_buffer_.lookupTransform(global_frame_, odom_frame_, ros::Time(0), ros::Duration(0.05));
-  } catch (const tf2::TransformException& e) {
+  Planar t;
+  std::string why;
+  if (!lookup(global_frame_, odom_frame_, &t, &why)) {
     ROS_WARN_THROTTLE(2.0, "local_planner: static guard skipped, no %s -> %s transform: %s", global_frame_.c_str(),
-                      odom_frame_.c_str(), e.what());
+                      odom_frame_.c_str(), why.c_str());
     return;
   }
-  const double a = tf2::getYaw(tf.transform.rotation), c = std::cos(a), s = std::sin(a);
   const Pose2D& o = odom_pose_;
-  Pose2D pose{tf.transform.translation.x + c * o.x - s * o.y, tf.transform.translation.y + s * o.x + c * o.y,
-              a + o.yaw};
+  Pose2D pose{t.x + t.c * o.x - t.s * o.y, t.y + t.s * o.x + t.c * o.y, o.yaw + std::atan2(t.s, t.c)};
   const double age = std::clamp((ros::Time::now() - odom_stamp_).toSec(), 0.0, 0.5);
   if (age > 0.0 && v_ > 0.0) {
     const double mid = pose.yaw + 0.5 * w_ * age;  // midpoint heading of the arc
@@ -176,9 +173,13 @@ void LocalPlanner::guard(double* v, double* w) {
 }
 
 bool LocalPlanner::baseFrom(const std::string& frame, Planar* t, std::string* why) {
+  return lookup(base_frame_, frame.empty() ? global_frame_ : frame, t, why);
+}
+
+bool LocalPlanner::lookup(const std::string& target, const std::string& source, Planar* t, std::string* why) {
   geometry_msgs::TransformStamped tf;
   try {
-    tf = tf_buffer_.lookupTransform(base_frame_, frame.empty() ? global_frame_ : frame, ros::Time(0), ros::Duration(0.05));
+    tf = tf_buffer_.lookupTransform(target, source, ros::Time(0), ros::Duration(0.05));
   } catch (const tf2::TransformException& e) {
     *why = e.what();
     return false;

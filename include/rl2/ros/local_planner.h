@@ -63,11 +63,13 @@ class LocalPlanner {
   /// The static-map guard on (v, w) (call with mutex_ held); no-op when off or not ready.
   void guard(double* v, double* w);
   bool onScore(rl2::ScoreGoals::Request& req, rl2::ScoreGoals::Response& res);
-  struct Planar {  // a planar transform: p_base = (x, y) + R(yaw) p, with c, s = cos, sin(yaw)
+  struct Planar {  // a planar transform: p_target = (x, y) + R(yaw) p_source, with c, s = cos, sin(yaw)
     double x = 0, y = 0, c = 1, s = 0;
   };
   /// `frame` -> the robot frame, tf at the latest time; false (and why) if tf cannot.
   bool baseFrom(const std::string& frame, Planar* t, std::string* why);
+  /// `source` -> `target` (p_target = t p_source), tf at the latest time; false (and why) if tf cannot.
+  bool lookup(const std::string& target, const std::string& source, Planar* t, std::string* why);
   void stop(const char* why);  ///< one zero command if driving (call with mutex_ held)
 
   // The planner's callbacks run on a queue and thread of their own: in a nodelet manager
