@@ -82,6 +82,9 @@ class World {
   void scanAll();
   void scanRobot(int i, size_t n_peds);
   bool robotHitsSomething(int i, const Pose2D& p, Collision* c) const;
+  /// True if robot i moving from `from` to `to` overlaps anything it touches at `to`
+  /// more than at `from` (a robot already in contact may turn in place or back off).
+  bool movesDeeper(int i, const Pose2D& from, const Pose2D& to) const;
 
   std::shared_ptr<const OccupancyGrid> grid_;
   WorldSettings settings_;

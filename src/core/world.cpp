@@ -82,10 +82,32 @@ bool World::robotHitsSomething(int i, const Pose2D& p, Collision* c) const {
   return false;
 }
 
+bool World::movesDeeper(int i, const Pose2D& from, const Pose2D& to) const {
+  constexpr double kEps = 1e-9;  // [m] a pure turn leaves every overlap exactly as it was
+  const double r = settings_.robot.radius;
+  const double half_cell = 0.5 * grid_->resolution();
+  const auto deeper = [&](double overlap_from, double overlap_to) {
+    return overlap_to > 0.0 && overlap_to > overlap_from + kEps;
+  };
+  if (deeper(r - (df_.at(from.x, from.y) - half_cell), r - (df_.at(to.x, to.y) - half_cell))) return true;
+  for (const Pedestrian& q : crowd_->pedestrians()) {
+    const double rr = q.radius + r;
+    if (deeper(rr - std::hypot(q.x - from.x, q.y - from.y), rr - std::hypot(q.x - to.x, q.y - to.y))) return true;
+  }
+  for (int j = 0; j < numRobots(); ++j) {
+    if (j == i) continue;
+    const Pose2D& o = robots_[j].pose;
+    if (deeper(2 * r - std::hypot(o.x - from.x, o.y - from.y), 2 * r - std::hypot(o.x - to.x, o.y - to.y))) {
+      return true;
+    }
+  }
+  return false;
+}
+
 void World::step(const double* cmds) {
   const double dt = settings_.dt;
   collisions_.clear();
-  // 1. Robots drive (collisions stop them where they were).
+  // 1. Robots drive (a move into something is refused, its turn is not).
   for (int i = 0; i < numRobots(); ++i) {
     RobotState& st = robots_[i];
     const DriveCommand c = sanitizeCommand(settings_.robot, cmds[2 * i], cmds[2 * i + 1]);
@@ -93,14 +115,19 @@ void World::step(const double* cmds) {
     clamped_ += c.clamped;
     accelerate(settings_.robot, c.v, c.w, dt, &st);
     const double slip = odom_[i].slipFactor(dt, rng_);
-    const Pose2D wheel = integrateArc(st.pose, st.v, st.w, dt);    // what the wheels drove
-    const Pose2D truth = integrateArc(st.pose, st.v * slip, st.w * slip, dt);
+    Pose2D wheel = integrateArc(st.pose, st.v, st.w, dt);    // what the wheels drove
+    Pose2D truth = integrateArc(st.pose, st.v * slip, st.w * slip, dt);
     Collision col;
     if (robotHitsSomething(i, truth, &col)) {
-      collisions_.push_back(col);
-      st.v = st.w = 0.0;
-      odom_v_[i] = odom_w_[i] = 0.0;
-      continue;
+      collisions_.push_back(col);  // every step in contact is reported
+      if (movesDeeper(i, st.pose, truth)) {
+        // Bumped: the translation is refused, the turn is not (a disc turning on the spot
+        // touches nothing new; refusing it too left a robot that crept into a pillar at
+        // 0.01 m/s unable ever to turn away). Backing off from a contact is allowed.
+        st.v = 0.0;
+        wheel = Pose2D{st.pose.x, st.pose.y, wheel.yaw};
+        truth = Pose2D{st.pose.x, st.pose.y, truth.yaw};
+      }
     }
     const Pose2D odom_before = odom_[i].pose();
     odom_[i].addMotion(st.pose, wheel, rng_);

@@ -133,6 +133,32 @@ def test_robot_limits_bad_commands_and_collision():
     assert w.core.velocities[0, 0] == 0.0
 
 
+def test_a_bumped_robot_can_still_turn_and_back_off():
+    sc = load_scenario("corridor", pedestrians=0)
+    w = World(sc, np.array([[10.0, 6.0, math.pi / 2]]), seed=0)  # facing the north wall
+    lim = w.settings.robot
+    for _ in range(100):
+        if w.step([[lim.v_max, 0.0]]).collisions:
+            break
+    for _ in range(50):  # creep on until flush with the wall: each refused step leaves it where it was
+        w.step([[0.05, 0.0]])
+    flush = w.true_poses[0].copy()
+    assert w.step([[0.05, 0.0]]).collisions and w.true_poses[0, 1] == pytest.approx(flush[1], abs=1e-12)
+    # Creeping on while turning (what an actor with a pillar dead ahead asks for): the
+    # translation is refused, the turn is not.
+    for _ in range(10):
+        out = w.step([[0.05, lim.w_max]])
+    assert out.collisions, "pushing into the wall is still reported"
+    assert np.allclose(w.true_poses[0, :2], flush[:2], atol=1e-12)
+    assert abs(w.true_poses[0, 2] - flush[2]) > 0.5
+    assert w.core.velocities[0, 0] == 0.0
+    # Backing off from the wall is allowed and ends the contact.
+    for _ in range(30):
+        out = w.step([[lim.v_min, 0.0]])
+    assert not out.collisions
+    assert math.hypot(*(w.true_poses[0, :2] - flush[:2])) > 0.05
+    assert w.true_poses[0, 1] < flush[1]
+
 def test_pedestrian_collision_reported():
     sc = load_scenario("corridor", pedestrians=80, seed=5)
     st = sc.world_settings()
