@@ -27,7 +27,8 @@ class LocalPlannerTest(unittest.TestCase):
         cls.truth = None
         rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=50)
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=1)
-        cls.believed = None  # /odom: with the identity map -> odom, where the robot thinks it is
+        # /odom: with the identity map -> odom, where the robot thinks it is
+        cls.believed = cls.believed_yaw = cls.truth_yaw = None
         rospy.Subscriber("/odom", Odometry, cls.on_odom, queue_size=1)
         cls.pub = rospy.Publisher("/subgoal", PointStamped, queue_size=1)
         cls.scan_relay = ScanRelay()
@@ -44,11 +45,13 @@ class LocalPlannerTest(unittest.TestCase):
     def on_odom(cls, msg):
         p = msg.pose.pose
         cls.believed = (p.position.x, p.position.y)
+        cls.believed_yaw = 2.0 * math.atan2(p.orientation.z, p.orientation.w)
 
     @classmethod
     def on_truth(cls, msg):
         p = msg.pose.pose
         cls.truth = (p.position.x, p.position.y)
+        cls.truth_yaw = 2.0 * math.atan2(p.orientation.z, p.orientation.w)
 
     def send(self, x, y, frame="map"):
         m = PointStamped()
@@ -62,6 +65,20 @@ class LocalPlannerTest(unittest.TestCase):
         while rospy.get_time() < end and not rospy.is_shutdown():
             self.send(x, y)
             rospy.sleep(0.1)
+
+    def reach_true(self, x, y, seconds):
+        """Drives to (x, y) in the simulator's true frame: the sub-goal, sent in the map
+        (= odometry) frame, is the target moved by odometry's current offset from the truth."""
+        end = rospy.get_time() + seconds
+        while rospy.get_time() < end and not rospy.is_shutdown():
+            (tx, ty), (bx, by) = self.truth, self.believed
+            if math.hypot(x - tx, y - ty) < 0.3:
+                return
+            d = self.believed_yaw - self.truth_yaw
+            c, s = math.cos(d), math.sin(d)
+            self.send(bx + c * (x - tx) - s * (y - ty), by + s * (x - tx) + c * (y - ty))
+            rospy.sleep(0.1)
+        self.fail(f"could not reach ({x:.2f}, {y:.2f}) (true frame) in {seconds:.0f} s: at {self.truth}")
 
     def test_1_drives_toward_subgoal(self):
         start = self.truth
@@ -178,8 +195,16 @@ class LocalPlannerTest(unittest.TestCase):
     def test_9_static_guard_stops_short_of_a_mapped_wall(self):
         # The planner's map (remapped to /guard_map here) gets a wall 1 m ahead that the
         # simulator does not have: the actor sees a free corridor and drives on, the guard
-        # must stop it short of the wall.
-        # (in the frame the guard sees: odometry, which has drifted from the truth by now)
+        # must stop it short of the wall. All in the frame the guard sees: odometry (the
+        # identity map -> odom), which has drifted from the truth by now.
+        # Earlier tests leave the robot anywhere within a few metres of its start, with
+        # odometry up to a metre off the truth, at times beside the corridor's pillar at
+        # (8, 6), right on the line to any goal straight ahead. Start instead at (12, 5)
+        # or (12, 7), true position, reached along a lane that clears the pillar.
+        lane = 5.0 if self.truth[1] < 6.0 else 7.0
+        for leg in ((self.truth[0], lane), (12.0, lane)):
+            self.reach_true(*leg, 20.0)
+        start = self.believed
         start = self.believed
         wall_x = start[0] + 1.0
         grid = OccupancyGrid()
@@ -192,20 +217,30 @@ class LocalPlannerTest(unittest.TestCase):
         grid.data = [100 if i % w >= first_wall else 0 for i in range(w * h)]
         pub = rospy.Publisher("/guard_map", OccupancyGrid, queue_size=1, latch=True)
         pub.publish(grid)
-        rospy.sleep(1.0)  # the planner builds its distance field
-        self.drive_to(start[0] + 3.0, start[1], 6.0)
+        self.send(float("nan"), float("nan"))  # stand still while the planner builds its distance field
+        rospy.sleep(1.0)
+        with self.lock:
+            self.cmds.clear()
+        # Drive at the wall until the commands have been zero for 1 s (at most 15 s).
+        t0 = rospy.get_time()
+        while rospy.get_time() < t0 + 15.0:
+            self.drive_to(start[0] + 3.0, start[1], 0.5)
+            with self.lock:
+                last = [v for t, v, _ in self.cmds if t > rospy.get_time() - 1.0]
+            if rospy.get_time() > t0 + 2.0 and last and max(last) < 0.05:
+                break
+        with self.lock:
+            trace = [(round(t - t0, 1), round(v, 2), round(w, 2)) for t, v, w in self.cmds]
         # The guard keeps 0.05 m (cell-centre distance less half a cell, so +-0.025 m) and
         # predicts the odometry pose forward by its age and assumes a command acts for two
         # cycles; a loaded machine that slows the graph may eat the margin and a few cm more,
         # but the robot must not drive through.
         front = self.believed[0] + 0.18
-        print(f"static guard: robot front {wall_x - front:.3f} m before the mapped wall", flush=True)
-        self.assertLess(front, wall_x + 0.1, f"robot front at x = {front:.2f} m, the mapped wall at {wall_x:.2f} m")
-        self.assertGreater(self.believed[0] - start[0], 0.3, "the robot did not drive toward the wall")
-        with self.lock:
-            last = [v for t, v, _ in self.cmds if t > rospy.get_time() - 1.0]
-        self.assertTrue(last and max(last) < 0.05, f"still commanding {max(last or [0]):.2f} m/s at the wall")
-
+        where = f"start {start}, wall at x = {wall_x:.2f} m, (t, v, w): {trace}"
+        print(f"static guard: robot front {wall_x - front:.3f} m before the mapped wall; {where}", flush=True)
+        self.assertLess(front, wall_x + 0.1, f"robot front at x = {front:.2f} m; {where}")
+        self.assertGreater(self.believed[0] - start[0], 0.3, f"the robot did not drive toward the wall; {where}")
+        self.assertTrue(last and max(last) < 0.05, f"still commanding {max(last or [0]):.2f} m/s at the wall; {where}")
 
 if __name__ == "__main__":
     rospy.init_node("test_local_planner")
