@@ -42,6 +42,11 @@ class LikelihoodField {
   /// must be readable up to the next multiple of 16 beams (padding is ignored). Writes
   /// out[i]. No allocation.
   void score(const double* poses, int stride, int n, const float* bx, const float* by, int beams, double* out) const;
+  /// amcl's beam-skipping count: adds to counts[b] how many of the n poses (as in score())
+  /// put beam b's endpoint less than `near` [m] from an occupied cell (distanceAt's
+  /// distance). Same padding rule as score(); counts needs `beams` entries. No allocation.
+  void countNear(const double* poses, int stride, int n, const float* bx, const float* by, int beams, float near,
+                 int* counts) const;
 
   const OccupancyGrid& grid() const { return *grid_; }
   size_t memoryBytes() const { return (lik_.size() + dist_.size()) * sizeof(float); }

@@ -98,6 +98,16 @@ float scoreScalar(const float* lik, int w, int h, float off, const GridPose& p, 
   return sum;
 }
 
+void countNearScalar(const float* dist, int w, int h, float off, float near, const GridPose& p, const float* bx,
+                     const float* by, int beams, float inv_res, int* counts) {
+  for (int b = 0; b < beams; ++b) {
+    const float ex = std::floor(p.x + (p.c * bx[b] - p.s * by[b]) * inv_res);
+    const float ey = std::floor(p.y + (p.s * bx[b] + p.c * by[b]) * inv_res);
+    const bool in = ex >= 0.0f && ey >= 0.0f && ex < w && ey < h;
+    counts[b] += (in ? dist[static_cast<size_t>(ey) * w + static_cast<size_t>(ex)] : off) < near;
+  }
+}
+
 #ifdef RL2_HAVE_X86
 bool hasAvx2() {
   static const bool v = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
@@ -140,6 +150,32 @@ __attribute__((target("avx2,fma"))) float scoreAvx2(const float* lik, int w, int
   lo = _mm_add_ps(lo, _mm_movehl_ps(lo, lo));
   lo = _mm_add_ss(lo, _mm_shuffle_ps(lo, lo, 1));
   return _mm_cvtss_f32(lo);
+}
+
+/// Same endpoints as scoreAvx2; each lane's count goes up by one when its distance is < near.
+__attribute__((target("avx2,fma"))) void countNearAvx2(const float* dist, int w, int h, float off, float near,
+                                                      const GridPose& p, const float* bx, const float* by, int beams,
+                                                      float inv_res, int* counts) {
+  const __m256 px = _mm256_set1_ps(p.x), py = _mm256_set1_ps(p.y);
+  const __m256 c = _mm256_set1_ps(p.c * inv_res), s = _mm256_set1_ps(p.s * inv_res);
+  const __m256 zero = _mm256_setzero_ps(), wf = _mm256_set1_ps(static_cast<float>(w)),
+               hf = _mm256_set1_ps(static_cast<float>(h)), voff = _mm256_set1_ps(off), vnear = _mm256_set1_ps(near);
+  const __m256i vw = _mm256_set1_epi32(w), lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (int b = 0; b < beams; b += 8) {
+    const __m256 x = _mm256_loadu_ps(bx + b), y = _mm256_loadu_ps(by + b);
+    const __m256 ex = _mm256_floor_ps(_mm256_fmadd_ps(c, x, _mm256_fnmadd_ps(s, y, px)));
+    const __m256 ey = _mm256_floor_ps(_mm256_fmadd_ps(s, x, _mm256_fmadd_ps(c, y, py)));
+    const __m256 in = _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(ex, zero, _CMP_GE_OQ), _mm256_cmp_ps(ey, zero, _CMP_GE_OQ)),
+                                    _mm256_and_ps(_mm256_cmp_ps(ex, wf, _CMP_LT_OQ), _mm256_cmp_ps(ey, hf, _CMP_LT_OQ)));
+    const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(_mm256_and_ps(ey, in)), vw),
+                                         _mm256_cvttps_epi32(_mm256_and_ps(ex, in)));
+    const __m256 d = _mm256_mask_i32gather_ps(voff, dist, idx, in, 4);
+    const __m256i hit = _mm256_castps_si256(_mm256_cmp_ps(d, vnear, _CMP_LT_OQ));  // -1 where near
+    const __m256i keep = _mm256_cmpgt_epi32(_mm256_set1_epi32(beams - b), lane);  // lanes before the last beam
+    int* out = counts + b;
+    const __m256i old = _mm256_maskload_epi32(out, keep);
+    _mm256_maskstore_epi32(out, keep, _mm256_sub_epi32(old, hit));
+  }
 }
 
 __attribute__((target("avx512f"))) float scoreAvx512(const float* lik, int w, int h, float off, const GridPose& p,
@@ -192,6 +228,24 @@ void LikelihoodField::score(const double* poses, int stride, int n, const float*
       sum = scoreScalar(lik, w_, h_, off_value_, p, bx, by, beams, inv_res_);
     }
     out[i] = 1.0 + static_cast<double>(sum);
+  }
+}
+
+void LikelihoodField::countNear(const double* poses, int stride, int n, const float* bx, const float* by, int beams,
+                                float near, int* counts) const {
+  const float off = static_cast<float>(s_.likelihood_max_dist);
+#ifdef RL2_HAVE_X86
+  const bool use2 = activeSimdLevel() >= SimdLevel::kAvx2 && hasAvx2();
+#endif
+  for (int i = 0; i < n; ++i) {
+    const GridPose p = toGrid(*grid_, inv_res_, poses + static_cast<size_t>(stride) * i);
+#ifdef RL2_HAVE_X86
+    if (use2) {
+      countNearAvx2(dist_.data(), w_, h_, off, near, p, bx, by, beams, inv_res_, counts);
+      continue;
+    }
+#endif
+    countNearScalar(dist_.data(), w_, h_, off, near, p, bx, by, beams, inv_res_, counts);
   }
 }
 

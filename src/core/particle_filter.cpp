@@ -261,16 +261,9 @@ void ParticleFilter::skipBeams() {
   if (n == 0 || beams_ == 0) return;
   const int step = std::max(1, n / kSample);
   std::fill(beam_hits_.begin(), beam_hits_.begin() + beams_, 0);
-  int counted = 0;
-  const float near = static_cast<float>(s_.beam_skip_distance);
-  for (int i = 0; i < n; i += step, ++counted) {
-    const double* p = &particles_[4 * i];
-    const double c = std::cos(p[2]), sn = std::sin(p[2]);
-    for (int b = 0; b < beams_; ++b) {
-      const double wx = p[0] + c * bx_[b] - sn * by_[b], wy = p[1] + sn * bx_[b] + c * by_[b];
-      beam_hits_[b] += field_.distanceAt(wx, wy) < near;
-    }
-  }
+  const int counted = (n + step - 1) / step;
+  field_.countNear(particles_.data(), 4 * step, counted, bx_.data(), by_.data(), beams_,
+                   static_cast<float>(s_.beam_skip_distance), beam_hits_.data());
   const double need = s_.beam_skip_threshold * counted;
   int kept = 0;
   for (int b = 0; b < beams_; ++b) kept += beam_hits_[b] >= need;

@@ -3,7 +3,9 @@
 #include <cmath>
 #include <limits>
 
+#include "rl2/likelihood_field.h"
 #include "rl2/map_loader.h"
+#include "rl2/rng.h"
 #include "rl2/navigation_field.h"
 #include "rl2/particle_filter.h"
 #include "rl2/ray_caster.h"
@@ -228,6 +230,50 @@ TEST(ParticleFilter, TruePoseIsMostLikelyAndKernelsAgree) {
     if (setSimdLevel(level) != level) continue;
     pf.likelihoods(poses.data(), n, d.scan(), got.data());
     for (int i = 0; i < n; ++i) EXPECT_NEAR(got[i], ref[i], 1e-4 * ref[i]) << i;
+  }
+  setSimdLevel(SimdLevel::kAuto);
+}
+
+TEST(LikelihoodField, BeamSkipCountsMatchDistanceLookupsAndKernelsAgree) {
+  auto g = scene("supermarket");
+  LaserModelSettings laser;
+  const LikelihoodField field(*g, laser);
+  Rng rng(11);
+  const int n = 500, beams = 67;  // not a multiple of 8 or 16: the tails are counted too
+  std::vector<double> poses;
+  for (int i = 0; i < n; ++i) {
+    poses.insert(poses.end(), {rng.uniform(-1.0, 43.0), rng.uniform(-1.0, 33.0), rng.uniform(-M_PI, M_PI), 0.0});
+  }
+  std::vector<float> bx(80, 0.0f), by(80, 0.0f);
+  for (int b = 0; b < beams; ++b) {
+    const double a = -M_PI + b * 2.0 * M_PI / beams, r = rng.uniform(0.2, 6.0);
+    bx[b] = static_cast<float>(r * std::cos(a));
+    by[b] = static_cast<float>(r * std::sin(a));
+  }
+  const float near = 0.5f;
+  // Reference: one world-frame lookup per endpoint, in double precision.
+  std::vector<int> ref(beams, 0);
+  for (int i = 0; i < n; ++i) {
+    const double* p = &poses[4 * i];
+    const double c = std::cos(p[2]), s = std::sin(p[2]);
+    for (int b = 0; b < beams; ++b) {
+      ref[b] += field.distanceAt(p[0] + c * bx[b] - s * by[b], p[1] + s * bx[b] + c * by[b]) < near;
+    }
+  }
+  int total = 0;
+  for (int b = 0; b < beams; ++b) total += ref[b];
+  ASSERT_GT(total, n * beams / 20) << "the test should see many near endpoints";
+  ASSERT_LT(total, n * beams * 19 / 20);
+  for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2}) {
+    if (setSimdLevel(level) != level) continue;
+    std::vector<int> got(beams + 8, 7);  // starts at 7: counts are added; the entries past `beams` stay 7
+    field.countNear(poses.data(), 4, n, bx.data(), by.data(), beams, near, got.data());
+    int off = 0;
+    for (int b = 0; b < beams; ++b) off += std::abs(got[b] - 7 - ref[b]);
+    // float grid coordinates vs double world coordinates: an endpoint on a cell border may
+    // fall on the other side, a handful in 33 500.
+    EXPECT_LE(off, n * beams / 2000) << "level " << static_cast<int>(level);
+    for (int b = beams; b < beams + 8; ++b) EXPECT_EQ(got[b], 7) << "wrote past the last beam";
   }
   setSimdLevel(SimdLevel::kAuto);
 }
