@@ -3,13 +3,14 @@
 - lost: the localization error is above 3.0 m for all of 10 s;
 - frozen: the forward speed is below 0.2 m/s for all of 10 s;
 both are "a condition held for a whole window", judged at the simulator's samples
-(HeldFor). Wilson score intervals for the rates.
+(HeldFor). Wilson score intervals for the rates; the circumstances of a contact with a
+person (scripts/collision_report).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Optional, Tuple
+from typing import Dict, Iterable, Optional, Sequence, Tuple
 
 
 class HeldFor:
@@ -52,3 +53,26 @@ def wilson(successes: int, n: int, z: float = 1.96) -> Tuple[float, float]:
     lo = 0.0 if successes == 0 else min(p, max(0.0, centre - half))
     hi = 1.0 if successes == n else max(p, min(1.0, centre + half))
     return (lo, hi)
+
+
+def contact_circumstances(robot_pose: Sequence[float], robot_v: float, person: Sequence[float],
+                          others: Iterable[Sequence[float]]) -> Dict[str, object]:
+    """Where a person the robot touched came from, seen in the control cycle before the
+    contact. robot_pose (x, y, yaw) [m, rad], robot_v its forward speed [m/s], person
+    (x, y, vx, vy) [m, m/s], others: the other people's (x, y). Returns bearing [deg] of
+    the person in the robot frame and its sector (front |b| < 45, back |b| > 135, else
+    side), closing speed [m/s] (> 0: the gap shrinks), the person's own speed, and how many
+    others stand within 1 m of the person (pressed by the crowd or not)."""
+    x, y, yaw = (float(v) for v in robot_pose[:3])
+    px, py, pvx, pvy = (float(v) for v in person[:4])
+    if not all(math.isfinite(v) for v in (x, y, yaw, robot_v, px, py, pvx, pvy)):
+        raise ValueError("contact_circumstances: poses and velocities must be finite")
+    dx, dy = px - x, py - y
+    d = math.hypot(dx, dy)
+    bearing = (math.degrees(math.atan2(dy, dx) - yaw) + 180.0) % 360.0 - 180.0
+    sector = "front" if abs(bearing) < 45.0 else "back" if abs(bearing) > 135.0 else "side"
+    rvx, rvy = robot_v * math.cos(yaw), robot_v * math.sin(yaw)
+    closing = 0.0 if d < 1e-9 else -((pvx - rvx) * dx + (pvy - rvy) * dy) / d
+    crowd = sum(1 for o in others if math.hypot(float(o[0]) - px, float(o[1]) - py) < 1.0)
+    return {"bearing": bearing, "sector": sector, "closing": closing, "person_speed": math.hypot(pvx, pvy),
+            "crowd": crowd}

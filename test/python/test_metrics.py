@@ -55,3 +55,22 @@ def test_wilson_interval_reference_values():
     assert np.diff([wilson(n // 2, n)[1] - wilson(n // 2, n)[0] for n in (10, 100, 1000)]).max() < 0
     with pytest.raises(ValueError):
         wilson(11, 10)
+
+
+def test_contact_circumstances_sectors_closing_speed_and_crowd():
+    from rl2.metrics import contact_circumstances
+    # Robot at the origin facing +y at 0.5 m/s; a person 0.4 m to its left (-x) walking
+    # toward it (+x) at 1 m/s: a side contact, closing at 1 m/s (the robot's motion is
+    # perpendicular to the gap).
+    c = contact_circumstances((0.0, 0.0, math.pi / 2), 0.5, (-0.4, 0.0, 1.0, 0.0), [(-0.4, 0.6), (3.0, 3.0)])
+    assert c["sector"] == "side" and c["bearing"] == pytest.approx(90.0)
+    assert c["closing"] == pytest.approx(1.0) and c["person_speed"] == pytest.approx(1.0)
+    assert c["crowd"] == 1
+    # The same person ahead, standing: the robot closes at its own speed.
+    ahead = contact_circumstances((0.0, 0.0, math.pi / 2), 0.5, (0.0, 0.4, 0.0, 0.0), [])
+    assert ahead["sector"] == "front" and ahead["closing"] == pytest.approx(0.5)
+    # Behind, walking away from a robot that drives away from it: the gap grows at 1.5 m/s.
+    behind = contact_circumstances((0.0, 0.0, 0.0), 0.5, (-0.4, 0.0, -1.0, 0.0), [])
+    assert behind["sector"] == "back" and behind["closing"] == pytest.approx(-1.5)
+    with pytest.raises(ValueError):
+        contact_circumstances((0.0, float("nan"), 0.0), 0.5, (0.0, 0.4, 0.0, 0.0), [])
