@@ -23,14 +23,17 @@ from wait_util import wait_until
 class RespawnTest(unittest.TestCase):
     def test_killed_nodes_come_back_and_the_goal_succeeds(self):
         lock = threading.Lock()
-        state = {"truth": None, "poses": []}
+        state = {"truth": None, "poses": [], "truths": []}
 
         def on_truth(msg):
             state["truth"] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
+            with lock:
+                state["truths"].append((msg.header.stamp.to_sec(), *state["truth"]))
 
         def on_pose(msg):
             with lock:
-                state["poses"].append((time.monotonic(), msg.pose.pose.position.x, msg.pose.pose.position.y))
+                state["poses"].append((time.monotonic(), msg.pose.pose.position.x, msg.pose.pose.position.y,
+                                       msg.header.stamp.to_sec()))
 
         rospy.Subscriber("/ground_truth/odom", Odometry, on_truth, queue_size=1)
         rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, on_pose, queue_size=10)
@@ -50,16 +53,32 @@ class RespawnTest(unittest.TestCase):
         rospy.sleep(6.0)
         self.assertEqual(rosnode.kill_nodes(["/local_planner"])[1], [], "could not kill /local_planner")
         # the localizer is back: poses again, near the truth
-        wait_until(lambda: any(t > killed_at + 1.0 for t, _, _ in state["poses"]), 60, "amcl_pose after respawn")
+        wait_until(lambda: any(p[0] > killed_at + 1.0 for p in state["poses"]), 60, "amcl_pose after respawn")
         self.assertTrue(client.wait_for_result(rospy.Duration(200)), "goal did not finish")
         self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED, client.get_goal_status_text())
         x, y = state["truth"]
         self.assertLess(math.hypot(x - gx, y - gy), 0.8)
         nodes = set(rosnode.get_node_names())
         self.assertTrue({"/localizer", "/local_planner"} <= nodes, nodes)
+        # Estimates against the truth at each estimate's stamp (the localizer publishes on
+        # its updates only). The first after the respawn shows it resumed from the saved
+        # pose moved on by odometry (a restart from the initial pose would be metres off);
+        # the last that it kept track to the goal. 1 m, not less: the goal lies just past
+        # the corridor's 20 m featureless stretch, where the along-corridor error of a
+        # healthy filter reaches 0.7 m at times (1 run in ~8 under load).
         with lock:
-            t, px, py = state["poses"][-1]
-        self.assertLess(math.hypot(px - x, py - y), 0.5, "respawned localizer is off the truth")
+            poses, truths = list(state["poses"]), list(state["truths"])
+
+        def error(pose):
+            _, px, py, stamp = pose
+            _, tx, ty = min(truths, key=lambda r: abs(r[0] - stamp))
+            return math.hypot(px - tx, py - ty)
+
+        first = next(p for p in poses if p[0] > killed_at + 1.0)
+        print(f"respawned localizer: first estimate {error(first):.2f} m off the truth, last {error(poses[-1]):.2f} m",
+              flush=True)
+        self.assertLess(error(first), 1.0, "the respawned localizer did not resume from the saved pose")
+        self.assertLess(error(poses[-1]), 1.0, "the respawned localizer lost track on the way to the goal")
 
 
 if __name__ == "__main__":
