@@ -82,30 +82,26 @@ inline GridPose toGrid(const OccupancyGrid& g, float inv_res, const double* p) {
                   static_cast<float>(std::sin(yaw))};
 }
 
+/// The value in `table` (one float per cell) at beam (bx, by)'s endpoint from pose p, `off`
+/// off the grid: the one endpoint-to-cell rule of the scalar kernels.
+inline float endpointValue(const float* table, int w, int h, float off, const GridPose& p, float bx, float by,
+                           float inv_res) {
+  const float fx = std::floor(p.x + (p.c * bx - p.s * by) * inv_res);
+  const float fy = std::floor(p.y + (p.s * bx + p.c * by) * inv_res);
+  if (fx >= 0.0f && fy >= 0.0f && fx < w && fy < h) return table[static_cast<size_t>(fy) * w + static_cast<size_t>(fx)];
+  return off;
+}
+
 float scoreScalar(const float* lik, int w, int h, float off, const GridPose& p, const float* bx, const float* by,
                   int beams, float inv_res) {
   float sum = 0.0f;
-  for (int b = 0; b < beams; ++b) {
-    const float ex = p.x + (p.c * bx[b] - p.s * by[b]) * inv_res;
-    const float ey = p.y + (p.s * bx[b] + p.c * by[b]) * inv_res;
-    const float fx = std::floor(ex), fy = std::floor(ey);
-    if (fx >= 0.0f && fy >= 0.0f && fx < w && fy < h) {
-      sum += lik[static_cast<size_t>(fy) * w + static_cast<size_t>(fx)];
-    } else {
-      sum += off;
-    }
-  }
+  for (int b = 0; b < beams; ++b) sum += endpointValue(lik, w, h, off, p, bx[b], by[b], inv_res);
   return sum;
 }
 
 void countNearScalar(const float* dist, int w, int h, float off, float near, const GridPose& p, const float* bx,
                      const float* by, int beams, float inv_res, int* counts) {
-  for (int b = 0; b < beams; ++b) {
-    const float ex = std::floor(p.x + (p.c * bx[b] - p.s * by[b]) * inv_res);
-    const float ey = std::floor(p.y + (p.s * bx[b] + p.c * by[b]) * inv_res);
-    const bool in = ex >= 0.0f && ey >= 0.0f && ex < w && ey < h;
-    counts[b] += (in ? dist[static_cast<size_t>(ey) * w + static_cast<size_t>(ex)] : off) < near;
-  }
+  for (int b = 0; b < beams; ++b) counts[b] += endpointValue(dist, w, h, off, p, bx[b], by[b], inv_res) < near;
 }
 
 #ifdef RL2_HAVE_X86
@@ -118,33 +114,45 @@ bool hasAvx512() {
   return v;
 }
 
-/// Beams are padded to a multiple of 8 by the caller with zero weight lanes (mask).
-__attribute__((target("avx2,fma"))) float scoreAvx2(const float* lik, int w, int h, float off, const GridPose& p,
-                                                   const float* bx, const float* by, int beams, float inv_res) {
-  const __m256 px = _mm256_set1_ps(p.x), py = _mm256_set1_ps(p.y);
-  const __m256 c = _mm256_set1_ps(p.c * inv_res), s = _mm256_set1_ps(p.s * inv_res);
-  const __m256 zero = _mm256_setzero_ps(), wf = _mm256_set1_ps(static_cast<float>(w)),
-               hf = _mm256_set1_ps(static_cast<float>(h)), voff = _mm256_set1_ps(off);
-  const __m256i vw = _mm256_set1_epi32(w);
-  __m256 acc = zero;
-  for (int b = 0; b < beams; b += 8) {
-    const __m256 x = _mm256_loadu_ps(bx + b), y = _mm256_loadu_ps(by + b);
+/// One pose's beam endpoints, 8 at a time: the values in `table` (one float per cell) at
+/// their cells, `off` off the grid (the one endpoint-to-cell rule of the AVX2 kernels).
+/// Beams are read in blocks of 8: the caller pads bx / by.
+struct EndpointsAvx2 {
+  __m256 px, py, c, s, zero, wf, hf, off;
+  __m256i w;
+
+  __attribute__((target("avx2,fma"))) EndpointsAvx2(const GridPose& p, int width, int height, float off_value,
+                                                     float inv_res)
+      : px(_mm256_set1_ps(p.x)), py(_mm256_set1_ps(p.y)), c(_mm256_set1_ps(p.c * inv_res)),
+        s(_mm256_set1_ps(p.s * inv_res)), zero(_mm256_setzero_ps()), wf(_mm256_set1_ps(static_cast<float>(width))),
+        hf(_mm256_set1_ps(static_cast<float>(height))), off(_mm256_set1_ps(off_value)), w(_mm256_set1_epi32(width)) {}
+
+  __attribute__((target("avx2,fma"))) __m256 values(const float* table, const float* bx, const float* by) const {
+    const __m256 x = _mm256_loadu_ps(bx), y = _mm256_loadu_ps(by);
     const __m256 ex = _mm256_floor_ps(_mm256_fmadd_ps(c, x, _mm256_fnmadd_ps(s, y, px)));
     const __m256 ey = _mm256_floor_ps(_mm256_fmadd_ps(s, x, _mm256_fmadd_ps(c, y, py)));
     const __m256 in = _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(ex, zero, _CMP_GE_OQ), _mm256_cmp_ps(ey, zero, _CMP_GE_OQ)),
                                     _mm256_and_ps(_mm256_cmp_ps(ex, wf, _CMP_LT_OQ), _mm256_cmp_ps(ey, hf, _CMP_LT_OQ)));
     // Off-map lanes index cell 0 (masked out of the gather anyway).
-    const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(_mm256_and_ps(ey, in)), vw),
+    const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(_mm256_and_ps(ey, in)), w),
                                          _mm256_cvttps_epi32(_mm256_and_ps(ex, in)));
-    const __m256 v = _mm256_mask_i32gather_ps(voff, lik, idx, in, 4);
-    const int rem = beams - b;
-    if (rem < 8) {  // tail: zero the lanes past the last beam
-      const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-      const __m256 keep = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(rem), lane));
-      acc = _mm256_add_ps(acc, _mm256_and_ps(v, keep));
-    } else {
-      acc = _mm256_add_ps(acc, v);
-    }
+    return _mm256_mask_i32gather_ps(off, table, idx, in, 4);
+  }
+};
+
+/// Lanes [0, rem) set (all of them for rem >= 8).
+__attribute__((target("avx2"))) inline __m256i lanesBelow(int rem) {
+  return _mm256_cmpgt_epi32(_mm256_set1_epi32(rem), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+
+__attribute__((target("avx2,fma"))) float scoreAvx2(const float* lik, int w, int h, float off, const GridPose& p,
+                                                   const float* bx, const float* by, int beams, float inv_res) {
+  const EndpointsAvx2 ends(p, w, h, off, inv_res);
+  __m256 acc = _mm256_setzero_ps();
+  for (int b = 0; b < beams; b += 8) {
+    const __m256 v = ends.values(lik, bx + b, by + b);
+    // tail: the lanes past the last beam count nothing
+    acc = _mm256_add_ps(acc, beams - b < 8 ? _mm256_and_ps(v, _mm256_castsi256_ps(lanesBelow(beams - b))) : v);
   }
   __m128 lo = _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps(acc, 1));
   lo = _mm_add_ps(lo, _mm_movehl_ps(lo, lo));
@@ -152,29 +160,17 @@ __attribute__((target("avx2,fma"))) float scoreAvx2(const float* lik, int w, int
   return _mm_cvtss_f32(lo);
 }
 
-/// Same endpoints as scoreAvx2; each lane's count goes up by one when its distance is < near.
+/// Same endpoints as scoreAvx2; each beam's count goes up by one when its distance is < near.
 __attribute__((target("avx2,fma"))) void countNearAvx2(const float* dist, int w, int h, float off, float near,
                                                       const GridPose& p, const float* bx, const float* by, int beams,
                                                       float inv_res, int* counts) {
-  const __m256 px = _mm256_set1_ps(p.x), py = _mm256_set1_ps(p.y);
-  const __m256 c = _mm256_set1_ps(p.c * inv_res), s = _mm256_set1_ps(p.s * inv_res);
-  const __m256 zero = _mm256_setzero_ps(), wf = _mm256_set1_ps(static_cast<float>(w)),
-               hf = _mm256_set1_ps(static_cast<float>(h)), voff = _mm256_set1_ps(off), vnear = _mm256_set1_ps(near);
-  const __m256i vw = _mm256_set1_epi32(w), lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const EndpointsAvx2 ends(p, w, h, off, inv_res);
+  const __m256 vnear = _mm256_set1_ps(near);
   for (int b = 0; b < beams; b += 8) {
-    const __m256 x = _mm256_loadu_ps(bx + b), y = _mm256_loadu_ps(by + b);
-    const __m256 ex = _mm256_floor_ps(_mm256_fmadd_ps(c, x, _mm256_fnmadd_ps(s, y, px)));
-    const __m256 ey = _mm256_floor_ps(_mm256_fmadd_ps(s, x, _mm256_fmadd_ps(c, y, py)));
-    const __m256 in = _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(ex, zero, _CMP_GE_OQ), _mm256_cmp_ps(ey, zero, _CMP_GE_OQ)),
-                                    _mm256_and_ps(_mm256_cmp_ps(ex, wf, _CMP_LT_OQ), _mm256_cmp_ps(ey, hf, _CMP_LT_OQ)));
-    const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(_mm256_and_ps(ey, in)), vw),
-                                         _mm256_cvttps_epi32(_mm256_and_ps(ex, in)));
-    const __m256 d = _mm256_mask_i32gather_ps(voff, dist, idx, in, 4);
-    const __m256i hit = _mm256_castps_si256(_mm256_cmp_ps(d, vnear, _CMP_LT_OQ));  // -1 where near
-    const __m256i keep = _mm256_cmpgt_epi32(_mm256_set1_epi32(beams - b), lane);  // lanes before the last beam
-    int* out = counts + b;
-    const __m256i old = _mm256_maskload_epi32(out, keep);
-    _mm256_maskstore_epi32(out, keep, _mm256_sub_epi32(old, hit));
+    const __m256i hit = _mm256_castps_si256(_mm256_cmp_ps(ends.values(dist, bx + b, by + b), vnear, _CMP_LT_OQ));
+    const __m256i keep = lanesBelow(beams - b);  // no write past the last beam
+    const __m256i old = _mm256_maskload_epi32(counts + b, keep);
+    _mm256_maskstore_epi32(counts + b, keep, _mm256_sub_epi32(old, hit));  // hit lanes are -1
   }
 }
 
