@@ -50,6 +50,7 @@ add_library(rl2_core
   src/core/motion_model.cpp
   src/core/odometry.cpp
   src/core/world.cpp
+  src/core/world_prediction.cpp
   src/core/likelihood_field.cpp
   src/core/particle_filter.cpp
   src/core/costmap.cpp
@@ -132,6 +133,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_policy_network.cpp
     test/core/test_rl_planner.cpp
     test/core/test_static_guard.cpp
+    test/core/test_world_prediction.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -93,6 +93,12 @@ class Crowd {
   Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
         std::vector<Flow> flows, int count, uint64_t seed, const std::vector<Agent>& keep_clear = {});
 
+  /// A copy is an independent crowd in the same state (same RNG state, so it steps exactly as
+  /// the original would given the same agents); it shares the navigation fields and refers to the
+  /// same distance field and ray caster as the original, so it must not outlive those.
+  Crowd(const Crowd&) = default;
+  Crowd& operator=(const Crowd&) = default;
+
   /// Advances by dt [s], reacting to the given agents.
   void step(double dt, const Agent* agents, int n_agents);
 
@@ -144,7 +150,7 @@ class Crowd {
   const RayCaster* caster_;
   CrowdSettings settings_;
   std::vector<Flow> flows_;
-  std::vector<std::vector<std::unique_ptr<NavigationField>>> fields_;  // [flow][waypoint]
+  std::vector<std::vector<std::shared_ptr<const NavigationField>>> fields_;  // [flow][waypoint], shared by copies
   std::vector<Pedestrian> peds_;
   Rng rng_;
   uint32_t next_id_ = 0;

@@ -69,7 +69,7 @@ Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettin
         bad(os.str());
       }
       try {
-        fields_[f].push_back(std::make_unique<NavigationField>(df, x, y, flow.spread, settings_.field_clearance,
+        fields_[f].push_back(std::make_shared<const NavigationField>(df, x, y, flow.spread, settings_.field_clearance,
                                                                settings_.field_cell));
       } catch (const std::invalid_argument& e) {
         bad("flow " + name + ": " + e.what());

@@ -12,6 +12,9 @@ in an open-flow scene (crossing, corridor, airport) is a rough ceiling for a for
 planner that predicts the crowd well from its own sensors: where it collides too, the
 crowd left no room. It is greedy (0.5 s lookahead toward the sub-goal, no path following),
 so it stalls at shelf corners in the supermarket and says nothing about that scene.
+With `world_model` it does not assume constant velocities: each candidate is rolled on a
+copy of the World's own crowd (`World.predict_clearance`), people reacting to the robot as
+they will, so its collisions are ones that no constant command over the horizon avoids.
 Evaluation only (`scripts/evaluate_planner --planners oracle`); ROS never runs it.
 """
 
@@ -39,6 +42,8 @@ class OracleSettings:
     clearance_weight: float = 4.0  # score per metre of clearance (up to margin)
     sensing_range: float = 6.0    # [m] people farther than this are ignored
     predict: bool = True          # roll people forward at their velocities (False: as standing)
+    world_model: bool = False     # roll each candidate on a copy of the World's crowd, which reacts to
+                                  # the robot (World.predict_clearance; step must be the World's dt)
 
 
 class OraclePlanner:
@@ -77,6 +82,8 @@ class OraclePlanner:
         s = self.s
         x, y, th = obs.pose
         k = max(1, int(round(s.horizon / s.step)))
+        if s.world_model:
+            return self._evaluate_world(obs, subgoal, cmds, k)
         t = s.step * np.arange(1, k + 1)                       # [K]
         v, w = cmds[:, :1], cmds[:, 1:]                        # [C, 1]
         ang = th + w * t                                       # [C, K]
@@ -102,4 +109,21 @@ class OraclePlanner:
         least = clear.min(axis=1)
         score = progress + s.clearance_weight * np.minimum(least, s.margin)
         # safe candidates first; among unsafe ones, the latest contact
+        return np.where(first_hit >= k, score, -1e3 + first_hit), least
+
+    def _evaluate_world(self, obs, subgoal, cmds: np.ndarray, k: int):
+        """evaluate() with the World's own crowd model in the loop: the robot's true state,
+        its acceleration limits, and people who react to it step by step."""
+        s = self.s
+        if abs(s.step - self.world.settings.dt) > 1e-9:
+            raise ValueError(f"world_model needs step == the World's dt ({self.world.settings.dt} s), got {s.step}")
+        seq = np.repeat(np.asarray(cmds, dtype=float)[:, None, :], k, axis=1)
+        clear, poses = self.world.predict_clearance(0, seq)
+        hit = clear <= 0.0
+        first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)
+        x, y = float(obs.pose[0]), float(obs.pose[1])
+        gx, gy = subgoal
+        progress = math.hypot(gx - x, gy - y) - np.hypot(gx - poses[:, -1, 0], gy - poses[:, -1, 1])
+        least = clear.min(axis=1)
+        score = progress + s.clearance_weight * np.minimum(least, s.margin)
         return np.where(first_hit >= k, score, -1e3 + first_hit), least

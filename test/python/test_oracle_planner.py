@@ -81,3 +81,38 @@ def test_episodes_give_the_planner_the_world():
     assert made and made[0].world is not None
     assert r.outcome == "success" and r.path_length > 10.0
     assert math.isfinite(r.speed) and r.speed > 0.5
+
+
+def test_world_model_scores_candidates_by_the_worlds_own_rollout():
+    from rl2.evaluation import _open_crossing
+    grid, flows, start, goal = _open_crossing(10_000_001, 0)
+    world = _core.World(grid, _core.WorldSettings(), flows, 0, np.array([start], dtype=float), 1)
+    # 0.6 m from the room's west wall, facing it
+    x0 = float(world.distance_field.at(np.array([[start[0], start[1]]]))[0])
+    world.reset_robot(0, np.array([start[0] - x0 + 0.6, start[1], math.pi]))
+    x, y, th = world.true_poses[0]
+    assert world.distance_field.at(np.array([[x, y]]))[0] == pytest.approx(0.6, abs=0.06)
+    p = _attached(OracleSettings(horizon=1.0, world_model=True), world)
+    obs = Observation(pose=(x, y, th), velocity=(0.0, 0.0), scan=np.full(360, np.inf))
+    cmds = np.array([[1.0, 0.0], [0.2, 1.0], [0.0, 0.0]])
+    score, clear = p.evaluate(obs, (x - 5.0, y), cmds)
+    # at rest, 1 m/s^2: 0.5 m in 1 s reaches the wall (0.6 - 0.18 = 0.42 m of room)
+    assert clear[0] <= 0.0 and score[0] < -900
+    assert clear[1] > 0.0 and clear[2] > 0.0 and score[1] > -900
+    # the same figures as rolling the World itself
+    seq = np.repeat(cmds[:, None, :], 10, axis=1)
+    np.testing.assert_allclose(clear, world.predict_clearance(0, seq)[0].min(axis=1))
+    with pytest.raises(ValueError, match="dt"):
+        _attached(OracleSettings(world_model=True, step=0.05), world).evaluate(obs, (x - 5.0, y), cmds)
+
+
+def _attached(settings, world):
+    p = OraclePlanner(settings)
+    p.attach_world(world)
+    return p
+
+
+def test_world_model_oracle_crosses_the_open_area():
+    make = lambda: OraclePlanner(OracleSettings(horizon=1.0, world_model=True))  # noqa: E731
+    r = run_episode(Task("open_crossing", 30, 60.0), 10_000_002, "oracle", make)
+    assert r.outcome == "success", r.outcome

@@ -293,3 +293,26 @@ def test_respawning_pedestrians_do_not_appear_next_to_a_robot():
     assert gaps.min() >= 1.0 - 1e-9, gaps.min()
     # Without the clearance the same spot gets people closer than that.
     assert _respawn_gaps(0.0).min() < 1.0
+
+
+def test_predicted_rollouts_match_the_world_and_leave_it_alone():
+    w = World.from_scenario("corridor", pedestrians=100, seed=5)
+    for _ in range(30):
+        w.step([[0.6, 0.0]])
+    peds = w.pedestrians.copy()
+    cmds = np.zeros((3, 8, 2))
+    cmds[0, :, 0] = 0.8
+    cmds[1, :, :] = (0.4, 0.6)
+    cmds[2, :4, :] = (1.0, -0.5)
+    clear, poses = w.predict_clearance(0, cmds)
+    assert clear.shape == (3, 8) and poses.shape == (3, 8, 3)
+    np.testing.assert_array_equal(w.pedestrians, peds)  # the world did not move
+    # driving candidate 1 for real gives the predicted poses (no wheel slip in this scene's settings)
+    assert w.settings.odometry.slip_rate == 0.0
+    for k in range(8):
+        w.step([cmds[1, k]])
+        np.testing.assert_allclose(w.true_poses[0], poses[1, k], atol=1e-9)
+    with pytest.raises(ValueError, match=r"\[C, K, 2\]"):
+        w.predict_clearance(0, np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="out of range"):
+        w.predict_clearance(1, cmds)
