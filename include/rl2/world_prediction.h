@@ -19,9 +19,12 @@ namespace rl2 {
 ///              person's or the static map in each step: after the robot's move (the attempted
 ///              one, when refused) and after the people's (<= 0: contact, as World reports it)
 ///   poses:     out [n_candidates, steps, 3] the robot's pose after each step (may be null)
-/// The World itself is not changed. Throws std::invalid_argument on a bad robot index or
-/// non-positive sizes.
+///   people_radius: > 0: only the people within this distance [m] of the robot now take part
+///              (faster; exact while nobody farther away can come within the crowd's interaction
+///              cutoff of them or the robot within the rollout); 0: everybody
+/// The World itself is not changed. Throws std::invalid_argument on a bad robot index,
+/// non-positive sizes or a negative radius.
 void predictClearance(const World& world, int robot, const double* cmds, int n_candidates, int steps,
-                      double* clearance, double* poses);
+                      double* clearance, double* poses, double people_radius = 0.0);
 
 }  // namespace rl2

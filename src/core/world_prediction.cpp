@@ -23,11 +23,12 @@ double leastGap(const World& world, const Crowd& crowd, double x, double y, doub
 }  // namespace
 
 void predictClearance(const World& world, int robot, const double* cmds, int n_candidates, int steps,
-                      double* clearance, double* poses) {
+                      double* clearance, double* poses, double people_radius) {
   if (robot < 0 || robot >= world.numRobots()) {
     throw std::invalid_argument("predictClearance: robot " + std::to_string(robot) + " out of range");
   }
   if (n_candidates <= 0 || steps <= 0) throw std::invalid_argument("predictClearance: sizes must be positive");
+  if (!(people_radius >= 0.0)) throw std::invalid_argument("predictClearance: people_radius must be >= 0");
   const WorldSettings& s = world.settings();
   const double r = s.robot.radius, dt = s.dt;
   std::vector<Agent> agents(static_cast<size_t>(world.numRobots()));
@@ -35,8 +36,18 @@ void predictClearance(const World& world, int robot, const double* cmds, int n_c
     const RobotState& o = world.robot(j);
     agents[j] = Agent{o.pose.x, o.pose.y, 0.0, 0.0, r};  // the other robots stand still
   }
+  Crowd base = world.crowd();
+  if (people_radius > 0.0) {  // only the people near the robot take part
+    const Pose2D& p0 = world.robot(robot).pose;
+    auto& peds = base.mutablePedestrians();
+    peds.erase(std::remove_if(peds.begin(), peds.end(),
+                              [&](const Pedestrian& q) {
+                                return std::hypot(q.x - p0.x, q.y - p0.y) > people_radius;
+                              }),
+               peds.end());
+  }
   for (int c = 0; c < n_candidates; ++c) {
-    Crowd crowd = world.crowd();
+    Crowd crowd = base;
     RobotState st = world.robot(robot);
     for (int k = 0; k < steps; ++k) {
       const double* cmd = cmds + (static_cast<size_t>(c) * steps + k) * 2;

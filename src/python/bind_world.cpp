@@ -32,13 +32,14 @@ void stepWorld(World& w, const DArray& cmds) {
   w.step(c);
 }
 
-py::tuple predictClearance(const World& w, int robot, const DArray& cmds) {
+py::tuple predictClearance(const World& w, int robot, const DArray& cmds, double people_radius) {
   if (cmds.ndim() != 3 || cmds.shape(2) != 2 || cmds.shape(0) < 1 || cmds.shape(1) < 1) {
     throw py::value_error("cmds must be a [C, K, 2] array of (v, w) per candidate and step (C, K >= 1)");
   }
   if (robot < 0 || robot >= w.numRobots()) {
     throw py::value_error("robot " + std::to_string(robot) + " out of range [0, " + std::to_string(w.numRobots()) + ")");
   }
+  if (!(people_radius >= 0.0)) throw py::value_error("people_radius must be >= 0 (0: everybody)");
   const int c = static_cast<int>(cmds.shape(0)), k = static_cast<int>(cmds.shape(1));
   auto clear = matrix<double>(c, k);
   py::array_t<double> poses({static_cast<py::ssize_t>(c), static_cast<py::ssize_t>(k), py::ssize_t{3}});
@@ -47,7 +48,7 @@ py::tuple predictClearance(const World& w, int robot, const DArray& cmds) {
   double* out_p = poses.mutable_data();
   {
     py::gil_scoped_release release;
-    rl2::predictClearance(w, robot, in, c, k, out_c, out_p);
+    rl2::predictClearance(w, robot, in, c, k, out_c, out_p, people_radius);
   }
   return py::make_tuple(clear, poses);
 }
@@ -150,11 +151,11 @@ void bindWorld(py::module_& m) {
              valueErrors([&] { w.resetRobot(i, rl2::Pose2D{p[0], p[1], p[2]}); });
            },
            py::arg("robot"), py::arg("pose"))
-      .def("predict_clearance", &predictClearance, py::arg("robot"), py::arg("cmds"),
+      .def("predict_clearance", &predictClearance, py::arg("robot"), py::arg("cmds"), py::arg("people_radius") = 0.0,
            "What-if rollouts (privileged; rl2/world_prediction.h): cmds [C, K, 2] (v, w) per candidate and "
            "step, each rolled on its own copy of the crowd, which reacts to the robot; returns (clearance [C, K]: "
-           "least gap [m] to people and the map after each step, <= 0 is contact; poses [C, K, 3]). The World "
-           "is not changed.")
+           "least gap [m] to people and the map in each step, <= 0 is contact; poses [C, K, 3]). people_radius > 0: "
+           "only the people that close to the robot take part (faster). The World is not changed.")
       .def("hits_wall", &World::hitsWall, py::arg("x"), py::arg("y"), py::arg("radius"))
       .def_property_readonly("num_robots", &World::numRobots)
       .def_property_readonly("time", &World::time)

@@ -346,9 +346,9 @@ def dwa_settings() -> "_core.DwaSettings":
 
 
 def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], object]]:
-    from rl2.oracle_planner import OraclePlanner
-    out: Dict[str, Callable[[], object]] = {"dwa": lambda: DwaLocalPlanner(dwa_settings()),
-                                            "oracle": OraclePlanner}
+    from rl2.oracle_planner import TEACHERS
+    # oracle, oracle-world: privileged references (the latter with the World's crowd model in the loop)
+    out: Dict[str, Callable[[], object]] = {"dwa": lambda: DwaLocalPlanner(dwa_settings()), **TEACHERS}
     if model_path:
         import torch
         from rl2.policy import load

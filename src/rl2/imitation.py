@@ -1,7 +1,8 @@
 """Fine-tunes the RL actor by imitation (DAgger, Ross et al. 2011) of a privileged teacher.
 
-The teacher is rl2.oracle_planner.OraclePlanner: it reads the people's true positions and
-velocities, which the actor has to infer from its three scans. Each iteration plays
+The teacher is a privileged rl2.oracle_planner.OraclePlanner (`teacher`): it reads the
+people's true positions and velocities, which the actor has to infer from its three scans,
+and with oracle-world also rolls the World's own crowd model forward for each command. Each iteration plays
 `episodes` evaluation-style episodes (rl2.evaluation.run_episode: one robot, the navigator's
 sub-goals, ground-truth localization) on training seeds, executes the teacher's command
 with probability beta (halved every iteration) and the student's otherwise, and records
@@ -51,6 +52,9 @@ class ImitationConfig:
     """Episodes per iteration, over the task mix in turn."""
     tasks: str = "corridor+corridor+open_crossing+airport+supermarket"
     """'+'-joined task mix (rl2.evaluation task names; repeat one to weight it)."""
+    teacher: str = "oracle"
+    """The privileged teacher (rl2.oracle_planner.TEACHERS): oracle (people at constant velocity,
+    0.5 s) or oracle-world (the World's own crowd model in the loop, 1 s; slower to label)."""
     self_taught: str = "supermarket"
     """'+'-joined tasks labelled by the starting actor's own command instead of the oracle."""
     pedestrians: str = "100"
@@ -78,6 +82,9 @@ class ImitationConfig:
 
     def validate(self) -> None:
         from rl2.evaluation import default_tasks
+        from rl2.oracle_planner import TEACHERS
+        if self.teacher not in TEACHERS:
+            raise ValueError(f"unknown teacher {self.teacher!r} (known: {', '.join(sorted(TEACHERS))})")
         known = {t.name for t in default_tasks()}
         for name in self.task_list() + self.self_taught_list():
             if name not in known:
@@ -178,14 +185,15 @@ def _init_worker(init_path: str) -> None:
 
 
 def _episode(job):
-    """(task name, pedestrians, max_time, seed, student weights path, beta, self_taught) -> (outcome, arrays)."""
+    """(task name, pedestrians, max_time, seed, student weights path, beta, self_taught, teacher)
+    -> (outcome, arrays)."""
     from rl2.evaluation import Task, run_episode
-    from rl2.oracle_planner import OraclePlanner
+    from rl2.oracle_planner import TEACHERS
     from rl2.policy import load
     from rl2.rl_planner import RlPolicy
-    name, peds, max_time, seed, student_path, beta, self_taught = job
+    name, peds, max_time, seed, student_path, beta, self_taught, teacher_name = job
     student = RlPolicy(load(student_path))
-    teacher = RlPolicy(_worker["reference"], final_approach=False) if self_taught else OraclePlanner()
+    teacher = RlPolicy(_worker["reference"], final_approach=False) if self_taught else TEACHERS[teacher_name]()
     col = Collector(student, teacher, beta, np.random.default_rng(seed))
     task = Task(name, 50 if name == "open_crossing" else peds, max_time)
     r = run_episode(task, seed, "dagger", lambda: col)
@@ -272,7 +280,7 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
             beta = cfg.beta * 0.5 ** it
             jobs = [(tasks[k % len(tasks)], counts[(k // len(tasks)) % len(counts)], cfg.max_time,
                      base + it * cfg.episodes + k, student_path,
-                     beta, tasks[k % len(tasks)] in self_taught) for k in range(cfg.episodes)]
+                     beta, tasks[k % len(tasks)] in self_taught, cfg.teacher) for k in range(cfg.episodes)]
             results = pool.map(_episode, jobs, chunksize=1)
             episodes += len(results)
             new = _concat([r[2] for r in results])

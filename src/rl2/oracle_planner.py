@@ -44,6 +44,7 @@ class OracleSettings:
     predict: bool = True          # roll people forward at their velocities (False: as standing)
     world_model: bool = False     # roll each candidate on a copy of the World's crowd, which reacts to
                                   # the robot (World.predict_clearance; step must be the World's dt)
+    people_radius: float = 6.0    # [m] world_model: only people this close take part (0: everybody)
 
 
 class OraclePlanner:
@@ -118,7 +119,7 @@ class OraclePlanner:
         if abs(s.step - self.world.settings.dt) > 1e-9:
             raise ValueError(f"world_model needs step == the World's dt ({self.world.settings.dt} s), got {s.step}")
         seq = np.repeat(np.asarray(cmds, dtype=float)[:, None, :], k, axis=1)
-        clear, poses = self.world.predict_clearance(0, seq)
+        clear, poses = self.world.predict_clearance(0, seq, s.people_radius)
         hit = clear <= 0.0
         first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)
         x, y = float(obs.pose[0]), float(obs.pose[1])
@@ -127,3 +128,12 @@ class OraclePlanner:
         least = clear.min(axis=1)
         score = progress + s.clearance_weight * np.minimum(least, s.margin)
         return np.where(first_hit >= k, score, -1e3 + first_hit), least
+
+
+def world_model_oracle() -> OraclePlanner:
+    """The oracle with the World's crowd model in the loop, as evaluated and as a DAgger
+    teacher: 1 s ahead, 5 x 7 commands, the people within 6 m."""
+    return OraclePlanner(OracleSettings(horizon=1.0, v_samples=5, w_samples=7, people_radius=6.0, world_model=True))
+
+
+TEACHERS = {"oracle": OraclePlanner, "oracle-world": world_model_oracle}
