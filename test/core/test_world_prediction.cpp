@@ -145,3 +145,27 @@ TEST(WorldPrediction, RejectsBadArguments) {
   EXPECT_THROW(predictClearance(*world, 0, c.data(), 0, 2, clear.data(), nullptr), std::invalid_argument);
   EXPECT_THROW(predictClearance(*world, 0, c.data(), 1, 0, clear.data(), nullptr), std::invalid_argument);
 }
+
+TEST(WorldPrediction, PeopleRadiusKeepsTheNearCrowdsAnswer) {
+  auto world = makeWorld(5);
+  const double cmd[2] = {0.7, 0.0};
+  for (int k = 0; k < 25; ++k) world->step(cmd);
+  const int steps = 10, n = 2;
+  std::vector<double> c = sequence(steps, 0.9, 0.3, 0.6, -0.3);
+  const std::vector<double> c2 = sequence(steps, 0.2, -0.8, 0.8, 0.0);
+  c.insert(c.end(), c2.begin(), c2.end());
+  std::vector<double> all(n * steps), near(n * steps), tiny(n * steps);
+  predictClearance(*world, 0, c.data(), n, steps, all.data(), nullptr);
+  // within 1 s nobody beyond 8 m can reach the robot or anyone near it (speeds <= 2 m/s, cutoff 2 m)
+  predictClearance(*world, 0, c.data(), n, steps, near.data(), nullptr, 8.0);
+  for (int i = 0; i < n * steps; ++i) EXPECT_NEAR(near[i], all[i], 1e-9) << i;
+  // with nobody taking part only the walls are left: never closer than with the people
+  predictClearance(*world, 0, c.data(), n, steps, tiny.data(), nullptr, 1e-6);
+  int closer = 0;
+  for (int i = 0; i < n * steps; ++i) {
+    EXPECT_GE(tiny[i], all[i] - 1e-12) << i;
+    closer += all[i] < tiny[i] - 1e-6;
+  }
+  EXPECT_GT(closer, 0) << "nobody came near: the comparison above tested only the walls";
+  EXPECT_THROW(predictClearance(*world, 0, c.data(), n, steps, all.data(), nullptr, -1.0), std::invalid_argument);
+}
