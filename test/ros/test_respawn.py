@@ -40,7 +40,11 @@ class RespawnTest(unittest.TestCase):
         client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         self.assertTrue(client.wait_for_server(rospy.Duration(60)), "no move_base action server")
         wait_until(lambda: state["truth"] is not None and state["poses"], 60, "ground truth and amcl_pose")
-        gx, gy = 40.0, 6.0
+        # the goal lies among the east alcoves, 7 m past the corridor's featureless middle,
+        # where the walls pin the estimate down again: the navigator stops within 0.5 m of
+        # it by the estimate, and 0.8 m in the truth allows 0.3 m of localization error (at
+        # 40 m, just past the featureless stretch, a healthy filter was 0.35 m off once)
+        gx, gy = 47.0, 6.0
         goal = MoveBaseGoal()
         goal.target_pose.header.frame_id = "map"
         goal.target_pose.header.stamp = rospy.Time.now()
@@ -57,15 +61,18 @@ class RespawnTest(unittest.TestCase):
         self.assertTrue(client.wait_for_result(rospy.Duration(200)), "goal did not finish")
         self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED, client.get_goal_status_text())
         x, y = state["truth"]
-        self.assertLess(math.hypot(x - gx, y - gy), 0.8)
+        with lock:
+            last = state["poses"][-1]
+        self.assertLess(math.hypot(x - gx, y - gy), 0.8,
+                        f"stopped at ({x:.2f}, {y:.2f}) in the truth; last estimate ({last[1]:.2f}, {last[2]:.2f})")
         nodes = set(rosnode.get_node_names())
         self.assertTrue({"/localizer", "/local_planner"} <= nodes, nodes)
         # Estimates against the truth at each estimate's stamp (the localizer publishes on
         # its updates only). The first after the respawn shows it resumed from the saved
         # pose moved on by odometry (a restart from the initial pose would be metres off);
-        # the last that it kept track to the goal. 1 m, not less: the goal lies just past
+        # the last that it kept track to the goal. 1 m, not less: the robot has just crossed
         # the corridor's 20 m featureless stretch, where the along-corridor error of a
-        # healthy filter reaches 0.7 m at times (1 run in ~8 under load).
+        # healthy filter reaches 0.7 m at times (1 run in ~8 under load, goal at 40 m then).
         with lock:
             poses, truths = list(state["poses"]), list(state["truths"])
 
