@@ -134,15 +134,17 @@ const NavigationField& Crowd::field(int flow, int waypoint) const { return *fiel
 
 bool Crowd::spotIsFree(double x, double y, double r, const Agent* keep_clear, size_t n_keep, double clear_gap,
                        size_t skip) const {
+  // Cheapest tests first (the answer is the same in any order): a respawn region next to a
+  // parked robot fails every attempt on the robot test, before the O(N) pedestrian loop.
   if (df_->at(x, y) < r + 0.05) return false;
-  for (size_t j = 0; j < peds_.size(); ++j) {
-    if (j == skip) continue;
-    const double dx = peds_[j].x - x, dy = peds_[j].y - y, rr = peds_[j].radius + r + 0.05;
-    if (dx * dx + dy * dy < rr * rr) return false;
-  }
   for (size_t k = 0; k < n_keep; ++k) {
     const Agent& a = keep_clear[k];
     const double dx = a.x - x, dy = a.y - y, rr = a.radius + r + clear_gap;
+    if (dx * dx + dy * dy < rr * rr) return false;
+  }
+  for (size_t j = 0; j < peds_.size(); ++j) {
+    if (j == skip) continue;
+    const double dx = peds_[j].x - x, dy = peds_[j].y - y, rr = peds_[j].radius + r + 0.05;
     if (dx * dx + dy * dy < rr * rr) return false;
   }
   return true;
