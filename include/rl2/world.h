@@ -74,8 +74,10 @@ class World {
   long rejectedCommands() const { return rejected_; }
   long clampedCommands() const { return clamped_; }
 
-  /// True if a disc of radius r at (x, y) overlaps a wall (or leaves the map).
+  /// True if a disc of radius r at (x, y) overlaps a wall (or leaves the map): wallGap < 0.
   bool hitsWall(double x, double y, double r) const;
+  /// [m] Gap between a disc of radius r at (x, y) and the nearest wall (< 0: overlap).
+  double wallGap(double x, double y, double r) const;
   size_t memoryBytes() const;
 
  private:

@@ -48,9 +48,9 @@ World::World(std::shared_ptr<const OccupancyGrid> grid, const WorldSettings& set
   scanAll();
 }
 
-bool World::hitsWall(double x, double y, double r) const {
-  return df_.at(x, y) - 0.5 * grid_->resolution() < r;
-}
+double World::wallGap(double x, double y, double r) const { return df_.at(x, y) - 0.5 * grid_->resolution() - r; }
+
+bool World::hitsWall(double x, double y, double r) const { return wallGap(x, y, r) < 0.0; }
 
 bool World::robotHitsSomething(int i, const Pose2D& p, Collision* c) const {
   const double r = settings_.robot.radius;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,7 +11,7 @@ namespace {
 
 /// Least gap between the robot disc at (x, y) and the static map or any person.
 double leastGap(const World& world, const Crowd& crowd, double x, double y, double r) {
-  double gap = world.distanceField().at(x, y) - 0.5 * world.grid().resolution() - r;
+  double gap = world.wallGap(x, y, r);
   for (const Pedestrian& q : crowd.pedestrians()) {
     const double d = std::hypot(q.x - x, q.y - y) - q.radius - r;
     gap = std::min(gap, d);
@@ -49,21 +48,22 @@ void predictClearance(const World& world, int robot, const double* cmds, int n_c
   for (int c = 0; c < n_candidates; ++c) {
     Crowd crowd = base;
     RobotState st = world.robot(robot);
+    double here = leastGap(world, crowd, st.pose.x, st.pose.y, r);  // gap where the robot stands now
     for (int k = 0; k < steps; ++k) {
       const double* cmd = cmds + (static_cast<size_t>(c) * steps + k) * 2;
       const DriveCommand dc = sanitizeCommand(s.robot, cmd[0], cmd[1]);
       accelerate(s.robot, dc.v, dc.w, dt, &st);
       Pose2D next = integrateArc(st.pose, st.v, st.w, dt);
-      const double before = leastGap(world, crowd, st.pose.x, st.pose.y, r);
       double gap = leastGap(world, crowd, next.x, next.y, r);
-      if (gap <= 0.0 && gap < before) {  // into contact, deeper: reported; the translation is refused,
-        st.v = 0.0;                       // the turn kept
+      if (gap <= 0.0 && gap < here) {  // into contact, deeper: reported; the translation is refused,
+        st.v = 0.0;                     // the turn kept
         next = Pose2D{st.pose.x, st.pose.y, next.yaw};
       }
       st.pose = next;
       agents[robot] = Agent{st.pose.x, st.pose.y, st.v * std::cos(st.pose.yaw), st.v * std::sin(st.pose.yaw), r};
       crowd.step(dt, agents.data(), static_cast<int>(agents.size()));
-      gap = std::min(gap, leastGap(world, crowd, st.pose.x, st.pose.y, r));  // people walking into it
+      here = leastGap(world, crowd, st.pose.x, st.pose.y, r);  // people walking into it; next step's start
+      gap = std::min(gap, here);
       clearance[static_cast<size_t>(c) * steps + k] = gap;
       if (poses != nullptr) {
         double* p = poses + (static_cast<size_t>(c) * steps + k) * 3;
