@@ -81,10 +81,24 @@ class OraclePlanner:
         if self.world is None:
             raise RuntimeError("OraclePlanner needs attach_world(world) before compute()")
         s = self.s
-        x, y, th = obs.pose
+        x, y = float(obs.pose[0]), float(obs.pose[1])
         k = max(1, int(round(s.horizon / s.step)))
-        if s.world_model:
-            return self._evaluate_world(obs, subgoal, cmds, k)
+        # clearance [C, K] along each rollout and where each ends ([C] x, y)
+        clear, ex, ey = self._rollout_world(cmds, k) if s.world_model else self._rollout_constant(obs, cmds, k)
+        hit = clear <= 0.0                                      # [C, K]
+        first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)  # steps until the first contact
+        gx, gy = subgoal
+        d0 = math.hypot(gx - x, gy - y)
+        progress = d0 - np.hypot(gx - ex, gy - ey)
+        least = clear.min(axis=1)
+        score = progress + s.clearance_weight * np.minimum(least, s.margin)
+        # safe candidates first; among unsafe ones, the latest contact
+        return np.where(first_hit >= k, score, -1e3 + first_hit), least
+
+    def _rollout_constant(self, obs, cmds: np.ndarray, k: int):
+        """Constant (v, w) arcs, the people at constant velocity (or standing, predict=False)."""
+        s = self.s
+        x, y, th = obs.pose
         t = s.step * np.arange(1, k + 1)                       # [K]
         v, w = cmds[:, :1], cmds[:, 1:]                        # [C, 1]
         ang = th + w * t                                       # [C, K]
@@ -102,32 +116,17 @@ class OraclePlanner:
             py = p[:, 1][None, None, :] + vel[:, 1][None, None, :] * t[None, :, None]
             d = np.hypot(rx[:, :, None] - px, ry[:, :, None] - py) - p[:, 4][None, None, :] - self.radius
             clear = np.minimum(clear, d.min(axis=2))
-        hit = clear <= 0.0                                      # [C, K]
-        first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)  # steps until the first contact
-        gx, gy = subgoal
-        d0 = math.hypot(gx - x, gy - y)
-        progress = d0 - np.hypot(gx - rx[:, -1], gy - ry[:, -1])
-        least = clear.min(axis=1)
-        score = progress + s.clearance_weight * np.minimum(least, s.margin)
-        # safe candidates first; among unsafe ones, the latest contact
-        return np.where(first_hit >= k, score, -1e3 + first_hit), least
+        return clear, rx[:, -1], ry[:, -1]
 
-    def _evaluate_world(self, obs, subgoal, cmds: np.ndarray, k: int):
-        """evaluate() with the World's own crowd model in the loop: the robot's true state,
-        its acceleration limits, and people who react to it step by step."""
+    def _rollout_world(self, cmds: np.ndarray, k: int):
+        """The World's own crowd model in the loop: the robot's true state, its acceleration
+        limits, and people who react to it step by step."""
         s = self.s
         if abs(s.step - self.world.settings.dt) > 1e-9:
             raise ValueError(f"world_model needs step == the World's dt ({self.world.settings.dt} s), got {s.step}")
         seq = np.repeat(np.asarray(cmds, dtype=float)[:, None, :], k, axis=1)
         clear, poses = self.world.predict_clearance(0, seq, s.people_radius)
-        hit = clear <= 0.0
-        first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)
-        x, y = float(obs.pose[0]), float(obs.pose[1])
-        gx, gy = subgoal
-        progress = math.hypot(gx - x, gy - y) - np.hypot(gx - poses[:, -1, 0], gy - poses[:, -1, 1])
-        least = clear.min(axis=1)
-        score = progress + s.clearance_weight * np.minimum(least, s.margin)
-        return np.where(first_hit >= k, score, -1e3 + first_hit), least
+        return clear, poses[:, -1, 0], poses[:, -1, 1]
 
 
 def world_model_oracle() -> OraclePlanner:

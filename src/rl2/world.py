@@ -72,13 +72,14 @@ class World:
     def reset_robot(self, i: int, pose: Sequence[float]) -> None:
         self._w.reset_robot(i, np.asarray(pose, dtype=float))
 
-    def predict_clearance(self, robot: int, cmds: np.ndarray):
+    def predict_clearance(self, robot: int, cmds: np.ndarray, people_radius: float = 0.0):
         """What-if rollouts, privileged (the simulator's own crowd model; for reference
         planners and analysis): cmds [C, K, 2] (v, w) per candidate and step, each rolled on
-        its own copy of the crowd, which reacts to the robot. Returns (clearance [C, K], the
-        least gap [m] to people and the map in each step, <= 0 is contact; poses [C, K, 3]).
-        The world is not changed."""
-        return self._w.predict_clearance(robot, np.asarray(cmds, dtype=float))
+        its own copy of the crowd, which reacts to the robot; people_radius > 0: only the
+        people that close [m] take part (faster). Returns (clearance [C, K], the least gap [m]
+        to people and the map in each step, <= 0 is contact; poses [C, K, 3]). The world is
+        not changed."""
+        return self._w.predict_clearance(robot, np.asarray(cmds, dtype=float), people_radius)
 
     # --- state ------------------------------------------------------------------------
     @property

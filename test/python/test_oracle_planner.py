@@ -92,7 +92,7 @@ def test_world_model_scores_candidates_by_the_worlds_own_rollout():
     world.reset_robot(0, np.array([start[0] - x0 + 0.6, start[1], math.pi]))
     x, y, th = world.true_poses[0]
     assert world.distance_field.at(np.array([[x, y]]))[0] == pytest.approx(0.6, abs=0.06)
-    p = _attached(OracleSettings(horizon=1.0, world_model=True), world)
+    p = planner(world, horizon=1.0, world_model=True)
     obs = Observation(pose=(x, y, th), velocity=(0.0, 0.0), scan=np.full(360, np.inf))
     cmds = np.array([[1.0, 0.0], [0.2, 1.0], [0.0, 0.0]])
     score, clear = p.evaluate(obs, (x - 5.0, y), cmds)
@@ -103,13 +103,7 @@ def test_world_model_scores_candidates_by_the_worlds_own_rollout():
     seq = np.repeat(cmds[:, None, :], 10, axis=1)
     np.testing.assert_allclose(clear, world.predict_clearance(0, seq)[0].min(axis=1))
     with pytest.raises(ValueError, match="dt"):
-        _attached(OracleSettings(world_model=True, step=0.05), world).evaluate(obs, (x - 5.0, y), cmds)
-
-
-def _attached(settings, world):
-    p = OraclePlanner(settings)
-    p.attach_world(world)
-    return p
+        planner(world, world_model=True, step=0.05).evaluate(obs, (x - 5.0, y), cmds)
 
 
 def test_world_model_oracle_crosses_the_open_area():
