@@ -206,11 +206,14 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                     m = loc.pf.mean
                     trace.append((t, *odom[:3], m[0], m[1], m[2], cov[0, 0], cov[1, 1], loc.pf.match_score,
                                   truth[0], truth[1]))
-                if switcher.update(t, tuple(odom), tuple(loc.pf.mean), cov[0, 0], cov[1, 1], loc.pf.match_score):
-                    if switcher.mode == ModeSwitcher.RECOVERY:
-                        recoveries += 1
-                        if recovery != "none" and switcher.restart_pose is not None:
-                            loc.restart(switcher.restart_pose, odom, 0.5, 0.3)
+                changed = switcher.update(t, tuple(odom), tuple(loc.pf.mean), cov[0, 0], cov[1, 1],
+                                          loc.pf.match_score)
+            else:  # no update this cycle: the last estimate stands, its enter hold runs on the clock
+                changed = switcher.tick(t, tuple(odom))
+            if changed and switcher.mode == ModeSwitcher.RECOVERY:
+                recoveries += 1
+                if recovery != "none" and switcher.restart_pose is not None:
+                    loc.restart(switcher.restart_pose, odom, 0.5, 0.3)
             pose = loc.pose(odom)
             err = math.hypot(pose[0] - truth[0], pose[1] - truth[1])
             if lost.update(t, err > lost_distance):

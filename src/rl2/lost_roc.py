@@ -64,16 +64,23 @@ def lost_time(trace: np.ndarray, distance: float = 3.0, duration: float = 10.0) 
     return None
 
 
-def alarms(trace: np.ndarray, settings: SwitcherSettings) -> List[float]:
-    """The times a ModeSwitcher with these settings enters recovery on this trace."""
+def alarms(trace: np.ndarray, settings: SwitcherSettings, tick: float = 0.1) -> List[float]:
+    """The times a ModeSwitcher with these settings enters recovery on this trace (its rows are
+    localizer updates; between them it is ticked every `tick` seconds, the control period)."""
     sw = ModeSwitcher(replace(settings))
     if len(trace):  # the localizer started at the truth, a trusted fix (the trace has no true yaw: the estimate's)
         r = trace[0]
         sw.trust((r[10], r[11], r[6]), (r[1], r[2], r[3]))
     out = []
+    prev = None
     for r in trace:
+        if prev is not None:  # between updates the switcher is ticked on the clock, as in run_episode
+            for tt in np.arange(prev[0] + tick, r[0] - 1e-9, tick):
+                if sw.tick(float(tt), (prev[1], prev[2], prev[3])):
+                    out.append(float(tt))
         if sw.update(r[0], (r[1], r[2], r[3]), (r[4], r[5], r[6]), r[7], r[8], r[9]) and sw.mode == sw.RECOVERY:
             out.append(float(r[0]))
+        prev = r
     return out
 
 

@@ -8,7 +8,8 @@ match score):
 - covariance [m²]: the trace of the localizer's x/y covariance (σx² + σy²).
 
 Enter recovery when deviation > eta or covariance > eta_c has held for `enter_hold`
-seconds; on entering because of the deviation, the localizer should restart from
+seconds, judged on the clock: tick(t) between updates lets the last estimate's condition
+run out its hold while the filter is not updating (a frozen robot's filter does not); on entering because of the deviation, the localizer should restart from
 `restart_pose` (the odometry prediction from the last trusted fix; None when only the
 covariance test fired: an uncertain filter that has not jumped is left to converge, since a
 restart from drifting odometry along a featureless corridor put it confidently in the wrong
@@ -80,6 +81,7 @@ class ModeSwitcher:
         self.covariance = 0.0
         self._enter_since: Optional[float] = None
         self._leave_since: Optional[float] = None
+        self._pending = None  # (reason, odometry prediction, localizer pose, jumped) of the update that began the enter hold
 
     def trust(self, pose: Pose, odom: Pose) -> None:
         """An externally given fix (initial pose, a user's pose estimate) at odometry pose
@@ -88,6 +90,7 @@ class ModeSwitcher:
         if len(pose) != 3 or len(odom) != 3 or not all(math.isfinite(v) for v in vals):
             raise ValueError(f"mode switcher: trusted fix needs finite (x, y, yaw) poses, got {pose}, {odom}")
         self.anchor = (tuple(pose), tuple(odom))
+        self._enter_since = self._pending = None  # a hold judged against the old anchor is void
 
     def predicted(self, odom: Pose) -> Optional[Pose]:
         """The pose odometry predicts from the last trusted fix (None before the first)."""
@@ -113,14 +116,11 @@ class ModeSwitcher:
                 why.append(f"covariance {self.covariance:.3f} m^2 (> {s.eta_c})")
             if why:
                 self._enter_since = t if self._enter_since is None else self._enter_since
+                self._pending = ("; ".join(why), pred, pose, self.deviation > s.eta)
                 if t - self._enter_since >= s.enter_hold - 1e-9:
-                    self.mode, self.reason = self.RECOVERY, "; ".join(why)
-                    jumped = self.deviation > s.eta
-                    self.restart_pose = (pred if pred is not None else pose) if jumped else None
-                    self._enter_since = self._leave_since = None
-                    return True
+                    return self._enter(pred)
             else:
-                self._enter_since = None
+                self._enter_since = self._pending = None
                 if self.covariance < s.eta_rc and match >= s.min_match:
                     self.anchor = (pose, odom)
             return False
@@ -137,3 +137,26 @@ class ModeSwitcher:
         else:
             self._leave_since = None
         return False
+
+    def tick(self, t: float, odom: Optional[Pose] = None) -> bool:
+        """Judges the enter hold on the clock between localizer updates: the last update's
+        estimate stands until the next one, so when its enter condition has held for
+        enter_hold seconds by time t the switcher enters recovery now, even if the filter has
+        not updated since (it updates on motion only, and a robot that froze right after a
+        jump never moves to trigger one). `odom` (now) refreshes the restart pose's odometry
+        prediction. Leaving recovery still needs updates. Returns True when the mode changed."""
+        if not math.isfinite(t) or (odom is not None and (len(odom) != 3 or not all(math.isfinite(v) for v in odom))):
+            raise ValueError(f"mode switcher: non-finite tick input t={t!r}, odom={odom!r}")
+        if self.mode != self.NORMAL or self._enter_since is None or self._pending is None:
+            return False
+        if t - self._enter_since < self.s.enter_hold - 1e-9:
+            return False
+        pred = self.predicted(odom) if odom is not None else self._pending[1]
+        return self._enter(pred)
+
+    def _enter(self, pred: Optional[Pose]) -> bool:
+        reason, _, pose, jumped = self._pending
+        self.mode, self.reason = self.RECOVERY, reason
+        self.restart_pose = (pred if pred is not None else pose) if jumped else None
+        self._enter_since = self._leave_since = self._pending = None
+        return True

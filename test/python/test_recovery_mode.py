@@ -157,3 +157,39 @@ def test_trusted_start_pose_catches_a_jump_before_any_trusted_update():
     np.testing.assert_allclose(sw.restart_pose[:2], good(3.0)[:2], atol=1e-9)
     with pytest.raises(ValueError, match="trusted fix"):
         sw.trust((math.inf, 0.0, 0.0), odom(0.0))
+
+
+def test_enter_hold_runs_on_the_clock_when_the_filter_stops_updating():
+    # the airport misses of the ROC: the filter jumps 20 m, then the robot freezes, so the
+    # filter (which updates on motion only) gives no second update to complete the hold
+    odom = lambda t: (0.5 * min(t, 2.0) + 10.0, 5.0, 0.0)  # noqa: E731  (stops at t = 2)
+    sw = ModeSwitcher()
+    sw.trust((0.0, 0.0, 0.0), odom(0.0))
+    assert stream(sw, 0, 2, odom, lambda t: (0.5 * t, 0.0, 0.0), lambda t: 0.01) == []
+    assert sw.update(2.0, odom(2.0), (21.0, 3.0, 0.0), 0.01, 0.01, 0.9) is False  # one update: jumped
+    assert sw.tick(2.3, odom(2.3)) is False and sw.mode == "normal"               # hold not run out
+    assert sw.tick(2.5, odom(2.5)) is True and sw.mode == "recovery"              # no update needed
+    assert "odometry prediction" in sw.reason
+    np.testing.assert_allclose(sw.restart_pose[:2], (1.0, 0.0), atol=1e-9)
+    assert sw.tick(3.0, odom(3.0)) is False                                       # entered once
+    # leaving still needs updates: ticks alone never end recovery
+    assert not any(sw.tick(3.0 + 0.1 * i) for i in range(50)) and sw.mode == "recovery"
+
+
+def test_tick_without_a_pending_condition_or_after_a_new_fix_does_nothing():
+    odom = lambda t: (t, 0.0, 0.0)  # noqa: E731
+    sw = ModeSwitcher()
+    assert sw.tick(100.0) is False  # nothing was ever pending
+    sw.trust(odom(0.0), odom(0.0))
+    assert stream(sw, 0, 1, odom, odom, lambda t: 0.01) == []
+    assert sw.update(1.0, odom(1.0), (1.0, 5.0, 0.0), 0.01, 0.01) is False  # a jump begins the hold
+    sw.trust((1.0, 5.0, 0.0), odom(1.0))  # a user's "2D Pose Estimate" says it is right there
+    assert sw.tick(5.0, odom(1.0)) is False and sw.mode == "normal"
+    # a condition that cleared at the last update is not pending any more
+    sw.update(5.1, odom(1.0), (1.0, 5.0, 0.0), 0.5, 0.5)   # covariance too high
+    sw.update(5.2, odom(1.0), (1.0, 5.0, 0.0), 0.01, 0.01)  # cleared
+    assert sw.tick(9.0, odom(1.0)) is False and sw.mode == "normal"
+    with pytest.raises(ValueError, match="non-finite"):
+        sw.tick(math.nan)
+    with pytest.raises(ValueError, match="non-finite"):
+        sw.tick(1.0, (0.0, math.inf, 0.0))
