@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: the mode switcher enters recovery on a localizer jump (and restarts the
 localizer from the odometry prediction), its thresholds follow dynamic_reconfigure, and
-the recovery selector publishes markers and chooses the point the critic favours."""
+the recovery selector publishes markers and chooses the point the critic favours. The
+switcher's enter hold runs on its clock when the localizer stops updating."""
 
 import math
 import sys
@@ -143,6 +144,17 @@ class RecoveryNodesTest(unittest.TestCase):
         # a jump from there is measured against the given pose, though no update was trusted
         self.feed(1.5, offset=(0.0, 9.0), match=0.2)
         wait_until(lambda: self.mode == "recovery", 5, "recovery after a jump from the given pose")
+
+    def test_6_enter_hold_runs_on_the_clock_when_updates_stop(self):
+        # a robot that freezes right after its filter jumps: one jumped update, then none
+        # (the filter updates on motion only); the hold must still run out on the clock
+        self.feed(2.0)
+        wait_until(lambda: self.mode == "normal", 5, "normal mode")
+        self.feed(1.0)
+        self.feed(0.1, offset=(0.0, 5.0))  # one update, 5 m off; stamps keep their own time base
+        rospy.sleep(0.2)
+        self.assertEqual(self.mode, "normal")  # the 0.5 s hold has not run out
+        wait_until(lambda: self.mode == "recovery", 5, "recovery with no further localizer update")
 
 
 if __name__ == "__main__":
