@@ -51,6 +51,8 @@ add_library(rl2_core
   src/core/odometry.cpp
   src/core/world.cpp
   src/core/world_prediction.cpp
+  src/core/crowd_prediction.cpp
+  src/core/people_tracker.cpp
   src/core/likelihood_field.cpp
   src/core/particle_filter.cpp
   src/core/costmap.cpp
@@ -75,7 +77,8 @@ pybind11_add_module(_core
   src/python/bind_world.cpp
   src/python/bind_localization.cpp
   src/python/bind_navigation.cpp
-  src/python/bind_policy.cpp)
+  src/python/bind_policy.cpp
+  src/python/bind_prediction.cpp)
 target_link_libraries(_core PRIVATE rl2_core)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
@@ -134,6 +137,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_rl_planner.cpp
     test/core/test_static_guard.cpp
     test/core/test_world_prediction.cpp
+    test/core/test_crowd_prediction.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

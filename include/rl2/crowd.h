@@ -74,10 +74,12 @@ struct Pedestrian {
   double vx = 0, vy = 0;  ///< [m/s]
   double radius = 0.25;   ///< [m]
   double v0 = 1.2;        ///< [m/s] preferred speed
-  int flow = 0;           ///< index into the flows
+  int flow = 0;           ///< index into the flows; kNoFlow: walks toward (hx, hy) at v0 (a tracked person)
   int target = 1;         ///< waypoint index it walks toward
   int direction = 1;      ///< +1 forward along the route, -1 backward (ping-pong)
   uint32_t id = 0;        ///< stable identity (respawned pedestrians get a new id)
+  double hx = 0, hy = 0;  ///< flow == kNoFlow: preferred direction (unit vector, or 0: stand)
+  static constexpr int kNoFlow = -1;
 };
 
 /// A moving disc the crowd reacts to (a robot).
@@ -92,6 +94,14 @@ class Crowd {
   /// the reason when a flow is invalid or pedestrians cannot be placed.
   Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
         std::vector<Flow> flows, int count, uint64_t seed, const std::vector<Agent>& keep_clear = {});
+
+  /// People seen by a robot rather than simulated (rl2::CrowdPredictor): no flows; each walks
+  /// on toward its current heading at its current speed (v0 = |v|, hx, hy = v / |v|; a person
+  /// standing still stays), reacting to the others, the walls and the agents with the same
+  /// forces as a simulated crowd. Throws std::invalid_argument on a non-finite position or
+  /// velocity or a radius outside (0, 1] m.
+  Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
+        const std::vector<Pedestrian>& people);
 
   /// A copy is an independent crowd in the same state (same RNG state, so it steps exactly as
   /// the original would given the same agents); it shares the navigation fields and refers to the

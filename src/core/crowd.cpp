@@ -125,6 +125,30 @@ Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettin
   fy_.resize(peds_.size());
 }
 
+Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
+             const std::vector<Pedestrian>& people)
+    : df_(&df), caster_(&caster), settings_(settings), rng_(0) {
+  settings_.validate();
+  cell_ = settings_.cutoff;
+  gw_ = std::max(1, static_cast<int>(std::ceil(df.grid().widthMetres() / cell_)));
+  gh_ = std::max(1, static_cast<int>(std::ceil(df.grid().heightMetres() / cell_)));
+  peds_.reserve(people.size());
+  for (const Pedestrian& q : people) {
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.vx) || !std::isfinite(q.vy))
+      bad("person " + std::to_string(peds_.size()) + ": position and velocity must be finite");
+    if (!(q.radius > 0.0 && q.radius <= 1.0)) bad("person " + std::to_string(peds_.size()) + ": radius must be in (0, 1] m");
+    Pedestrian p = q;
+    p.flow = Pedestrian::kNoFlow;
+    p.v0 = std::hypot(q.vx, q.vy);
+    p.hx = p.v0 > 1e-9 ? q.vx / p.v0 : 0.0;
+    p.hy = p.v0 > 1e-9 ? q.vy / p.v0 : 0.0;
+    p.id = next_id_++;
+    peds_.push_back(p);
+  }
+  fx_.resize(peds_.size());
+  fy_.resize(peds_.size());
+}
+
 namespace {
 /// [m] initial placement keeps this gap to the keep_clear discs (robot start poses)
 constexpr double kPlacementGap = 0.3;
@@ -293,17 +317,22 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
   // Pass 1: desired direction, driving force, robots and walls.
   for (size_t i = 0; i < n; ++i) {
     Pedestrian& p = peds_[i];
-    const NavigationField* nav = &field(p.flow, p.target);
-    if (nav->distance(p.x, p.y) <= s.waypoint_tolerance) {
-      advanceWaypoint(p, agents, n_agents);
-      nav = &field(p.flow, p.target);
-    }
     double ex = 0.0, ey = 0.0;
-    if (!nav->direction(p.x, p.y, &ex, &ey)) {  // off the field (pushed into a corner): head straight
-      const double gx = nav->goalX() - p.x, gy = nav->goalY() - p.y, l = std::sqrt(gx * gx + gy * gy);
-      if (l > 1e-9) {
-        ex = gx / l;
-        ey = gy / l;
+    if (p.flow == Pedestrian::kNoFlow) {  // a tracked person: walks on as it was walking
+      ex = p.hx;
+      ey = p.hy;
+    } else {
+      const NavigationField* nav = &field(p.flow, p.target);
+      if (nav->distance(p.x, p.y) <= s.waypoint_tolerance) {
+        advanceWaypoint(p, agents, n_agents);
+        nav = &field(p.flow, p.target);
+      }
+      if (!nav->direction(p.x, p.y, &ex, &ey)) {  // off the field (pushed into a corner): head straight
+        const double gx = nav->goalX() - p.x, gy = nav->goalY() - p.y, l = std::sqrt(gx * gx + gy * gy);
+        if (l > 1e-9) {
+          ex = gx / l;
+          ey = gy / l;
+        }
       }
     }
     ex_[i] = ex;
@@ -385,7 +414,8 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
     Pedestrian& p = peds_[i];
     p.vx += dt * fx_[i];
     p.vy += dt * fy_[i];
-    const double vmax = s.max_speed_factor * p.v0;
+    // (a tracked person standing still can still be pushed: its cap is from the slowest preference)
+    const double vmax = s.max_speed_factor * std::max(p.v0, s.speed_min);
     const double v2 = p.vx * p.vx + p.vy * p.vy;
     if (v2 > vmax * vmax) {
       const double f = vmax / std::sqrt(v2);

@@ -6,20 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "rl2/crowd_prediction.h"
+
 namespace rl2 {
-namespace {
-
-/// Least gap between the robot disc at (x, y) and the static map or any person.
-double leastGap(const World& world, const Crowd& crowd, double x, double y, double r) {
-  double gap = world.wallGap(x, y, r);
-  for (const Pedestrian& q : crowd.pedestrians()) {
-    const double d = std::hypot(q.x - x, q.y - y) - q.radius - r;
-    gap = std::min(gap, d);
-  }
-  return gap;
-}
-
-}  // namespace
 
 void predictClearance(const World& world, int robot, const double* cmds, int n_candidates, int steps,
                       double* clearance, double* poses, double people_radius) {
@@ -29,11 +18,10 @@ void predictClearance(const World& world, int robot, const double* cmds, int n_c
   if (n_candidates <= 0 || steps <= 0) throw std::invalid_argument("predictClearance: sizes must be positive");
   if (!(people_radius >= 0.0)) throw std::invalid_argument("predictClearance: people_radius must be >= 0");
   const WorldSettings& s = world.settings();
-  const double r = s.robot.radius, dt = s.dt;
   std::vector<Agent> agents(static_cast<size_t>(world.numRobots()));
   for (int j = 0; j < world.numRobots(); ++j) {
     const RobotState& o = world.robot(j);
-    agents[j] = Agent{o.pose.x, o.pose.y, 0.0, 0.0, r};  // the other robots stand still
+    agents[j] = Agent{o.pose.x, o.pose.y, 0.0, 0.0, s.robot.radius};  // the other robots stand still
   }
   Crowd base = world.crowd();
   if (people_radius > 0.0) {  // only the people near the robot take part
@@ -45,34 +33,8 @@ void predictClearance(const World& world, int robot, const double* cmds, int n_c
                               }),
                peds.end());
   }
-  for (int c = 0; c < n_candidates; ++c) {
-    Crowd crowd = base;
-    RobotState st = world.robot(robot);
-    double here = leastGap(world, crowd, st.pose.x, st.pose.y, r);  // gap where the robot stands now
-    for (int k = 0; k < steps; ++k) {
-      const double* cmd = cmds + (static_cast<size_t>(c) * steps + k) * 2;
-      const DriveCommand dc = sanitizeCommand(s.robot, cmd[0], cmd[1]);
-      accelerate(s.robot, dc.v, dc.w, dt, &st);
-      Pose2D next = integrateArc(st.pose, st.v, st.w, dt);
-      double gap = leastGap(world, crowd, next.x, next.y, r);
-      if (gap <= 0.0 && gap < here) {  // into contact, deeper: reported; the translation is refused,
-        st.v = 0.0;                     // the turn kept
-        next = Pose2D{st.pose.x, st.pose.y, next.yaw};
-      }
-      st.pose = next;
-      agents[robot] = Agent{st.pose.x, st.pose.y, st.v * std::cos(st.pose.yaw), st.v * std::sin(st.pose.yaw), r};
-      crowd.step(dt, agents.data(), static_cast<int>(agents.size()));
-      here = leastGap(world, crowd, st.pose.x, st.pose.y, r);  // people walking into it; next step's start
-      gap = std::min(gap, here);
-      clearance[static_cast<size_t>(c) * steps + k] = gap;
-      if (poses != nullptr) {
-        double* p = poses + (static_cast<size_t>(c) * steps + k) * 3;
-        p[0] = st.pose.x;
-        p[1] = st.pose.y;
-        p[2] = st.pose.yaw;
-      }
-    }
-  }
+  rolloutClearance(base, world.distanceField(), s.robot, s.dt, world.robot(robot), std::move(agents), robot, cmds,
+                   n_candidates, steps, clearance, poses);
 }
 
 }  // namespace rl2

@@ -16,6 +16,7 @@ void bindWorld(py::module_& m);
 void bindLocalization(py::module_& m);
 void bindNavigation(py::module_& m);
 void bindPolicy(py::module_& m);
+void bindPrediction(py::module_& m);
 
 /// A contiguous 1-D array of n elements. (pybind11 2.10's array_t<T>(n) constructor
 /// yields zero strides here, so every element would alias the first: do not use it.)

@@ -9,4 +9,5 @@ PYBIND11_MODULE(_core, m) {
   bindLocalization(m);
   bindNavigation(m);
   bindPolicy(m);
+  bindPrediction(m);
 }

@@ -1,0 +1,61 @@
+/// @file crowd_prediction.h
+/// @brief What-if rollouts of one robot among people who react to it: the least gap to people
+/// and walls under candidate command sequences, each on its own copy of a social-force crowd.
+///
+/// `rolloutClearance` is the loop both users share: World::predictClearance (world_prediction.h,
+/// privileged: the simulator's own crowd) and CrowdPredictor (what a robot can do: the people
+/// it tracked with its lidar, rl2::PeopleTracker, each walking on as it was walking).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "rl2/crowd.h"
+#include "rl2/diff_drive.h"
+#include "rl2/distance_field.h"
+#include "rl2/occupancy_grid.h"
+#include "rl2/ray_caster.h"
+
+namespace rl2 {
+
+/// Rolls `n_candidates` command sequences of `steps` steps of `dt` each from robot state
+/// `start`, each on its own copy of `base`. The robot moves through `robot`'s kinematics
+/// (sanitized commands, acceleration limits, no slip); a move that deepens the least gap below
+/// zero is refused (its turn kept), as World::step refuses a move into contact. `agents` are
+/// the agents the crowd reacts to, agents[self] is this robot (overwritten each step), the
+/// others stand still. Walls: the gap is df.at(x, y) - resolution / 2 - radius (World::wallGap).
+///   cmds:      [n_candidates, steps, 2] (v [m/s], w [rad/s]) per step
+///   clearance: out [n_candidates, steps] the least gap [m] to any person or wall in each step,
+///              after the robot's move (the attempted one, when refused) and after the people's
+///   poses:     out [n_candidates, steps, 3] (may be null)
+void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriveSettings& robot, double dt,
+                      const RobotState& start, std::vector<Agent> agents, int self, const double* cmds,
+                      int n_candidates, int steps, double* clearance, double* poses);
+
+/// Predicts for a robot that sees people but not their plans: the static map, the crowd model
+/// assumed for them (the simulator's CrowdSettings by default) and the robot's kinematics.
+class CrowdPredictor {
+ public:
+  /// Throws std::invalid_argument for invalid settings or dt <= 0.
+  CrowdPredictor(std::shared_ptr<const OccupancyGrid> grid, const CrowdSettings& crowd,
+                 const DiffDriveSettings& robot, double dt);
+
+  /// people: x, y, vx, vy, radius each (map frame; Pedestrian fields, others ignored); see
+  /// rolloutClearance for cmds / clearance / poses. Throws std::invalid_argument on bad people,
+  /// a non-finite robot state or non-positive sizes.
+  void predict(const RobotState& robot, const std::vector<Pedestrian>& people, const double* cmds, int n_candidates,
+               int steps, double* clearance, double* poses = nullptr) const;
+
+  double dt() const { return dt_; }
+  const DistanceField& distanceField() const { return df_; }
+
+ private:
+  std::shared_ptr<const OccupancyGrid> grid_;
+  DistanceField df_;
+  RayCaster caster_;
+  CrowdSettings crowd_;
+  DiffDriveSettings robot_;
+  double dt_;
+};
+
+}  // namespace rl2

@@ -1,0 +1,83 @@
+#include "rl2/crowd_prediction.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace rl2 {
+namespace {
+
+/// Least gap between the robot disc at (x, y) and the static map or any person.
+double leastGap(const DistanceField& df, const Crowd& crowd, double x, double y, double r) {
+  double gap = df.at(x, y) - 0.5 * df.resolution() - r;
+  for (const Pedestrian& q : crowd.pedestrians()) {
+    const double d = std::hypot(q.x - x, q.y - y) - q.radius - r;
+    gap = std::min(gap, d);
+  }
+  return gap;
+}
+
+}  // namespace
+
+void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriveSettings& robot, double dt,
+                      const RobotState& start, std::vector<Agent> agents, int self, const double* cmds,
+                      int n_candidates, int steps, double* clearance, double* poses) {
+  if (n_candidates <= 0 || steps <= 0) throw std::invalid_argument("rolloutClearance: sizes must be positive");
+  if (self < 0 || self >= static_cast<int>(agents.size()))
+    throw std::invalid_argument("rolloutClearance: agent " + std::to_string(self) + " out of range");
+  const double r = robot.radius;
+  for (int c = 0; c < n_candidates; ++c) {
+    Crowd crowd = base;
+    RobotState st = start;
+    double here = leastGap(df, crowd, st.pose.x, st.pose.y, r);  // gap where the robot stands now
+    for (int k = 0; k < steps; ++k) {
+      const double* cmd = cmds + (static_cast<size_t>(c) * steps + k) * 2;
+      const DriveCommand dc = sanitizeCommand(robot, cmd[0], cmd[1]);
+      accelerate(robot, dc.v, dc.w, dt, &st);
+      Pose2D next = integrateArc(st.pose, st.v, st.w, dt);
+      double gap = leastGap(df, crowd, next.x, next.y, r);
+      if (gap <= 0.0 && gap < here) {  // into contact, deeper: reported; the translation is refused,
+        st.v = 0.0;                     // the turn kept
+        next = Pose2D{st.pose.x, st.pose.y, next.yaw};
+      }
+      st.pose = next;
+      agents[self] = Agent{st.pose.x, st.pose.y, st.v * std::cos(st.pose.yaw), st.v * std::sin(st.pose.yaw), r};
+      crowd.step(dt, agents.data(), static_cast<int>(agents.size()));
+      here = leastGap(df, crowd, st.pose.x, st.pose.y, r);  // people walking into it; next step's start
+      gap = std::min(gap, here);
+      clearance[static_cast<size_t>(c) * steps + k] = gap;
+      if (poses != nullptr) {
+        double* p = poses + (static_cast<size_t>(c) * steps + k) * 3;
+        p[0] = st.pose.x;
+        p[1] = st.pose.y;
+        p[2] = st.pose.yaw;
+      }
+    }
+  }
+}
+
+CrowdPredictor::CrowdPredictor(std::shared_ptr<const OccupancyGrid> grid, const CrowdSettings& crowd,
+                               const DiffDriveSettings& robot, double dt)
+    : grid_(grid ? std::move(grid) : throw std::invalid_argument("CrowdPredictor: no map")),
+      df_(*grid_),
+      caster_(*grid_, 10.0),
+      crowd_(crowd),
+      robot_(robot),
+      dt_(dt) {
+  crowd_.validate();
+  robot_.validate();
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("CrowdPredictor: dt must be positive");
+}
+
+void CrowdPredictor::predict(const RobotState& robot, const std::vector<Pedestrian>& people, const double* cmds,
+                             int n_candidates, int steps, double* clearance, double* poses) const {
+  if (!std::isfinite(robot.pose.x) || !std::isfinite(robot.pose.y) || !std::isfinite(robot.pose.yaw) ||
+      !std::isfinite(robot.v) || !std::isfinite(robot.w))
+    throw std::invalid_argument("CrowdPredictor: the robot's state must be finite");
+  const Crowd base(df_, caster_, crowd_, people);
+  std::vector<Agent> agents(1);
+  rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses);
+}
+
+}  // namespace rl2

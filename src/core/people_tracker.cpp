@@ -1,0 +1,175 @@
+#include "rl2/people_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+namespace rl2 {
+namespace {
+
+[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("people tracker: " + what); }
+
+constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace
+
+void PeopleTrackerSettings::validate() const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) bad(std::string(name) + " must be positive");
+  };
+  if (!(static_margin >= 0.0) || !std::isfinite(static_margin)) bad("static_margin must be >= 0");
+  positive(segment_gap, "segment_gap");
+  positive(max_width, "max_width");
+  positive(radius, "radius");
+  positive(gate, "gate");
+  positive(max_speed, "max_speed");
+  if (!(coast >= 0.0) || !std::isfinite(coast)) bad("coast must be >= 0");
+  if (!(alpha > 0.0 && alpha <= 1.0)) bad("alpha must be in (0, 1]");
+  if (!(beta >= 0.0 && beta <= 1.0)) bad("beta must be in [0, 1]");
+  if (min_points < 1) bad("min_points must be >= 1");
+}
+
+PeopleTracker::PeopleTracker(std::shared_ptr<const OccupancyGrid> grid, const PeopleTrackerSettings& settings)
+    : grid_(grid ? std::move(grid) : throw std::invalid_argument("people tracker: no map")), df_(*grid_), s_(settings) {
+  s_.validate();
+}
+
+void PeopleTracker::reset() {
+  tracks_.clear();
+  detections_.clear();
+  last_t_ = -1e300;
+}
+
+void PeopleTracker::update(double t, const Pose2D& pose, const float* ranges, size_t n, double angle_min,
+                           double angle_increment, double range_min, double range_max) {
+  if (!std::isfinite(t) || !std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.yaw))
+    bad("time and pose must be finite");
+  if (t < last_t_) bad("scans must come in time order");
+  if (n == 0 || ranges == nullptr || !std::isfinite(angle_min) || !std::isfinite(angle_increment) ||
+      !(range_max > range_min))
+    bad("bad scan layout");
+
+  // 1. Person points, in beam order, and segments of them.
+  detections_.clear();
+  std::vector<double> px, py;  // the current segment's points
+  auto flush = [&]() {
+    const size_t m = px.size();
+    if (static_cast<int>(m) >= s_.min_points) {
+      const double width = std::hypot(px.back() - px.front(), py.back() - py.front());
+      const size_t parts = std::max<size_t>(1, static_cast<size_t>(std::ceil(width / s_.max_width)));
+      for (size_t k = 0; k < parts; ++k) {
+        const size_t a = k * m / parts, b = (k + 1) * m / parts;
+        if (b <= a) continue;
+        double mx = 0, my = 0;
+        for (size_t i = a; i < b; ++i) {
+          mx += px[i];
+          my += py[i];
+        }
+        mx /= static_cast<double>(b - a);
+        my /= static_cast<double>(b - a);
+        const double ux = mx - pose.x, uy = my - pose.y, ul = std::hypot(ux, uy);
+        const double back = ul > 1e-9 ? s_.radius * kPi / 4.0 / ul : 0.0;
+        detections_.push_back(mx + ux * back);
+        detections_.push_back(my + uy * back);
+      }
+    }
+    px.clear();
+    py.clear();
+  };
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  for (size_t i = 0; i < n; ++i) {
+    const double r = ranges[i];
+    bool person = false;
+    double x = 0, y = 0;
+    if (std::isfinite(r) && r > range_min && r < range_max) {
+      const double a = angle_min + static_cast<double>(i) * angle_increment;
+      const double lx = r * std::cos(a), ly = r * std::sin(a);
+      x = pose.x + c * lx - s * ly;
+      y = pose.y + s * lx + c * ly;
+      person = df_.at(x, y) > s_.static_margin;
+    }
+    if (!person) {
+      flush();
+      continue;
+    }
+    if (!px.empty() && std::hypot(x - px.back(), y - py.back()) > s_.segment_gap) flush();
+    px.push_back(x);
+    py.push_back(y);
+  }
+  flush();
+
+  // 2. Drop tracks unseen for too long; match the rest (predicted to t) to the detections.
+  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
+                               [&](const TrackedPerson& tr) { return t - tr.stamp > s_.coast; }),
+                tracks_.end());
+  const size_t nd = detections_.size() / 2, nt = tracks_.size();
+  std::vector<std::tuple<double, size_t, size_t>> pairs;
+  for (size_t j = 0; j < nt; ++j) {
+    const TrackedPerson& tr = tracks_[j];
+    const double dt = t - tr.stamp, ex = tr.x + tr.vx * dt, ey = tr.y + tr.vy * dt;
+    for (size_t k = 0; k < nd; ++k) {
+      const double d = std::hypot(detections_[2 * k] - ex, detections_[2 * k + 1] - ey);
+      if (d <= s_.gate) pairs.emplace_back(d, j, k);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<char> track_used(nt, 0), det_used(nd, 0);
+  for (const auto& [d, j, k] : pairs) {
+    if (track_used[j] || det_used[k]) continue;
+    track_used[j] = det_used[k] = 1;
+    TrackedPerson& tr = tracks_[j];
+    const double dt = t - tr.stamp;
+    const double ex = tr.x + tr.vx * dt, ey = tr.y + tr.vy * dt;
+    const double rx = detections_[2 * k] - ex, ry = detections_[2 * k + 1] - ey;
+    tr.x = ex + s_.alpha * rx;
+    tr.y = ey + s_.alpha * ry;
+    if (dt > 1e-9) {
+      if (tr.hits == 1) {  // second sighting: the first velocity estimate
+        tr.vx = rx / dt;
+        tr.vy = ry / dt;
+      } else {
+        tr.vx += s_.beta / dt * rx;
+        tr.vy += s_.beta / dt * ry;
+      }
+      const double sp = std::hypot(tr.vx, tr.vy);
+      if (sp > s_.max_speed) {
+        tr.vx *= s_.max_speed / sp;
+        tr.vy *= s_.max_speed / sp;
+      }
+    }
+    tr.stamp = t;
+    ++tr.hits;
+  }
+  for (size_t k = 0; k < nd; ++k) {
+    if (det_used[k]) continue;
+    TrackedPerson tr;
+    tr.id = next_id_++;
+    tr.x = detections_[2 * k];
+    tr.y = detections_[2 * k + 1];
+    tr.stamp = t;
+    tr.hits = 1;
+    tracks_.push_back(tr);
+  }
+  last_t_ = t;
+}
+
+std::vector<Pedestrian> PeopleTracker::people(double t) const {
+  std::vector<Pedestrian> out;
+  out.reserve(tracks_.size());
+  for (const TrackedPerson& tr : tracks_) {
+    Pedestrian p;
+    const double dt = std::max(0.0, t - tr.stamp);
+    p.x = tr.x + tr.vx * dt;
+    p.y = tr.y + tr.vy * dt;
+    p.vx = tr.vx;
+    p.vy = tr.vy;
+    p.radius = s_.radius;
+    p.id = tr.id;
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace rl2

@@ -1,0 +1,167 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "rl2/crowd_prediction.h"
+#include "rl2/people_tracker.h"
+
+using namespace rl2;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// 20 m x 20 m room (walls on the border).
+std::shared_ptr<const OccupancyGrid> room() {
+  auto g = std::make_shared<OccupancyGrid>(400, 400, 0.05, Pose2D{}, OccupancyGrid::kFree);
+  for (int i = 0; i < 400; ++i) {
+    g->set(i, 0, OccupancyGrid::kOccupied);
+    g->set(i, 399, OccupancyGrid::kOccupied);
+    g->set(0, i, OccupancyGrid::kOccupied);
+    g->set(399, i, OccupancyGrid::kOccupied);
+  }
+  return g;
+}
+
+Pedestrian person(double x, double y, double vx, double vy, double r = 0.25) {
+  Pedestrian p;
+  p.x = x;
+  p.y = y;
+  p.vx = vx;
+  p.vy = vy;
+  p.radius = r;
+  return p;
+}
+
+/// A scan from (rx, ry, yaw) of the room's walls and of circles (x, y, r), by brute force:
+/// the nearest intersection of each beam with the circles, else with the room's inner wall
+/// faces (x, y in [0.05, 19.95]); every reading is clipped at range_max.
+std::vector<float> scanOf(double rx, double ry, double yaw, const std::vector<Pedestrian>& circles, int beams,
+                          double range_max) {
+  std::vector<float> out(static_cast<size_t>(beams));
+  for (int i = 0; i < beams; ++i) {
+    const double a = yaw - kPi + (i + 0.5) * 2 * kPi / beams, dx = std::cos(a), dy = std::sin(a);
+    double best = 1e9;
+    const double lo = 0.05, hi = 19.95;  // the room's inner faces
+    if (dx > 1e-12) best = std::min(best, (hi - rx) / dx);
+    if (dx < -1e-12) best = std::min(best, (lo - rx) / dx);
+    if (dy > 1e-12) best = std::min(best, (hi - ry) / dy);
+    if (dy < -1e-12) best = std::min(best, (lo - ry) / dy);
+    for (const Pedestrian& c : circles) {
+      const double fx = rx - c.x, fy = ry - c.y, b = fx * dx + fy * dy, q = fx * fx + fy * fy - c.radius * c.radius;
+      const double disc = b * b - q;
+      if (disc < 0) continue;
+      const double t = -b - std::sqrt(disc);
+      if (t > 0) best = std::min(best, t);
+    }
+    out[i] = static_cast<float>(std::min(best, range_max));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(CrowdPrediction, TrackedPeopleWalkOnAsTheyWereWalking) {
+  auto g = room();
+  DistanceField df(*g);
+  RayCaster caster(*g, 10.0);
+  CrowdSettings s;
+  // far apart and from the walls: no forces but the drive, which is balanced (v0 = |v|)
+  Crowd crowd(df, caster, s, {person(5, 5, 0.8, 0.6), person(15, 15, 0, 0)});
+  for (int k = 0; k < 20; ++k) crowd.step(0.1, nullptr, 0);
+  EXPECT_NEAR(crowd.pedestrians()[0].x, 5 + 0.8 * 2.0, 1e-9);
+  EXPECT_NEAR(crowd.pedestrians()[0].y, 5 + 0.6 * 2.0, 1e-9);
+  EXPECT_NEAR(crowd.pedestrians()[1].x, 15, 1e-12);  // standing still stays
+  EXPECT_NEAR(crowd.pedestrians()[1].y, 15, 1e-12);
+  // two people walking into each other turn aside (the social force acts on tracked people too)
+  Crowd pair(df, caster, s, {person(9, 10, 1.0, 0.0), person(11, 10.05, -1.0, 0.0)});
+  for (int k = 0; k < 20; ++k) pair.step(0.1, nullptr, 0);
+  const auto& q = pair.pedestrians();
+  EXPECT_GT(std::hypot(q[0].x - q[1].x, q[0].y - q[1].y), q[0].radius + q[1].radius);
+  EXPECT_GT(std::abs(q[0].y - 10.0), 0.1);
+  EXPECT_THROW(Crowd(df, caster, s, {person(NAN, 1, 0, 0)}), std::invalid_argument);
+  EXPECT_THROW(Crowd(df, caster, s, {person(1, 1, 0, 0, 0.0)}), std::invalid_argument);
+}
+
+TEST(CrowdPrediction, InertPeopleGiveTheGeometricGap) {
+  // with people who ignore the robot and each other (and nothing near the walls) the
+  // predicted gap is plain geometry: robot at speed on a straight line, people at constant velocity
+  CrowdSettings s;
+  s.robot_weight = 0.0;
+  s.ped_strength = 0.0;
+  DiffDriveSettings robot;
+  const double dt = 0.1;
+  CrowdPredictor pred(room(), s, robot, dt);
+  RobotState st;
+  st.pose = Pose2D{5.0, 10.0, 0.0};
+  st.v = 0.5;  // already at the commanded speed: no acceleration phase
+  const std::vector<Pedestrian> people = {person(9.0, 12.0, 0.0, -0.8), person(6.0, 16.0, 0.3, 0.0)};
+  const int steps = 20;
+  std::vector<double> cmds;
+  for (int k = 0; k < steps; ++k) cmds.insert(cmds.end(), {0.5, 0.0});
+  std::vector<double> clear(steps), poses(steps * 3);
+  pred.predict(st, people, cmds.data(), 1, steps, clear.data(), poses.data());
+  for (int k = 0; k < steps; ++k) {
+    const double t = (k + 1) * dt, x = 5.0 + 0.5 * t;
+    EXPECT_NEAR(poses[3 * k], x, 1e-9);
+    double ref = 1e9;
+    for (const Pedestrian& p : people)
+      ref = std::min(ref, std::hypot(p.x + p.vx * t - x, p.y + p.vy * t - 10.0) - p.radius - robot.radius);
+    ref = std::min(ref, 10.0 - 0.05 - 0.025 - robot.radius);  // the nearest wall face (y = 0.05 or 19.95)
+    EXPECT_NEAR(clear[k], ref, 1e-6) << "step " << k;
+  }
+  EXPECT_GT(*std::min_element(clear.begin(), clear.end()), 0.0);  // nobody comes that close
+  // someone standing on the robot's line: contact is predicted, and the robot is held there
+  const std::vector<Pedestrian> blocker = {person(6.0, 10.0, 0.0, 0.0)};
+  pred.predict(st, blocker, cmds.data(), 1, steps, clear.data(), poses.data());
+  EXPECT_LE(*std::min_element(clear.begin(), clear.end()), 0.0);
+  EXPECT_LT(poses[3 * (steps - 1)], 6.0 - 0.25 - robot.radius + 0.06);  // stopped at the contact
+  EXPECT_THROW(pred.predict(RobotState{Pose2D{NAN, 0, 0}}, people, cmds.data(), 1, steps, clear.data()),
+               std::invalid_argument);
+  EXPECT_THROW(CrowdPredictor(room(), s, robot, 0.0), std::invalid_argument);
+}
+
+TEST(PeopleTracker, TracksWalkersFromScans) {
+  auto g = room();
+  PeopleTracker tracker(g);
+  const double range_max = 8.0;
+  const int beams = 360;
+  const Pose2D robot{10.0, 10.0, 0.3};
+  std::vector<Pedestrian> people = {person(12.0, 11.0, -0.6, 0.4, 0.25), person(7.0, 8.0, 0.9, 0.0, 0.3)};
+  for (int k = 0; k < 15; ++k) {
+    const double t = 0.1 * k;
+    std::vector<Pedestrian> now = people;
+    for (auto& p : now) {
+      p.x += p.vx * t;
+      p.y += p.vy * t;
+    }
+    const auto scan = scanOf(robot.x, robot.y, robot.yaw, now, beams, range_max);
+    tracker.update(t, robot, scan.data(), scan.size(), -kPi + kPi / beams, 2 * kPi / beams, 0.1, range_max);
+    EXPECT_EQ(tracker.detections().size(), 4u) << "scan " << k;  // the walls are the map's: not people
+  }
+  const auto out = tracker.people(1.4);
+  ASSERT_EQ(out.size(), 2u);
+  for (const Pedestrian& p : people) {
+    const double x = p.x + p.vx * 1.4, y = p.y + p.vy * 1.4;
+    const Pedestrian* best = &out[0];
+    for (const auto& q : out)
+      if (std::hypot(q.x - x, q.y - y) < std::hypot(best->x - x, best->y - y)) best = &q;
+    EXPECT_LT(std::hypot(best->x - x, best->y - y), 0.06);        // centre, not the near surface
+    EXPECT_LT(std::hypot(best->vx - p.vx, best->vy - p.vy), 0.1);  // velocity from the filter
+  }
+  // nothing but walls: the tracks coast for `coast` seconds, then go
+  const auto empty = scanOf(robot.x, robot.y, robot.yaw, {}, beams, range_max);
+  tracker.update(1.5, robot, empty.data(), empty.size(), -kPi + kPi / beams, 2 * kPi / beams, 0.1, range_max);
+  EXPECT_EQ(tracker.tracks().size(), 2u);
+  tracker.update(2.1, robot, empty.data(), empty.size(), -kPi + kPi / beams, 2 * kPi / beams, 0.1, range_max);
+  EXPECT_TRUE(tracker.tracks().empty());
+  EXPECT_THROW(tracker.update(1.0, robot, empty.data(), empty.size(), 0, 0.01, 0.1, 8), std::invalid_argument);
+  EXPECT_THROW(tracker.update(3.0, Pose2D{NAN, 0, 0}, empty.data(), empty.size(), 0, 0.01, 0.1, 8),
+               std::invalid_argument);
+  PeopleTrackerSettings bad;
+  bad.alpha = 0.0;
+  EXPECT_THROW(PeopleTracker(g, bad), std::invalid_argument);
+}
