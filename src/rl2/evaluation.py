@@ -348,6 +348,15 @@ def dwa_settings() -> "_core.DwaSettings":
     return s
 
 
+MODEL_PLANNERS = ("rl", "rl-shield", "rl-crowd")  # the planners planner_factories builds from a model
+
+
+def planner_names() -> Tuple[str, ...]:
+    """Every planner planner_factories can build (the MODEL_PLANNERS only with a model)."""
+    from rl2.oracle_planner import TEACHERS
+    return ("dwa", *TEACHERS, *MODEL_PLANNERS)
+
+
 def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], object]]:
     from rl2.oracle_planner import TEACHERS
     # oracle, oracle-world: privileged references (the latter with the World's crowd model in the loop)
@@ -364,6 +373,9 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
         # the actor under a stopping-distance safety shield (rl2.safety_shield), for comparison
         from rl2.safety_shield import SafetyShield
         out["rl-shield"] = lambda: RlLocalPlanner(RlPolicy(model, shield=SafetyShield()))
+        # the actor under the crowd-prediction shield (rl2.crowd_shield: tracked people rolled 1 s ahead)
+        from rl2.crowd_shield import CrowdShieldSettings
+        out["rl-crowd"] = lambda: RlLocalPlanner(RlPolicy(model), crowd_shield=CrowdShieldSettings())
     return out
 
 

@@ -47,6 +47,30 @@ class OracleSettings:
     people_radius: float = 6.0    # [m] world_model: only people this close take part (0: everybody)
 
 
+def candidate_commands(s: OracleSettings, v0: float, w0: float) -> np.ndarray:
+    """[v_samples * w_samples, 2] commands reachable from (v0, w0) within s.window seconds."""
+    v = np.linspace(max(0.0, v0 - s.acc_v * s.window), min(s.max_v, v0 + s.acc_v * s.window), s.v_samples)
+    w = np.linspace(max(-s.max_w, w0 - s.acc_w * s.window), min(s.max_w, w0 + s.acc_w * s.window), s.w_samples)
+    vv, ww = np.meshgrid(v, w, indexing="ij")
+    return np.stack([vv.ravel(), ww.ravel()], axis=1)
+
+
+def rank_rollouts(s: OracleSettings, pose, subgoal, clear: np.ndarray, ex: np.ndarray, ey: np.ndarray):
+    """Scores rollouts (clearance [C, K], end points [C]): progress toward the sub-goal plus
+    s.clearance_weight x the least clearance (up to s.margin) for those that touch nothing;
+    those that do rank below all of them, a later contact above an earlier one. Returns
+    (score [C], least clearance [C])."""
+    k = clear.shape[1]
+    hit = clear <= 0.0                                            # [C, K]
+    first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)  # steps until the first contact
+    gx, gy = subgoal
+    d0 = math.hypot(gx - float(pose[0]), gy - float(pose[1]))
+    progress = d0 - np.hypot(gx - ex, gy - ey)
+    least = clear.min(axis=1)
+    score = progress + s.clearance_weight * np.minimum(least, s.margin)
+    return np.where(first_hit >= k, score, -1e3 + first_hit), least
+
+
 class OraclePlanner:
     """rl2.navigator.LocalPlanner with perfect knowledge of the crowd (see the module doc)."""
     name = "oracle"
@@ -64,11 +88,7 @@ class OraclePlanner:
         pass
 
     def candidates(self, v0: float, w0: float) -> np.ndarray:
-        s = self.s
-        v = np.linspace(max(0.0, v0 - s.acc_v * s.window), min(s.max_v, v0 + s.acc_v * s.window), s.v_samples)
-        w = np.linspace(max(-s.max_w, w0 - s.acc_w * s.window), min(s.max_w, w0 + s.acc_w * s.window), s.w_samples)
-        vv, ww = np.meshgrid(v, w, indexing="ij")
-        return np.stack([vv.ravel(), ww.ravel()], axis=1)
+        return candidate_commands(self.s, v0, w0)
 
     def compute(self, obs, subgoal, costmap) -> Tuple[float, float, str]:
         cmds = self.candidates(float(obs.velocity[0]), float(obs.velocity[1]))
@@ -81,19 +101,10 @@ class OraclePlanner:
         if self.world is None:
             raise RuntimeError("OraclePlanner needs attach_world(world) before compute()")
         s = self.s
-        x, y = float(obs.pose[0]), float(obs.pose[1])
         k = max(1, int(round(s.horizon / s.step)))
         # clearance [C, K] along each rollout and where each ends ([C] x, y)
         clear, ex, ey = self._rollout_world(cmds, k) if s.world_model else self._rollout_constant(obs, cmds, k)
-        hit = clear <= 0.0                                      # [C, K]
-        first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)  # steps until the first contact
-        gx, gy = subgoal
-        d0 = math.hypot(gx - x, gy - y)
-        progress = d0 - np.hypot(gx - ex, gy - ey)
-        least = clear.min(axis=1)
-        score = progress + s.clearance_weight * np.minimum(least, s.margin)
-        # safe candidates first; among unsafe ones, the latest contact
-        return np.where(first_hit >= k, score, -1e3 + first_hit), least
+        return rank_rollouts(s, obs.pose, subgoal, clear, ex, ey)
 
     def _rollout_constant(self, obs, cmds: np.ndarray, k: int):
         """Constant (v, w) arcs, the people at constant velocity (or standing, predict=False)."""

@@ -25,6 +25,7 @@ import torch
 from rl2 import _core
 from rl2.observation import PolicyConfig, goal_in_robot_frame
 from rl2.policy import ActorCritic, load
+from rl2.crowd_shield import CrowdShield, CrowdShieldSettings
 from rl2.safety_shield import SafetyShield
 
 _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -158,20 +159,28 @@ class RlLocalPlanner:
     the actor's command is checked against the static map at that pose
     (rl2/static_guard.h: it must be able to stop short of every mapped wall and pillar;
     `guard_settings`, default StaticGuardSettings()) once the navigator hands over its map
-    (set_map)."""
+    (set_map). With `crowd_shield` (rl2.crowd_shield; off by default) the actor's command is
+    first checked against the people the lidar shows, rolled forward 1 s with the crowd model,
+    and replaced when it would touch someone."""
     name = "rl"
 
     def __init__(self, policy: RlPolicy, static_guard: bool = True,
-                 guard_settings: Optional["_core.StaticGuardSettings"] = None):
+                 guard_settings: Optional["_core.StaticGuardSettings"] = None,
+                 crowd_shield: Optional[CrowdShieldSettings] = None):
         self.policy = policy
         self.guard_settings = (guard_settings or _core.StaticGuardSettings()) if static_guard else None
         self.guard: Optional["_core.StaticGuard"] = None
         self.guard_scale = 1.0  # speed fraction the guard kept on the last command
+        self.shield_settings = crowd_shield
+        self.shield: Optional[CrowdShield] = None
+        self.shield_note = ""   # why the crowd shield replaced the last command ("" if it did not)
 
     def set_map(self, grid: "_core.OccupancyGrid") -> None:
         """The static map (the navigator's); builds the guard's distance field."""
         if self.guard_settings is not None:
             self.guard = _core.StaticGuard(grid, self.guard_settings)
+        if self.shield_settings is not None:
+            self.shield = CrowdShield(grid, self.shield_settings)
 
     def reset(self, path: np.ndarray) -> None:
         pass  # the scan history carries over re-plans
@@ -180,6 +189,8 @@ class RlLocalPlanner:
         self.policy.push_scan(obs.scan, obs.angle_min, obs.angle_increment)
         goal = goal_in_robot_frame(np.asarray(obs.pose, dtype=float), np.asarray(subgoal, dtype=float))[0]
         v, w = self.policy.act(goal, obs.velocity)
+        if self.shield is not None:
+            v, w, self.shield_note = self.shield.filter(obs, subgoal, v, w)
         if self.guard is not None:
             v, w, self.guard_scale = self.guard.filter(tuple(obs.pose), float(obs.velocity[0]), v, w)
         return v, w, ""

@@ -1,0 +1,132 @@
+"""rl2.crowd_shield and the core pieces under it (PeopleTracker, CrowdPredictor): people
+from scans, their predicted reaction, and the actor's command replaced only when it would
+touch someone."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rl2 import _core
+from rl2.crowd_shield import CrowdShield, CrowdShieldSettings
+from rl2.navigator import Observation
+
+
+def room():
+    data = np.zeros((200, 200), dtype=np.int8)  # 10 m x 10 m, walls on the border, origin (0, 0)
+    data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+    return _core.OccupancyGrid(data, 0.05)
+
+
+def scan(grid, pose, people):
+    """A noise-free 360-beam scan (REP 117: +inf = nothing in range) of the room and people [P, 5]."""
+    rc = _core.RayCaster(grid, 6.0)
+    circles = np.array([[p[0], p[1], p[4]] for p in people], dtype=float).reshape(-1, 3)
+    return rc.cast_scans(np.array([pose], dtype=float), 360, -math.pi, 2 * math.pi / 360, circles)[0]
+
+
+def obs(t, pose, v, grid, people):
+    return Observation(pose=tuple(pose), velocity=(v, 0.0), scan=scan(grid, pose, people), angle_min=-math.pi,
+                       angle_increment=2 * math.pi / 360, time=t)
+
+
+def walk(people, t):
+    p = np.array(people, dtype=float)
+    p[:, :2] += p[:, 2:4] * t
+    return p
+
+
+def test_tracker_follows_people_in_a_world():
+    # the corridor scene: tracked people near the robot against the World's own
+    from rl2.evaluation import EVAL_SEED_BASE, Task, _scenario_episode
+    grid, flows, start, _, settings = _scenario_episode(Task("corridor", 100, 240.0), EVAL_SEED_BASE)
+    world = _core.World(grid, settings, flows, 100, np.array([start], dtype=float), 3)
+    lid = settings.lidar
+    tr = _core.PeopleTracker(grid)
+    err, verr, seen, near = [], [], 0, 0
+    for k in range(60):
+        world.step(np.zeros((1, 2)))
+        pose = world.true_poses[0]
+        tr.update(world.time, pose, world.scans[0], -lid.fov / 2, lid.fov / lid.beams, lid.range_min, lid.range_max)
+        if k < 5:
+            continue
+        peds = np.asarray(world.pedestrians).reshape(-1, 7)
+        ppl = tr.people(world.time)
+        for p in peds[np.hypot(peds[:, 0] - pose[0], peds[:, 1] - pose[1]) < 3.0]:
+            near += 1
+            d = np.hypot(ppl[:, 0] - p[0], ppl[:, 1] - p[1]) if len(ppl) else np.array([np.inf])
+            j = int(d.argmin())
+            if d[j] < 0.5:
+                seen += 1
+                err.append(d[j])
+                verr.append(math.hypot(ppl[j, 2] - p[2], ppl[j, 3] - p[3]))
+    assert near > 100
+    assert seen / near > 0.75                 # the rest are hidden behind others
+    assert np.median(err) < 0.15 and np.median(verr) < 0.3   # measured: 0.10 m, 0.2 m/s
+    assert tr.tracks.shape[1] == 7 and tr.detections.shape[1] == 2
+
+
+def test_predictor_checks_its_inputs():
+    pred = _core.CrowdPredictor(room(), _core.WorldSettings())
+    cmds = np.zeros((2, 5, 2))
+    clear, poses = pred.predict(np.array([5.0, 5.0, 0.0]), 0.0, 0.0, np.zeros((0, 5)), cmds)
+    assert clear.shape == (2, 5) and poses.shape == (2, 5, 3)
+    np.testing.assert_allclose(clear, 5.0 - 0.05 - 0.025 - 0.18, atol=0.03)  # the walls only
+    with pytest.raises(ValueError, match=r"\[P, 5\]"):
+        pred.predict(np.array([5.0, 5.0, 0.0]), 0.0, 0.0, np.zeros((1, 4)), cmds)
+    with pytest.raises(ValueError, match=r"\[C, K, 2\]"):
+        pred.predict(np.array([5.0, 5.0, 0.0]), 0.0, 0.0, np.zeros((0, 5)), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="finite"):
+        pred.predict(np.array([5.0, 5.0, 0.0]), 0.0, 0.0, np.array([[1.0, np.nan, 0, 0, 0.25]]), cmds)
+
+
+def test_shield_replaces_a_command_into_someone_walking_at_the_robot():
+    grid = room()
+    shield = CrowdShield(grid, CrowdShieldSettings())
+    people = [[4.0, 5.0, -1.0, 0.0, 0.25]]     # on the robot's line, walking at it
+    notes = []
+    for k in range(10):
+        t = 0.1 * k
+        pose = (2.0 + 0.6 * t, 5.0, 0.0)      # the robot drives at them at 0.6 m/s
+        v, w, why = shield.filter(obs(t, pose, 0.6, grid, walk(people, t)), (8.0, 5.0), 0.8, 0.0)
+        notes.append(why)
+        if why:
+            break
+    assert notes[0] == ""                       # first sighting: no velocity yet
+    assert "predicted gap" in notes[-1] and shield.vetoes == 1
+    # (the people it predicts give way to the robot as the simulator's do, and this one does
+    # not, so the alarm comes late: every candidate touches them; a safe one is taken when it exists:)
+
+
+def test_shield_takes_a_safe_candidate_when_there_is_one():
+    grid = room()
+    shield = CrowdShield(grid, CrowdShieldSettings())
+    pose = (9.0, 5.0, 0.0)                      # 0.8 m short of the east wall's face, heading at it
+    v, w, why = shield.filter(obs(0.0, pose, 0.6, grid, []), (9.9, 5.0), 0.8, 0.0)
+    assert "predicted gap" in why and v < 0.8
+    seq = np.repeat(np.array([[[v, w]]]), shield.steps, axis=1)
+    clear, _ = shield.predictor.predict(np.array(pose), 0.6, 0.0, np.zeros((0, 5)), seq)
+    assert clear.min() > 0.0                    # the replacement stops or turns in time
+
+
+def test_shield_leaves_a_clear_command_alone():
+    grid = room()
+    shield = CrowdShield(grid, CrowdShieldSettings())
+    pose = (2.0, 5.0, 0.0)
+    people = [[5.0, 8.0, 0.0, 0.5, 0.25]]       # off to the side, walking away
+    for k in range(10):
+        t = 0.1 * k
+        v, w, why = shield.filter(obs(t, pose, 0.6, grid, walk(people, t)), (8.0, 5.0), 0.8, 0.1)
+        assert (v, w, why) == (0.8, 0.1, "")
+    assert shield.vetoes == 0 and shield.cycles == 10
+
+
+def test_settings_are_checked():
+    with pytest.raises(ValueError, match="margin"):
+        CrowdShield(room(), CrowdShieldSettings(margin=-0.1))
+    with pytest.raises(ValueError, match="horizon"):
+        CrowdShield(room(), CrowdShieldSettings(horizon=0.0))
+    bad = _core.PeopleTrackerSettings()
+    bad.gate = 0.0
+    with pytest.raises(ValueError, match="gate"):
+        _core.PeopleTracker(room(), bad)
