@@ -348,7 +348,7 @@ def dwa_settings() -> "_core.DwaSettings":
     return s
 
 
-MODEL_PLANNERS = ("rl", "rl-shield", "rl-crowd")  # the planners planner_factories builds from a model
+MODEL_PLANNERS = ("rl", "rl-shield", "rl-crowd", "rl-vetoed")  # the planners planner_factories builds from a model
 
 
 def planner_names() -> Tuple[str, ...]:
@@ -376,6 +376,9 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
         # the actor under the crowd-prediction shield (rl2.crowd_shield: tracked people rolled 1 s ahead)
         from rl2.crowd_shield import CrowdShieldSettings
         out["rl-crowd"] = lambda: RlLocalPlanner(RlPolicy(model), crowd_shield=CrowdShieldSettings())
+        # privileged reference: the same rule with the World's own crowd model (rl2.oracle_planner.VetoedActor)
+        from rl2.oracle_planner import VetoedActor
+        out["rl-vetoed"] = lambda: VetoedActor(RlLocalPlanner(RlPolicy(model)))
     return out
 
 

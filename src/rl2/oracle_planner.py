@@ -147,3 +147,36 @@ def world_model_oracle() -> OraclePlanner:
 
 
 TEACHERS = {"oracle": OraclePlanner, "oracle-world": world_model_oracle}
+
+
+class VetoedActor:
+    """A privileged reference for the actor: its command stands unless, rolled 1 s ahead on a
+    copy of the World's crowd (world_model_oracle's rollout), it would touch someone; then the
+    world-model oracle's choice goes out. What the actor could reach with a perfect one-second
+    prediction of the crowd (rl2.crowd_shield is the same rule with what the lidar shows).
+    Evaluation only (`scripts/evaluate_planner --planners rl-vetoed`)."""
+    name = "rl-vetoed"
+
+    def __init__(self, actor, oracle: Optional[OraclePlanner] = None):
+        self.actor = actor            # an rl2.rl_planner.RlLocalPlanner
+        self.oracle = oracle or world_model_oracle()
+        self.vetoes = 0
+
+    def attach_world(self, world) -> None:
+        self.oracle.attach_world(world)
+
+    def set_map(self, grid) -> None:
+        self.actor.set_map(grid)
+
+    def reset(self, path: np.ndarray) -> None:
+        self.actor.reset(path)
+
+    def compute(self, obs, subgoal, costmap) -> Tuple[float, float, str]:
+        v, w, why = self.actor.compute(obs, subgoal, costmap)
+        cmds = np.vstack([[v, w], self.oracle.candidates(float(obs.velocity[0]), float(obs.velocity[1]))])
+        score, least = self.oracle.evaluate(obs, subgoal, cmds)
+        if least[0] > 0.0:
+            return v, w, why
+        self.vetoes += 1
+        best = int(np.argmax(score))
+        return float(cmds[best, 0]), float(cmds[best, 1]), "vetoed: the World's crowd model predicts contact"

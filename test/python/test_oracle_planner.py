@@ -110,3 +110,27 @@ def test_world_model_oracle_crosses_the_open_area():
     make = lambda: OraclePlanner(OracleSettings(horizon=1.0, world_model=True))  # noqa: E731
     r = run_episode(Task("open_crossing", 30, 60.0), 10_000_002, "oracle", make)
     assert r.outcome == "success", r.outcome
+
+
+def test_vetoed_actor_keeps_a_safe_command_and_replaces_a_contact():
+    from rl2.oracle_planner import VetoedActor
+
+    class Actor:  # stands in for RlLocalPlanner: always full speed ahead
+        def compute(self, obs, subgoal, costmap):
+            return 0.8, 0.0, ""
+
+    class Stub:   # the oracle's interface: candidates and their (score, least clearance)
+        def __init__(self, least_first):
+            self.least_first = least_first
+
+        def candidates(self, v0, w0):
+            return np.array([[0.3, 0.5], [0.0, 0.0]])
+
+        def evaluate(self, obs, subgoal, cmds):
+            return np.array([0.0, 2.0, 1.0]), np.array([self.least_first, 0.2, 0.1])
+
+    safe = VetoedActor(Actor(), Stub(0.05))
+    assert safe.compute(observation(), (8.0, 5.0), None) == (0.8, 0.0, "") and safe.vetoes == 0
+    hit = VetoedActor(Actor(), Stub(-0.01))
+    v, w, why = hit.compute(observation(), (8.0, 5.0), None)
+    assert (v, w) == (0.3, 0.5) and "vetoed" in why and hit.vetoes == 1
