@@ -96,9 +96,10 @@ class Crowd {
         std::vector<Flow> flows, int count, uint64_t seed, const std::vector<Agent>& keep_clear = {});
 
   /// People seen by a robot rather than simulated (rl2::CrowdPredictor): no flows; each walks
-  /// on toward its current heading at its current speed (v0 = |v|, hx, hy = v / |v|; a person
-  /// standing still stays), reacting to the others, the walls and the agents with the same
-  /// forces as a simulated crowd. Throws std::invalid_argument on a non-finite position or
+  /// toward its intent (hx, hy) at v0 when both are given (v0 > 0, (hx, hy) != 0), else on
+  /// toward its current heading at its current speed (v0 = |v|, h = v / |v|; a person standing
+  /// still stays), reacting to the others, the walls and the agents with the same forces as a
+  /// simulated crowd. Throws std::invalid_argument on a non-finite position or
   /// velocity or a radius outside (0, 1] m.
   Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
         const std::vector<Pedestrian>& people);

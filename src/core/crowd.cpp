@@ -139,9 +139,15 @@ Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettin
     if (!(q.radius > 0.0 && q.radius <= 1.0)) bad("person " + std::to_string(peds_.size()) + ": radius must be in (0, 1] m");
     Pedestrian p = q;
     p.flow = Pedestrian::kNoFlow;
-    p.v0 = std::hypot(q.vx, q.vy);
-    p.hx = p.v0 > 1e-9 ? q.vx / p.v0 : 0.0;
-    p.hy = p.v0 > 1e-9 ? q.vy / p.v0 : 0.0;
+    const double hl = std::hypot(q.hx, q.hy);
+    if (q.v0 > 0.0 && hl > 1e-9 && std::isfinite(q.v0) && std::isfinite(hl)) {  // the caller's intent
+      p.hx = q.hx / hl;
+      p.hy = q.hy / hl;
+    } else {  // none given: walks on as it is walking
+      p.v0 = std::hypot(q.vx, q.vy);
+      p.hx = p.v0 > 1e-9 ? q.vx / p.v0 : 0.0;
+      p.hy = p.v0 > 1e-9 ? q.vy / p.v0 : 0.0;
+    }
     p.id = next_id_++;
     peds_.push_back(p);
   }

@@ -82,6 +82,15 @@ TEST(CrowdPrediction, TrackedPeopleWalkOnAsTheyWereWalking) {
   const auto& q = pair.pedestrians();
   EXPECT_GT(std::hypot(q[0].x - q[1].x, q[0].y - q[1].y), q[0].radius + q[1].radius);
   EXPECT_GT(std::abs(q[0].y - 10.0), 0.1);
+  // a given intent: standing now, wants to walk north at 1 m/s: relaxes toward it (tau)
+  Pedestrian turner = person(5, 15, 0.0, 0.0);
+  turner.hx = 0.0;
+  turner.hy = 2.0;  // any length: the direction counts
+  turner.v0 = 1.0;
+  Crowd intent(df, caster, s, {turner});
+  for (int k = 0; k < 30; ++k) intent.step(0.1, nullptr, 0);
+  EXPECT_NEAR(intent.pedestrians()[0].vy, 1.0, 0.01);  // 1 - (1 - dt / tau)^30 of the way
+  EXPECT_NEAR(intent.pedestrians()[0].vx, 0.0, 1e-12);
   EXPECT_THROW(Crowd(df, caster, s, {person(NAN, 1, 0, 0)}), std::invalid_argument);
   EXPECT_THROW(Crowd(df, caster, s, {person(1, 1, 0, 0, 0.0)}), std::invalid_argument);
 }

@@ -72,6 +72,13 @@ def test_predictor_checks_its_inputs():
     clear, poses = pred.predict(np.array([5.0, 5.0, 0.0]), 0.0, 0.0, np.zeros((0, 5)), cmds)
     assert clear.shape == (2, 5) and poses.shape == (2, 5, 3)
     np.testing.assert_allclose(clear, 5.0 - 0.05 - 0.025 - 0.18, atol=0.03)  # the walls only
+    # an intended velocity (ivx, ivy): a standing person who wants to cross the robot's path
+    still = np.array([[7.0, 6.0, 0.0, 0.0, 0.25]])
+    crossing = np.array([[7.0, 6.0, 0.0, 0.0, 0.25, 0.0, -1.2]])
+    ahead = np.repeat(np.array([[[0.8, 0.0]]]), 20, axis=1)
+    c_still, _ = pred.predict(np.array([5.0, 5.0, 0.0]), 0.8, 0.0, still, ahead)
+    c_cross, _ = pred.predict(np.array([5.0, 5.0, 0.0]), 0.8, 0.0, crossing, ahead)
+    assert c_cross.min() < c_still.min() - 0.1   # measured: 0.61 vs 0.81 m
     with pytest.raises(ValueError, match=r"\[P, 5\]"):
         pred.predict(np.array([5.0, 5.0, 0.0]), 0.0, 0.0, np.zeros((1, 4)), cmds)
     with pytest.raises(ValueError, match=r"\[C, K, 2\]"):
