@@ -18,11 +18,6 @@ using rl2::OccupancyGrid;
 
 py::tuple originTuple(const rl2::Pose2D& p) { return py::make_tuple(p.x, p.y, p.yaw); }
 
-rl2::Pose2D poseFromSequence(const py::sequence& s, const char* what) {
-  if (py::len(s) != 3) throw py::value_error(std::string(what) + " must be (x, y, yaw)");
-  return rl2::Pose2D{s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>()};
-}
-
 OccupancyGrid gridFromArray(py::array_t<int8_t, py::array::c_style | py::array::forcecast> data,
                             double resolution, const py::sequence& origin) {
   if (data.ndim() != 2) throw py::value_error("data must be a 2-D array [height, width]");
@@ -30,7 +25,7 @@ OccupancyGrid gridFromArray(py::array_t<int8_t, py::array::c_style | py::array::
   const int width = static_cast<int>(data.shape(1));
   std::vector<int8_t> cells(data.data(), data.data() + data.size());
   try {
-    return OccupancyGrid(width, height, resolution, poseFromSequence(origin, "origin"),
+    return OccupancyGrid(width, height, resolution, poseFrom(origin, "origin"),
                          std::move(cells));
   } catch (const std::invalid_argument& e) {
     throw py::value_error(e.what());

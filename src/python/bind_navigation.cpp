@@ -22,11 +22,6 @@ py::array_t<double> pathTo(const std::vector<double>& p) {
   return a;
 }
 
-rl2::Pose2D poseFrom(const py::sequence& s) {
-  if (py::len(s) != 3) throw py::value_error("pose must be (x, y, yaw)");
-  return rl2::Pose2D{s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>()};
-}
-
 }  // namespace
 
 void bindNavigation(py::module_& m) {

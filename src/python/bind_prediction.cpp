@@ -33,12 +33,7 @@ std::vector<rl2::Pedestrian> peopleFrom(const DArray& a) {
   return out;
 }
 
-rl2::Pose2D poseFrom(const DArray& p) {
-  if (p.size() != 3) throw py::value_error("pose must be (x, y, yaw)");
-  return rl2::Pose2D{p.data()[0], p.data()[1], p.data()[2]};
-}
-
-py::tuple predict(const rl2::CrowdPredictor& cp, const DArray& pose, double v, double w, const DArray& people,
+py::tuple predict(const rl2::CrowdPredictor& cp, const py::sequence& pose, double v, double w, const DArray& people,
                   const DArray& cmds) {
   if (cmds.ndim() != 3 || cmds.shape(2) != 2 || cmds.shape(0) < 1 || cmds.shape(1) < 1) {
     throw py::value_error("cmds must be a [C, K, 2] array of (v, w) per candidate and step (C, K >= 1)");
@@ -134,7 +129,7 @@ void bindPrediction(py::module_& m) {
            py::arg("grid"), py::arg("settings") = rl2::PeopleTrackerSettings{})
       .def("reset", &rl2::PeopleTracker::reset)
       .def("update",
-           [](rl2::PeopleTracker& t, double stamp, const DArray& pose, const FArray& ranges, double angle_min,
+           [](rl2::PeopleTracker& t, double stamp, const py::sequence& pose, const FArray& ranges, double angle_min,
               double angle_increment, double range_min, double range_max) {
              if (ranges.ndim() != 1) throw py::value_error("ranges must be a 1-D array");
              const rl2::Pose2D p = poseFrom(pose);

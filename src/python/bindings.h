@@ -6,7 +6,10 @@
 #include <pybind11/stl.h>
 
 #include <stdexcept>
+#include <string>
 #include <vector>
+
+#include "rl2/pose2d.h"
 
 namespace py = pybind11;
 
@@ -23,6 +26,13 @@ void bindPrediction(py::module_& m);
 template <typename T>
 py::array_t<T> vector1d(py::ssize_t n) {
   return py::array_t<T>(std::vector<py::ssize_t>{n}, std::vector<py::ssize_t>{static_cast<py::ssize_t>(sizeof(T))});
+}
+
+/// (x, y, yaw) from any Python sequence of three numbers (tuple, list, numpy array);
+/// ValueError "<what> must be (x, y, yaw)" otherwise.
+inline rl2::Pose2D poseFrom(const py::sequence& s, const char* what = "pose") {
+  if (py::len(s) != 3) throw py::value_error(std::string(what) + " must be (x, y, yaw)");
+  return rl2::Pose2D{s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>()};
 }
 
 /// Runs fn, turning std::invalid_argument (the core's "bad input" error) into ValueError.
