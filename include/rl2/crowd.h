@@ -130,6 +130,7 @@ class Crowd {
   /// no keep_clear disc within its radius + r + `clear_gap`.
   bool spotIsFree(double x, double y, double r, const Agent* keep_clear, size_t n_keep, double clear_gap,
                   size_t skip) const;
+  void sizeGrid();   ///< the spatial hash's cell size and extent (once, from the map)
   void buildGrid();
   /// Calls fn(i, j) once for every pair of pedestrians in the same or adjacent hash
   /// cells (the cell itself and four forward neighbours), in a fixed order.

@@ -84,10 +84,7 @@ Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettin
     }
   }
 
-  // Spatial hash over the map (grid frame).
-  cell_ = settings_.cutoff;
-  gw_ = std::max(1, static_cast<int>(std::ceil(df.grid().widthMetres() / cell_)));
-  gh_ = std::max(1, static_cast<int>(std::ceil(df.grid().heightMetres() / cell_)));
+  sizeGrid();
 
   // Placement: flows share pedestrians by weight (largest remainder, deterministic).
   double total = 0.0;
@@ -129,9 +126,7 @@ Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettin
              const std::vector<Pedestrian>& people)
     : df_(&df), caster_(&caster), settings_(settings), rng_(0) {
   settings_.validate();
-  cell_ = settings_.cutoff;
-  gw_ = std::max(1, static_cast<int>(std::ceil(df.grid().widthMetres() / cell_)));
-  gh_ = std::max(1, static_cast<int>(std::ceil(df.grid().heightMetres() / cell_)));
+  sizeGrid();
   peds_.reserve(people.size());
   for (const Pedestrian& q : people) {
     if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.vx) || !std::isfinite(q.vy))
@@ -267,6 +262,12 @@ void Crowd::advanceWaypoint(Pedestrian& p, const Agent* agents, int n_agents) {
       break;
     }
   }
+}
+
+void Crowd::sizeGrid() {  // spatial hash over the map (grid frame), cells of `cutoff` metres
+  cell_ = settings_.cutoff;
+  gw_ = std::max(1, static_cast<int>(std::ceil(df_->grid().widthMetres() / cell_)));
+  gh_ = std::max(1, static_cast<int>(std::ceil(df_->grid().heightMetres() / cell_)));
 }
 
 void Crowd::buildGrid() {

@@ -9,7 +9,8 @@ match score):
 
 Enter recovery when deviation > eta or covariance > eta_c has held for `enter_hold`
 seconds, judged on the clock: tick(t) between updates lets the last estimate's condition
-run out its hold while the filter is not updating (a frozen robot's filter does not); on entering because of the deviation, the localizer should restart from
+run out its hold while the filter is not updating (a frozen robot's filter does not); on
+entering because of the deviation, the localizer should restart from
 `restart_pose` (the odometry prediction from the last trusted fix; None when only the
 covariance test fired: an uncertain filter that has not jumped is left to converge, since a
 restart from drifting odometry along a featureless corridor put it confidently in the wrong
