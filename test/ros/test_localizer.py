@@ -122,9 +122,11 @@ class LocalizerTest(unittest.TestCase):
         rospy.wait_for_service("/global_localization", 10)
         n = self.cloud.count
         rospy.ServiceProxy("/global_localization", Empty)()
-        wait_until(lambda: self.cloud.count > n and len(self.cloud.msg.poses) == 5000, 30, "spread cloud")
-        xs = [q.position.x for q in self.cloud.msg.poses]
-        self.assertGreater(max(xs) - min(xs), 30.0, "particles spread over the corridor")
+
+        def spread():  # a cloud from an update already under way may still arrive after the call
+            xs = [q.position.x for q in self.cloud.msg.poses]
+            return self.cloud.count > n and len(xs) == 5000 and max(xs) - min(xs) > 30.0
+        wait_until(spread, 30, "a cloud of 5000 particles spread over 30 m of the corridor")
 
 
     def wait_log(self, text, timeout=20):
