@@ -95,14 +95,26 @@ class Crowd {
   Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
         std::vector<Flow> flows, int count, uint64_t seed, const std::vector<Agent>& keep_clear = {});
 
-  /// People seen by a robot rather than simulated (rl2::CrowdPredictor): no flows; each walks
-  /// toward its intent (hx, hy) at v0 when both are given (v0 > 0, (hx, hy) != 0), else on
-  /// toward its current heading at its current speed (v0 = |v|, h = v / |v|; a person standing
-  /// still stays), reacting to the others, the walls and the agents with the same forces as a
-  /// simulated crowd. Throws std::invalid_argument on a non-finite position or
-  /// velocity or a radius outside (0, 1] m.
+  /// People seen by a robot rather than simulated (rl2::CrowdPredictor): no flows, so each
+  /// is taken as flow kNoFlow whatever its flow field says; see setPeople.
   Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
         const std::vector<Pedestrian>& people);
+
+  /// Replaces the pedestrians with `people` (tracked or hypothesised ones), reacting to the
+  /// others, the walls and the agents with the same forces as a simulated crowd. A person with a
+  /// flow (0 <= flow < flows().size()) walks that route from waypoint `target` on, in `direction`
+  /// (+1 / -1), at v0 > 0; one with Pedestrian::kNoFlow walks toward its intent (hx, hy) at v0
+  /// when both are given (v0 > 0, (hx, hy) != 0), else on toward its current heading at its
+  /// current speed (a person standing still stays). Ids are given anew. Throws
+  /// std::invalid_argument on a non-finite position or velocity, a radius outside (0, 1] m or a
+  /// route this crowd does not have.
+  void setPeople(const std::vector<Pedestrian>& people);
+
+  /// The route of this crowd's flows that someone at (x, y) heading (hx, hy) (unit) is most
+  /// likely on: the flow and waypoint whose navigation-field direction there is closest to the
+  /// heading, and the direction to go on in after it. Returns the cosine between the two (-2,
+  /// outputs untouched, when no waypoint's field reaches (x, y)).
+  double likeliestRoute(double x, double y, double hx, double hy, int* flow, int* target, int* direction) const;
 
   /// A copy is an independent crowd in the same state (same RNG state, so it steps exactly as
   /// the original would given the same agents); it shares the navigation fields and refers to the
@@ -117,6 +129,10 @@ class Crowd {
   std::vector<Pedestrian>& mutablePedestrians() { return peds_; }
   const std::vector<Flow>& flows() const { return flows_; }
   const CrowdSettings& settings() const { return settings_; }
+  /// The unit direction p wants to walk in now (its flow's navigation field toward its
+  /// waypoint, or (hx, hy) for a person without a flow; (0, 0): stand). p must belong to
+  /// this crowd's flows.
+  void desiredDirection(const Pedestrian& p, double* ex, double* ey) const;
   /// Pedestrians as circles (for the lidar), written into `out`.
   void circles(std::vector<Circle>* out) const;
   size_t memoryBytes() const;

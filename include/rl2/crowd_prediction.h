@@ -32,6 +32,18 @@ void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriv
                       const RobotState& start, std::vector<Agent> agents, int self, const double* cmds,
                       int n_candidates, int steps, double* clearance, double* poses);
 
+/// Where the robot assumes people go when it knows the routes they walk (a scene's pedestrian
+/// flows, a map prior like the map itself): someone walking at least `min_speed` whose heading
+/// is within `max_angle` of a route's direction where it is (Crowd::likeliestRoute) walks that
+/// route at max(its speed, `preferred_speed`): people slowed by the crowd speed up again.
+struct RoutePrior {
+  double min_speed = 0.3;         ///< [m/s] slower people walk on as they walk (no route guessed)
+  double max_angle = 0.785;       ///< [rad] largest angle between heading and route
+  double preferred_speed = 1.15;  ///< [m/s] the speed people are assumed to want (the crowd's mean)
+
+  void validate() const;  ///< throws std::invalid_argument naming the bad field
+};
+
 /// Predicts for a robot that sees people but not their plans: the static map, the crowd model
 /// assumed for them (the simulator's CrowdSettings by default) and the robot's kinematics.
 class CrowdPredictor {
@@ -40,14 +52,26 @@ class CrowdPredictor {
   CrowdPredictor(std::shared_ptr<const OccupancyGrid> grid, const CrowdSettings& crowd,
                  const DiffDriveSettings& robot, double dt);
 
-  /// people: x, y, vx, vy, radius each (map frame; Pedestrian fields, others ignored); see
+  /// people: x, y, vx, vy, radius each (map frame), and an intent (hx, hy at v0 > 0) where one
+  /// is known; without one a person walks a known route (setRoutes) or on as it walks. See
   /// rolloutClearance for cmds / clearance / poses. Throws std::invalid_argument on bad people,
   /// a non-finite robot state or non-positive sizes.
   void predict(const RobotState& robot, const std::vector<Pedestrian>& people, const double* cmds, int n_candidates,
                int steps, double* clearance, double* poses = nullptr) const;
 
+  /// Known routes (see RoutePrior): people without an intent of their own are matched to them
+  /// from then on. Throws std::invalid_argument for an invalid flow or prior; no flows: none.
+  void setRoutes(std::vector<Flow> flows, const RoutePrior& prior);
+  /// The people as predict() takes them: their flow, target, direction and v0 as guessed (the
+  /// caller's flow fields are ignored; people with no route or intent get kNoFlow).
+  std::vector<Pedestrian> withIntent(const std::vector<Pedestrian>& people) const;
+
   double dt() const { return dt_; }
   const DistanceField& distanceField() const { return df_; }
+
+  // The routes' crowd refers to df_ and caster_: not copyable or movable.
+  CrowdPredictor(const CrowdPredictor&) = delete;
+  CrowdPredictor& operator=(const CrowdPredictor&) = delete;
 
  private:
   std::shared_ptr<const OccupancyGrid> grid_;
@@ -56,6 +80,8 @@ class CrowdPredictor {
   CrowdSettings crowd_;
   DiffDriveSettings robot_;
   double dt_;
+  std::unique_ptr<const Crowd> routes_;  ///< the known routes' navigation fields (no people); null: none
+  RoutePrior prior_;
 };
 
 }  // namespace rl2

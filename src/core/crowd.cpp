@@ -124,30 +124,66 @@ Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettin
 
 Crowd::Crowd(const DistanceField& df, const RayCaster& caster, const CrowdSettings& settings,
              const std::vector<Pedestrian>& people)
-    : df_(&df), caster_(&caster), settings_(settings), rng_(0) {
-  settings_.validate();
-  sizeGrid();
-  peds_.reserve(people.size());
+    : Crowd(df, caster, settings, {}, 0, 0) {
+  std::vector<Pedestrian> off_route = people;
+  for (Pedestrian& p : off_route) p.flow = Pedestrian::kNoFlow;
+  setPeople(off_route);
+}
+
+void Crowd::setPeople(const std::vector<Pedestrian>& people) {
+  std::vector<Pedestrian> out;
+  out.reserve(people.size());
   for (const Pedestrian& q : people) {
+    const std::string who = "person " + std::to_string(out.size());
     if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.vx) || !std::isfinite(q.vy))
-      bad("person " + std::to_string(peds_.size()) + ": position and velocity must be finite");
-    if (!(q.radius > 0.0 && q.radius <= 1.0)) bad("person " + std::to_string(peds_.size()) + ": radius must be in (0, 1] m");
+      bad(who + ": position and velocity must be finite");
+    if (!(q.radius > 0.0 && q.radius <= 1.0)) bad(who + ": radius must be in (0, 1] m");
     Pedestrian p = q;
-    p.flow = Pedestrian::kNoFlow;
-    const double hl = std::hypot(q.hx, q.hy);
-    if (q.v0 > 0.0 && hl > 1e-9 && std::isfinite(q.v0) && std::isfinite(hl)) {  // the caller's intent
-      p.hx = q.hx / hl;
-      p.hy = q.hy / hl;
-    } else {  // none given: walks on as it is walking
-      p.v0 = std::hypot(q.vx, q.vy);
-      p.hx = p.v0 > 1e-9 ? q.vx / p.v0 : 0.0;
-      p.hy = p.v0 > 1e-9 ? q.vy / p.v0 : 0.0;
+    if (q.flow != Pedestrian::kNoFlow) {  // on one of this crowd's routes
+      if (q.flow < 0 || q.flow >= static_cast<int>(flows_.size())) bad(who + ": no flow " + std::to_string(q.flow));
+      const int n = static_cast<int>(flows_[q.flow].waypoints.size() / 2);
+      if (q.target < 0 || q.target >= n) bad(who + ": flow " + std::to_string(q.flow) + " has no waypoint " +
+                                             std::to_string(q.target));
+      if (q.direction != 1 && q.direction != -1) bad(who + ": direction must be +1 or -1");
+      if (!(q.v0 > 0.0 && std::isfinite(q.v0))) bad(who + ": a person on a flow needs a positive preferred speed");
+    } else {
+      const double hl = std::hypot(q.hx, q.hy);
+      if (q.v0 > 0.0 && hl > 1e-9 && std::isfinite(q.v0) && std::isfinite(hl)) {  // the caller's intent
+        p.hx = q.hx / hl;
+        p.hy = q.hy / hl;
+      } else {  // none given: walks on as it is walking
+        p.v0 = std::hypot(q.vx, q.vy);
+        p.hx = p.v0 > 1e-9 ? q.vx / p.v0 : 0.0;
+        p.hy = p.v0 > 1e-9 ? q.vy / p.v0 : 0.0;
+      }
     }
     p.id = next_id_++;
-    peds_.push_back(p);
+    out.push_back(p);
   }
+  peds_ = std::move(out);
   fx_.resize(peds_.size());
   fy_.resize(peds_.size());
+}
+
+double Crowd::likeliestRoute(double x, double y, double hx, double hy, int* flow, int* target,
+                             int* direction) const {
+  double best = -2.0;
+  for (size_t f = 0; f < flows_.size(); ++f) {
+    const int n = static_cast<int>(fields_[f].size());
+    for (int w = 0; w < n; ++w) {
+      double ex, ey;
+      if (!fields_[f][w]->direction(x, y, &ex, &ey)) continue;
+      const double c = ex * hx + ey * hy;
+      if (c <= best) continue;
+      best = c;
+      *flow = static_cast<int>(f);
+      *target = w;
+      // walking toward waypoint w: on from w in the direction it came (forward unless w is the
+      // first, which only the way back leads to; a loop's first follows its last)
+      *direction = (w == 0 && flows_[f].mode == FlowMode::kPingPong) ? -1 : 1;
+    }
+  }
+  return best;
 }
 
 namespace {
@@ -156,6 +192,24 @@ constexpr double kPlacementGap = 0.3;
 }  // namespace
 
 const NavigationField& Crowd::field(int flow, int waypoint) const { return *fields_[flow][waypoint]; }
+
+void Crowd::desiredDirection(const Pedestrian& p, double* ex, double* ey) const {
+  *ex = 0.0;
+  *ey = 0.0;
+  if (p.flow == Pedestrian::kNoFlow) {  // a tracked person: walks on as it was walking
+    *ex = p.hx;
+    *ey = p.hy;
+    return;
+  }
+  const NavigationField& nav = field(p.flow, p.target);
+  if (nav.direction(p.x, p.y, ex, ey)) return;
+  // off the field (pushed into a corner): head straight for the waypoint
+  const double gx = nav.goalX() - p.x, gy = nav.goalY() - p.y, l = std::sqrt(gx * gx + gy * gy);
+  if (l > 1e-9) {
+    *ex = gx / l;
+    *ey = gy / l;
+  }
+}
 
 bool Crowd::spotIsFree(double x, double y, double r, const Agent* keep_clear, size_t n_keep, double clear_gap,
                        size_t skip) const {
@@ -325,23 +379,9 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
   for (size_t i = 0; i < n; ++i) {
     Pedestrian& p = peds_[i];
     double ex = 0.0, ey = 0.0;
-    if (p.flow == Pedestrian::kNoFlow) {  // a tracked person: walks on as it was walking
-      ex = p.hx;
-      ey = p.hy;
-    } else {
-      const NavigationField* nav = &field(p.flow, p.target);
-      if (nav->distance(p.x, p.y) <= s.waypoint_tolerance) {
-        advanceWaypoint(p, agents, n_agents);
-        nav = &field(p.flow, p.target);
-      }
-      if (!nav->direction(p.x, p.y, &ex, &ey)) {  // off the field (pushed into a corner): head straight
-        const double gx = nav->goalX() - p.x, gy = nav->goalY() - p.y, l = std::sqrt(gx * gx + gy * gy);
-        if (l > 1e-9) {
-          ex = gx / l;
-          ey = gy / l;
-        }
-      }
-    }
+    if (p.flow != Pedestrian::kNoFlow && field(p.flow, p.target).distance(p.x, p.y) <= s.waypoint_tolerance)
+      advanceWaypoint(p, agents, n_agents);
+    desiredDirection(p, &ex, &ey);
     ex_[i] = ex;
     ey_[i] = ey;
     double fx = (p.v0 * ex - p.vx) / s.tau;

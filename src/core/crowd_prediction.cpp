@@ -75,9 +75,51 @@ void CrowdPredictor::predict(const RobotState& robot, const std::vector<Pedestri
   if (!std::isfinite(robot.pose.x) || !std::isfinite(robot.pose.y) || !std::isfinite(robot.pose.yaw) ||
       !std::isfinite(robot.v) || !std::isfinite(robot.w))
     throw std::invalid_argument("CrowdPredictor: the robot's state must be finite");
-  const Crowd base(df_, caster_, crowd_, people);
   std::vector<Agent> agents(1);
+  if (routes_) {
+    Crowd base = *routes_;
+    base.setPeople(withIntent(people));
+    rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses);
+    return;
+  }
+  const Crowd base(df_, caster_, crowd_, people);
   rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses);
+}
+
+void RoutePrior::validate() const {
+  if (!(min_speed >= 0.0) || !std::isfinite(min_speed)) throw std::invalid_argument("RoutePrior: min_speed must be >= 0");
+  if (!(max_angle >= 0.0 && max_angle <= M_PI)) throw std::invalid_argument("RoutePrior: max_angle must be in [0, pi]");
+  if (!(preferred_speed >= 0.0) || !std::isfinite(preferred_speed))
+    throw std::invalid_argument("RoutePrior: preferred_speed must be >= 0");
+}
+
+void CrowdPredictor::setRoutes(std::vector<Flow> flows, const RoutePrior& prior) {
+  prior.validate();
+  if (flows.empty()) {
+    routes_.reset();
+    return;
+  }
+  routes_ = std::make_unique<const Crowd>(df_, caster_, crowd_, std::move(flows), 0, 0);
+  prior_ = prior;
+}
+
+std::vector<Pedestrian> CrowdPredictor::withIntent(const std::vector<Pedestrian>& people) const {
+  std::vector<Pedestrian> out = people;
+  const double min_cos = std::cos(prior_.max_angle);
+  for (Pedestrian& p : out) {
+    const bool own = p.v0 > 0.0 && std::hypot(p.hx, p.hy) > 1e-9;  // an intent of its own
+    p.flow = Pedestrian::kNoFlow;
+    if (own || !routes_ || !std::isfinite(p.vx) || !std::isfinite(p.vy)) continue;
+    const double speed = std::hypot(p.vx, p.vy);
+    if (!(speed >= prior_.min_speed) || speed <= 0.0) continue;
+    int flow = 0, target = 0, direction = 1;
+    if (routes_->likeliestRoute(p.x, p.y, p.vx / speed, p.vy / speed, &flow, &target, &direction) < min_cos) continue;
+    p.flow = flow;
+    p.target = target;
+    p.direction = direction;
+    p.v0 = std::max(speed, prior_.preferred_speed);
+  }
+  return out;
 }
 
 }  // namespace rl2

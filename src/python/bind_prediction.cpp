@@ -89,6 +89,16 @@ py::array_t<double> peopleArray(const rl2::PeopleTracker& t, double at) {
 }  // namespace
 
 void bindPrediction(py::module_& m) {
+  py::class_<rl2::RoutePrior>(m, "RoutePrior",
+                              "How people without an intent of their own are matched to known routes "
+                              "(rl2/crowd_prediction.h)")
+      .def(py::init<>())
+      .def_readwrite("min_speed", &rl2::RoutePrior::min_speed, "[m/s] slower people walk on as they walk")
+      .def_readwrite("max_angle", &rl2::RoutePrior::max_angle, "[rad] largest angle between heading and route")
+      .def_readwrite("preferred_speed", &rl2::RoutePrior::preferred_speed,
+                     "[m/s] people on a route speed up to at least this")
+      .def("validate", [](const rl2::RoutePrior& s) { valueErrors([&] { s.validate(); }); });
+
   py::class_<rl2::CrowdPredictor>(m, "CrowdPredictor",
                                   "What-if rollouts among people the robot tracked (rl2/crowd_prediction.h)")
       .def(py::init([](const rl2::OccupancyGrid& grid, const rl2::WorldSettings& settings) {
@@ -104,6 +114,27 @@ void bindPrediction(py::module_& m) {
            "pose (x, y, yaw), the robot's (v, w), people [P, 5] (x, y, vx, vy, radius; each walks on as it was "
            "walking), cmds [C, K, 2] -> (clearance [C, K]: least gap [m] to people and the map each step, <= 0 "
            "is contact; poses [C, K, 3])")
+      .def("set_routes",
+           [](rl2::CrowdPredictor& cp, std::vector<rl2::Flow> flows, const rl2::RoutePrior& prior) {
+             valueErrors([&] { cp.setRoutes(std::move(flows), prior); });
+           },
+           py::arg("flows"), py::arg("prior") = rl2::RoutePrior{},
+           "known routes ([Flow], a scene's pedestrian flows; []: none): from now on a person given without an "
+           "intent who walks along one is predicted to walk it (see RoutePrior)")
+      .def("routes_of",
+           [](const rl2::CrowdPredictor& cp, const DArray& people) {
+             const auto ppl = cp.withIntent(peopleFrom(people));
+             py::array_t<double> out({static_cast<py::ssize_t>(ppl.size()), py::ssize_t{3}});
+             auto o = out.mutable_unchecked<2>();
+             for (size_t i = 0; i < ppl.size(); ++i) {
+               o(i, 0) = ppl[i].flow;
+               o(i, 1) = ppl[i].flow == rl2::Pedestrian::kNoFlow ? -1 : ppl[i].target;
+               o(i, 2) = ppl[i].flow == rl2::Pedestrian::kNoFlow ? 0.0 : ppl[i].v0;
+             }
+             return out;
+           },
+           py::arg("people"),
+           "people as predict() takes them -> [P, 3] (flow, target waypoint, assumed speed [m/s]); flow -1: no route")
       .def_property_readonly("dt", &rl2::CrowdPredictor::dt);
 
   py::class_<rl2::PeopleTrackerSettings>(m, "PeopleTrackerSettings")

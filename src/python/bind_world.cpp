@@ -226,6 +226,18 @@ void bindWorld(py::module_& m) {
         }
         return a;
       }, "[P, 7] pedestrians: x, y, vx, vy, radius, id, flow")
+      .def_property_readonly("pedestrian_intents", [](const World& w) {
+        const auto& ps = w.crowd().pedestrians();
+        auto a = matrix<double>(ps.size(), 3);
+        auto o = a.mutable_unchecked<2>();
+        for (size_t i = 0; i < ps.size(); ++i) {
+          double ex, ey;
+          w.crowd().desiredDirection(ps[i], &ex, &ey);
+          o(i, 0) = ps[i].v0; o(i, 1) = ex; o(i, 2) = ey;
+        }
+        return a;
+      }, "[P, 3] what each pedestrian wants (privileged; rows as in pedestrians): preferred speed v0 "
+         "[m/s] and the unit direction it heads for now (hx, hy)")
       .def_property_readonly("collisions", [](const World& w) {
         py::list out;
         static const char* kinds[] = {"wall", "pedestrian", "robot"};

@@ -11,10 +11,24 @@ takes, among v_samples x w_samples commands reachable within `window` seconds, t
 privileged reference planner would take (rl2.oracle_planner.rank_rollouts: no predicted
 contact first, then progress toward the sub-goal plus clearance), but with what the robot
 sees instead of the simulator's state. It sees only what the lidar sees (occluded people
-are not there, tracks coast `coast` seconds) and assumes the people's intent is their
-current heading.
+are not there, tracks coast `coast` seconds). Where people go it does not see: by default it
+assumes each walks on as it walks (intent "heading").
+
+What the prediction knows about the people is `knowledge` = "<states>" or "<states>+<intent>",
+so that one rule can be measured with more and more of the truth (the crowd-prediction study,
+docs/crowd_prediction.md; the privileged ones are evaluation only, like rl2.oracle_planner):
+  states  "tracked": the PeopleTracker's (what a robot has); "true": the World's positions and
+          velocities of everyone within people_radius, occluded or not (needs attach_world)
+  intent  "heading": each walks on as it walks (the default); "routes": someone walking along
+          one of the scene's routes (set_routes; the places people walk between, a map prior like
+          the map) follows it at max(its speed, route_prior.preferred_speed)
+          (rl2::RoutePrior); "speed": on along its heading at max(its speed, preferred_speed);
+          privileged (states "true" only): "dir": toward where it wants to go (the World's),
+          at max(speed, preferred_speed); "v0": along its heading at the speed it wants;
+          "intent": both, as the World's crowd has them
 
     shield = CrowdShield(grid, CrowdShieldSettings())
+    shield.set_routes(scenario.core_flows())        # optional: the scene's pedestrian routes
     v, w, why = shield.filter(obs, subgoal, v, w)   # why: "" when the actor's command stands
 """
 
@@ -37,6 +51,9 @@ class CrowdShieldSettings:
     people_radius: float = 6.0    # [m] tracked people farther than this take no part
     ranking: OracleSettings = field(default_factory=lambda: OracleSettings(v_samples=5, w_samples=7))
                                   # candidate set and ranking of the replacement (window, limits, weights)
+    knowledge: str = "tracked"    # what the prediction knows about people (see the module doc)
+    route_prior: "_core.RoutePrior" = field(default_factory=lambda: _core.RoutePrior())
+                                  # intents "routes", "speed", "dir": who walks a route, the speed assumed
 
     def validate(self) -> None:
         for name in ("horizon", "people_radius"):
@@ -45,6 +62,23 @@ class CrowdShieldSettings:
                 raise ValueError(f"crowd shield: {name} must be positive, got {v!r}")
         if not (math.isfinite(self.margin) and self.margin >= 0):
             raise ValueError(f"crowd shield: margin must be >= 0, got {self.margin!r}")
+        self.route_prior.validate()
+        states, plus, intent = self.knowledge.partition("+")
+        intent = intent if plus else "heading"
+        if states not in STATES or intent not in INTENTS:
+            raise ValueError(f"crowd shield: knowledge must be <states>[+<intent>] with states in {STATES} and "
+                             f"intent in {INTENTS}, got {self.knowledge!r}")
+        if intent in PRIVILEGED_INTENTS and states != "true":
+            raise ValueError(f"crowd shield: intent {intent!r} is the World's: it needs states 'true'")
+
+    @property
+    def privileged(self) -> bool:
+        return self.knowledge.startswith("true")
+
+
+STATES = ("tracked", "true")
+INTENTS = ("heading", "routes", "speed", "dir", "v0", "intent")
+PRIVILEGED_INTENTS = ("dir", "v0", "intent")
 
 
 class CrowdShield:
@@ -56,16 +90,46 @@ class CrowdShield:
         self.tracker = _core.PeopleTracker(grid, tracker or _core.PeopleTrackerSettings())
         self.predictor = _core.CrowdPredictor(grid, self.world)
         self.steps = max(1, int(round(self.s.horizon / self.world.dt)))
+        self.states, _, intent = self.s.knowledge.partition("+")
+        self.intent = intent or "heading"
+        self.truth = None             # the World, for the privileged knowledge (attach_world)
         self.vetoes = 0               # cycles in which the actor's command was replaced
         self.cycles = 0
 
     def reset(self) -> None:
         self.tracker.reset()
 
+    def set_routes(self, flows) -> None:
+        """The scene's pedestrian routes ([_core.Flow], e.g. Scenario.core_flows()); only intent
+        "routes" uses them."""
+        if self.intent == "routes":
+            self.predictor.set_routes(list(flows), self.s.route_prior)
+
+    def attach_world(self, world) -> None:
+        """The in-process World, read by the privileged knowledge (states "true") only."""
+        self.truth = world
+
     def people(self, t: float, pose) -> np.ndarray:
-        """[P, 5] tracked people (x, y, vx, vy, radius) within people_radius of pose, at time t."""
-        p = self.tracker.people(t).reshape(-1, 5)
-        return p[np.hypot(p[:, 0] - pose[0], p[:, 1] - pose[1]) < self.s.people_radius]
+        """People within people_radius of pose at time t as the prediction takes them: [P, 5]
+        (x, y, vx, vy, radius; each walks on, or a route, as its intent says) or [P, 7] with an
+        intended velocity (ivx, ivy)."""
+        if self.states == "true":
+            if self.truth is None:
+                raise RuntimeError(f"crowd shield: knowledge {self.s.knowledge!r} needs attach_world(world)")
+            peds = np.asarray(self.truth.pedestrians, dtype=float).reshape(-1, 7)
+            near = np.hypot(peds[:, 0] - pose[0], peds[:, 1] - pose[1]) < self.s.people_radius
+            p = peds[near, :5]
+            wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)[near]
+        else:
+            p = self.tracker.people(t).reshape(-1, 5)
+            p = p[np.hypot(p[:, 0] - pose[0], p[:, 1] - pose[1]) < self.s.people_radius]
+        if self.intent in ("heading", "routes"):
+            return p
+        speed = np.hypot(p[:, 2], p[:, 3])
+        heading = p[:, 2:4] / np.maximum(speed, 1e-9)[:, None]
+        v0 = wants[:, 0] if self.intent in ("v0", "intent") else np.maximum(speed, self.s.route_prior.preferred_speed)
+        to = wants[:, 1:3] if self.intent in ("dir", "intent") else heading
+        return np.hstack([p, to * v0[:, None]])
 
     def filter(self, obs, subgoal, v_cmd: float, w_cmd: float) -> Tuple[float, float, str]:
         """obs: rl2.navigator.Observation (pose, velocity, scan, its angles, time)."""

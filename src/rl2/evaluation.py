@@ -170,8 +170,10 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     ns = nav_settings or NavigatorSettings()
     ns = NavigatorSettings(**{**asdict(ns), "recovery": recovery})
     planner = make_planner()
-    if hasattr(planner, "attach_world"):  # a privileged reference planner (rl2.oracle_planner)
-        planner.attach_world(world)
+    if hasattr(planner, "attach_world"):  # read only by privileged references (rl2.oracle_planner,
+        planner.attach_world(world)         # rl2.crowd_shield's "true..." knowledge)
+    if hasattr(planner, "set_routes"):  # the scene's pedestrian routes, known like its map
+        planner.set_routes(flows)
     target = None
     if recovery == "rl2":
         target = _rl2_target(task, grid, planner, variant or "share")
@@ -348,7 +350,12 @@ def dwa_settings() -> "_core.DwaSettings":
     return s
 
 
-MODEL_PLANNERS = ("rl", "rl-shield", "rl-crowd", "rl-vetoed")  # the planners planner_factories builds from a model
+# The crowd shield with more and more of the truth about people (rl2.crowd_shield's knowledge;
+# the crowd-prediction study, docs/crowd_prediction.md): "rl-crowd:<knowledge>"
+CROWD_STUDY = ("tracked+speed", "tracked+routes", "true", "true+speed", "true+routes", "true+dir", "true+v0",
+               "true+intent")
+MODEL_PLANNERS = ("rl", "rl-shield", "rl-crowd", *(f"rl-crowd:{k}" for k in CROWD_STUDY), "rl-vetoed")
+# the planners planner_factories builds from a model
 
 
 def planner_names() -> Tuple[str, ...]:
@@ -376,6 +383,9 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
         # the actor under the crowd-prediction shield (rl2.crowd_shield: tracked people rolled 1 s ahead)
         from rl2.crowd_shield import CrowdShieldSettings
         out["rl-crowd"] = lambda: RlLocalPlanner(RlPolicy(model), crowd_shield=CrowdShieldSettings())
+        for k in CROWD_STUDY:  # the same with more of the truth (study only; "true..." read the World)
+            out[f"rl-crowd:{k}"] = (lambda k=k: RlLocalPlanner(RlPolicy(model),
+                                                               crowd_shield=CrowdShieldSettings(knowledge=k)))
         # privileged reference: the same rule with the World's own crowd model (rl2.oracle_planner.VetoedActor)
         from rl2.oracle_planner import VetoedActor
         out["rl-vetoed"] = lambda: VetoedActor(RlLocalPlanner(RlPolicy(model)))

@@ -174,6 +174,20 @@ class RlLocalPlanner:
         self.shield_settings = crowd_shield
         self.shield: Optional[CrowdShield] = None
         self.shield_note = ""   # why the crowd shield replaced the last command ("" if it did not)
+        self.routes = []        # the scene's pedestrian routes, for the crowd shield's prediction
+        self.world = None       # the in-process World, for a crowd shield's privileged knowledge only
+
+    def set_routes(self, flows) -> None:
+        """The scene's pedestrian routes ([_core.Flow]), for a crowd shield with intent "routes"."""
+        self.routes = list(flows)
+        if self.shield is not None:
+            self.shield.set_routes(self.routes)
+
+    def attach_world(self, world) -> None:
+        """The in-process World, for a crowd shield whose knowledge is privileged ("true...")."""
+        self.world = world
+        if self.shield is not None:
+            self.shield.attach_world(world)
 
     def set_map(self, grid: "_core.OccupancyGrid") -> None:
         """The static map (the navigator's); builds the guard's distance field."""
@@ -181,6 +195,9 @@ class RlLocalPlanner:
             self.guard = _core.StaticGuard(grid, self.guard_settings)
         if self.shield_settings is not None:
             self.shield = CrowdShield(grid, self.shield_settings)
+            self.shield.set_routes(self.routes)
+            if self.world is not None:
+                self.shield.attach_world(self.world)
 
     def reset(self, path: np.ndarray) -> None:
         pass  # the scan history carries over re-plans

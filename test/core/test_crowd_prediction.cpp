@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -173,4 +174,119 @@ TEST(PeopleTracker, TracksWalkersFromScans) {
   PeopleTrackerSettings bad;
   bad.alpha = 0.0;
   EXPECT_THROW(PeopleTracker(g, bad), std::invalid_argument);
+}
+
+namespace {
+/// One route across the room, west (3, 10) <-> east (17, 10), ping-pong.
+Flow eastWest() {
+  Flow f;
+  f.waypoints = {3.0, 10.0, 17.0, 10.0};
+  f.spread = 0.5;
+  f.mode = FlowMode::kPingPong;
+  f.name = "east_west";
+  return f;
+}
+}  // namespace
+
+TEST(CrowdPrediction, LikeliestRouteFollowsTheHeading) {
+  auto g = room();
+  DistanceField df(*g);
+  RayCaster caster(*g, 10.0);
+  const Crowd routes(df, caster, CrowdSettings{}, {eastWest()}, 0, 0);
+  int flow = -1, target = -1, direction = 0;
+  // heading east, a little north: toward the east waypoint, on forward (the field's directions
+  // come in steps of about 27 degrees: cosines of 0.79 and up are a match)
+  EXPECT_GT(routes.likeliestRoute(10, 10.5, std::cos(0.2), std::sin(0.2), &flow, &target, &direction), 0.75);
+  EXPECT_EQ(flow, 0);
+  EXPECT_EQ(target, 1);
+  EXPECT_EQ(direction, 1);
+  // heading west: toward the first waypoint, on back the way it came
+  EXPECT_GT(routes.likeliestRoute(10, 9.5, -1, 0, &flow, &target, &direction), 0.75);
+  EXPECT_EQ(target, 0);
+  EXPECT_EQ(direction, -1);
+  // north of the route heading north: away from both waypoints
+  EXPECT_LT(routes.likeliestRoute(10, 12, 0, 1, &flow, &target, &direction), 0.0);
+  // no flows: nothing to match, outputs untouched
+  const Crowd none(df, caster, CrowdSettings{}, {}, 0, 0);
+  flow = 7;
+  EXPECT_EQ(none.likeliestRoute(10, 10, 1, 0, &flow, &target, &direction), -2.0);
+  EXPECT_EQ(flow, 7);
+}
+
+TEST(CrowdPrediction, SetPeopleOnARouteWalksIt) {
+  auto g = room();
+  DistanceField df(*g);
+  RayCaster caster(*g, 10.0);
+  Crowd crowd(df, caster, CrowdSettings{}, {eastWest()}, 0, 0);
+  Pedestrian p = person(5, 12, 0, 0);  // standing, north of the route, heading for the east waypoint
+  p.flow = 0;
+  p.target = 1;
+  p.direction = 1;
+  p.v0 = 1.0;
+  crowd.setPeople({p});
+  for (int k = 0; k < 30; ++k) crowd.step(0.1, nullptr, 0);
+  const Pedestrian& q = crowd.pedestrians()[0];
+  // 3 s toward (17, 10): well under way, east and toward the route's line
+  EXPECT_GT(q.x, 6.5);
+  EXPECT_LT(q.y, 12.0);
+  EXPECT_GT(std::hypot(q.vx, q.vy), 0.8);
+  // bad routes are refused with the reason
+  Pedestrian bad = p;
+  bad.flow = 1;
+  EXPECT_THROW(crowd.setPeople({bad}), std::invalid_argument);
+  bad = p;
+  bad.target = 2;
+  EXPECT_THROW(crowd.setPeople({bad}), std::invalid_argument);
+  bad = p;
+  bad.v0 = 0.0;
+  EXPECT_THROW(crowd.setPeople({bad}), std::invalid_argument);
+  bad = p;
+  bad.direction = 0;
+  EXPECT_THROW(crowd.setPeople({bad}), std::invalid_argument);
+}
+
+TEST(CrowdPrediction, RoutePriorGuessesIntentFromTheMapsRoutes) {
+  auto g = room();
+  CrowdPredictor pred(g, CrowdSettings{}, DiffDriveSettings{}, 0.1);
+  const std::vector<Pedestrian> people = {
+      person(6, 10, 0.5, 0.05),  // slowed down, along the route eastward
+      person(10, 12, 0.0, 0.6),  // walking north, away from both ends of the route
+      person(8, 14, 0.1, 0.0),   // almost standing
+  };
+  // without routes nobody has a route
+  for (const Pedestrian& p : pred.withIntent(people)) EXPECT_EQ(p.flow, Pedestrian::kNoFlow);
+  RoutePrior prior;
+  pred.setRoutes({eastWest()}, prior);
+  const auto guessed = pred.withIntent(people);
+  ASSERT_EQ(guessed.size(), 3u);
+  EXPECT_EQ(guessed[0].flow, 0);
+  EXPECT_EQ(guessed[0].target, 1);
+  EXPECT_DOUBLE_EQ(guessed[0].v0, prior.preferred_speed);  // speeds up to what people want
+  EXPECT_EQ(guessed[1].flow, Pedestrian::kNoFlow);          // off every route's direction
+  EXPECT_EQ(guessed[2].flow, Pedestrian::kNoFlow);          // below min_speed
+  // a caller's own intent stands
+  std::vector<Pedestrian> own = people;
+  own[0].hx = 0.0;
+  own[0].hy = 1.0;
+  own[0].v0 = 0.9;
+  EXPECT_EQ(pred.withIntent(own)[0].flow, Pedestrian::kNoFlow);
+
+  // the guess changes the prediction: the slowed walker speeds up east, so after 2 s a robot
+  // standing 2.3 m ahead of it on the route is reached only under the prior
+  std::vector<double> cmds(2 * 20, 0.0);
+  std::vector<double> with(20), without(20);
+  const RobotState st{Pose2D{8.3, 10.05, 0.0}};
+  pred.predict(st, {people[0]}, cmds.data(), 1, 20, with.data());
+  CrowdPredictor plain(g, CrowdSettings{}, DiffDriveSettings{}, 0.1);
+  plain.predict(st, {people[0]}, cmds.data(), 1, 20, without.data());
+  EXPECT_LT(*std::min_element(with.begin(), with.end()), *std::min_element(without.begin(), without.end()) - 0.1);
+
+  RoutePrior badp;
+  badp.max_angle = -1;
+  EXPECT_THROW(pred.setRoutes({eastWest()}, badp), std::invalid_argument);
+  Flow broken = eastWest();
+  broken.waypoints = {3.0, 10.0};
+  EXPECT_THROW(pred.setRoutes({broken}, prior), std::invalid_argument);
+  pred.setRoutes({}, prior);  // no routes again
+  EXPECT_EQ(pred.withIntent(people)[0].flow, Pedestrian::kNoFlow);
 }

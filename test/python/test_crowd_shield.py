@@ -137,3 +137,78 @@ def test_settings_are_checked():
     bad.gate = 0.0
     with pytest.raises(ValueError, match="gate"):
         _core.PeopleTracker(room(), bad)
+
+
+def test_knowledge_is_checked():
+    for k in ("tracked+dir", "tracked+intent", "tracked+v0"):   # the World's intents need its states
+        with pytest.raises(ValueError, match="needs states 'true'"):
+            CrowdShield(room(), CrowdShieldSettings(knowledge=k))
+    for k in ("lidar", "true+goal", "", "true+"):
+        with pytest.raises(ValueError, match="knowledge"):
+            CrowdShield(room(), CrowdShieldSettings(knowledge=k))
+    bad = _core.RoutePrior()
+    bad.max_angle = 4.0
+    with pytest.raises(ValueError, match="max_angle"):
+        CrowdShield(room(), CrowdShieldSettings(route_prior=bad))
+    shield = CrowdShield(room(), CrowdShieldSettings(knowledge="true"))
+    with pytest.raises(RuntimeError, match="attach_world"):
+        shield.people(0.0, (5.0, 5.0, 0.0))
+
+
+def corridor_world(seed=5, steps=30):
+    from rl2.evaluation import EVAL_SEED_BASE, Task, _scenario_episode
+    grid, flows, start, _, settings = _scenario_episode(Task("corridor", 100, 240.0), EVAL_SEED_BASE + seed)
+    world = _core.World(grid, settings, flows, 100, np.array([start], dtype=float), seed)
+    for _ in range(steps):
+        world.step(np.zeros((1, 2)))
+    return grid, flows, settings, world
+
+
+def test_world_intents_and_the_privileged_knowledge():
+    grid, flows, settings, world = corridor_world()
+    peds = np.asarray(world.pedestrians)
+    wants = np.asarray(world.pedestrian_intents)
+    assert wants.shape == (len(peds), 3)
+    c = settings.crowd
+    assert np.all((wants[:, 0] >= c.speed_min) & (wants[:, 0] <= c.speed_max))
+    np.testing.assert_allclose(np.hypot(wants[:, 1], wants[:, 2]), 1.0, atol=1e-6)  # unit directions
+    # walking people mostly walk where they want to (crowded: not all of them)
+    sp = np.hypot(peds[:, 2], peds[:, 3])
+    moving = sp > 0.3
+    cos = (peds[moving, 2] * wants[moving, 1] + peds[moving, 3] * wants[moving, 2]) / sp[moving]
+    assert np.median(cos) > 0.7
+    pose = tuple(world.true_poses[0])
+    near = np.hypot(peds[:, 0] - pose[0], peds[:, 1] - pose[1]) < 6.0
+    assert near.sum() >= 3
+    for knowledge, cols in (("true", 5), ("true+intent", 7), ("true+speed", 7)):
+        shield = CrowdShield(grid, CrowdShieldSettings(knowledge=knowledge))
+        shield.attach_world(world)
+        p = shield.people(world.time, pose)
+        assert p.shape == (near.sum(), cols)
+        np.testing.assert_allclose(p[:, :5], peds[near, :5])  # everyone within 6 m, occluded or not
+        if knowledge == "true+intent":   # the World's own intent: speed v0 toward where it heads
+            np.testing.assert_allclose(p[:, 5:], wants[near, 1:3] * wants[near, :1])
+        if knowledge == "true+speed":    # on along the heading, at least at the prior's speed
+            np.testing.assert_allclose(np.hypot(p[:, 5], p[:, 6]), np.maximum(sp[near], 1.15))
+
+
+def test_routes_guess_who_walks_a_route():
+    grid, flows, settings, world = corridor_world()
+    pred = _core.CrowdPredictor(grid, settings)
+    peds = np.asarray(world.pedestrians)[:, :5]
+    assert np.all(pred.routes_of(peds)[:, 0] == -1)            # no routes known: none guessed
+    pred.set_routes(flows)
+    r = pred.routes_of(peds)
+    sp = np.hypot(peds[:, 2], peds[:, 3])
+    assert np.all(r[sp < 0.3, 0] == -1)                        # standing people keep standing
+    on = r[:, 0] >= 0
+    assert on.sum() > 0.3 * len(peds)
+    assert np.all(r[on, 2] >= np.maximum(sp[on], 1.15) - 1e-9)  # and speed up to the prior's speed
+    assert np.all(r[on, 0] < len(flows))
+    # the shield only uses the routes with intent "routes"
+    for knowledge, guessed in (("tracked", False), ("tracked+routes", True)):
+        shield = CrowdShield(grid, CrowdShieldSettings(knowledge=knowledge))
+        shield.set_routes(flows)
+        assert (shield.predictor.routes_of(peds)[:, 0] >= 0).any() == guessed
+    with pytest.raises(ValueError, match="waypoints"):
+        pred.set_routes([_core.Flow([[1.0, 6.0]], spread=1.0, weight=1.0, mode=_core.FlowMode.PINGPONG, name="x")])
