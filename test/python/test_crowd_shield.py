@@ -212,3 +212,22 @@ def test_routes_guess_who_walks_a_route():
         assert (shield.predictor.routes_of(peds)[:, 0] >= 0).any() == guessed
     with pytest.raises(ValueError, match="waypoints"):
         pred.set_routes([_core.Flow([[1.0, 6.0]], spread=1.0, weight=1.0, mode=_core.FlowMode.PINGPONG, name="x")])
+
+
+def test_study_planners_build_and_read_the_world():
+    import os
+    from rl2.evaluation import CROWD_STUDY, EVAL_SEED_BASE, MODEL_PLANNERS, Task, planner_factories, run_episode
+    model = os.path.join(os.path.dirname(__file__), "..", "..", "models", "ppo", "model.pt")
+    made = planner_factories(model)
+    assert set(MODEL_PLANNERS) <= set(made) and all(f"rl-crowd:{k}" in made for k in CROWD_STUDY)
+    planners = []
+
+    def factory():
+        planners.append(made["rl-crowd:true+intent"]())
+        return planners[-1]
+
+    r = run_episode(Task("corridor", 100, 20.0), EVAL_SEED_BASE + 7, "rl-crowd:true+intent", factory)
+    p = planners[0]
+    assert p.shield is not None and p.shield.truth is not None   # the World was handed over
+    assert p.shield.cycles > 50 and r.outcome in ("success", "collision", "frozen", "timeout")
+
