@@ -4,25 +4,28 @@ unless, rolled forward among the people the lidar shows, it would touch someone.
 Each control cycle the scan goes to a PeopleTracker (rl2/people_tracker.h: scan points the
 static map does not explain, grouped into bodies, tracked for their velocity). The actor's
 command, held for `horizon` seconds, is rolled forward with a CrowdPredictor
-(rl2/crowd_prediction.h): the tracked people within `people_radius` walk on as they were
-walking and react to the robot and to each other with the crowd's social force. If its
+(rl2/crowd_prediction.h): the tracked people within `people_radius` walk on along their
+heading, speeding up to at least `route_prior.preferred_speed` (1.15 m/s, the simulated
+crowd's mean preferred speed: people slowed by the crowd speed up again), and react to the
+robot and to each other with the crowd's social force. If its
 least predicted gap is above `margin`, the command goes out unchanged; otherwise the shield
 takes, among v_samples x w_samples commands reachable within `window` seconds, the one the
 privileged reference planner would take (rl2.oracle_planner.rank_rollouts: no predicted
 contact first, then progress toward the sub-goal plus clearance), but with what the robot
 sees instead of the simulator's state. It sees only what the lidar sees (occluded people
 are not there, tracks coast `coast` seconds). Where people go it does not see: by default it
-assumes each walks on as it walks (intent "heading").
+assumes each walks on along its heading at that speed (knowledge "tracked+speed").
 
 What the prediction knows about the people is `knowledge` = "<states>" or "<states>+<intent>",
-so that one rule can be measured with more and more of the truth (the crowd-prediction study,
-docs/crowd_prediction.md; the privileged ones are evaluation only, like rl2.oracle_planner):
+so that one rule can be measured with more and more of the truth (the crowd-prediction study in
+README.md; the privileged ones are evaluation only, like rl2.oracle_planner):
   states  "tracked": the PeopleTracker's (what a robot has); "true": the World's positions and
           velocities of everyone within people_radius, occluded or not (needs attach_world)
-  intent  "heading": each walks on as it walks (the default); "routes": someone walking along
+  intent  "heading": each walks on as it walks (speed and all); "routes": someone walking along
           one of the scene's routes (set_routes; the places people walk between, a map prior like
           the map) follows it at max(its speed, route_prior.preferred_speed)
-          (rl2::RoutePrior); "speed": on along its heading at max(its speed, preferred_speed);
+          (rl2::RoutePrior); "speed" (the default): on along its heading at max(its speed,
+          preferred_speed);
           privileged (states "true" only): "dir": toward where it wants to go (the World's),
           at max(speed, preferred_speed); "v0": along its heading at the speed it wants;
           "intent": both, as the World's crowd has them
@@ -51,7 +54,7 @@ class CrowdShieldSettings:
     people_radius: float = 6.0    # [m] tracked people farther than this take no part
     ranking: OracleSettings = field(default_factory=lambda: OracleSettings(v_samples=5, w_samples=7))
                                   # candidate set and ranking of the replacement (window, limits, weights)
-    knowledge: str = "tracked"    # what the prediction knows about people (see the module doc)
+    knowledge: str = "tracked+speed"  # what the prediction knows about people (see the module doc)
     route_prior: "_core.RoutePrior" = field(default_factory=lambda: _core.RoutePrior())
                                   # intents "routes", "speed", "dir": who walks a route, the speed assumed
 
