@@ -75,14 +75,10 @@ void CrowdPredictor::predict(const RobotState& robot, const std::vector<Pedestri
   if (!std::isfinite(robot.pose.x) || !std::isfinite(robot.pose.y) || !std::isfinite(robot.pose.yaw) ||
       !std::isfinite(robot.v) || !std::isfinite(robot.w))
     throw std::invalid_argument("CrowdPredictor: the robot's state must be finite");
+  // on the known routes' crowd (its navigation fields shared, not rebuilt), else on one without flows
+  Crowd base = routes_ ? *routes_ : Crowd(df_, caster_, crowd_, std::vector<Pedestrian>{});
+  base.setPeople(withIntent(people));
   std::vector<Agent> agents(1);
-  if (routes_) {
-    Crowd base = *routes_;
-    base.setPeople(withIntent(people));
-    rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses);
-    return;
-  }
-  const Crowd base(df_, caster_, crowd_, people);
   rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses);
 }
 

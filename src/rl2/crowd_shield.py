@@ -66,17 +66,17 @@ class CrowdShieldSettings:
         if not (math.isfinite(self.margin) and self.margin >= 0):
             raise ValueError(f"crowd shield: margin must be >= 0, got {self.margin!r}")
         self.route_prior.validate()
-        states, plus, intent = self.knowledge.partition("+")
-        intent = intent if plus else "heading"
+        states, intent = self.knowledge_parts()
         if states not in STATES or intent not in INTENTS:
             raise ValueError(f"crowd shield: knowledge must be <states>[+<intent>] with states in {STATES} and "
                              f"intent in {INTENTS}, got {self.knowledge!r}")
         if intent in PRIVILEGED_INTENTS and states != "true":
             raise ValueError(f"crowd shield: intent {intent!r} is the World's: it needs states 'true'")
 
-    @property
-    def privileged(self) -> bool:
-        return self.knowledge.startswith("true")
+    def knowledge_parts(self) -> Tuple[str, str]:
+        """(states, intent) of `knowledge`; the intent is "heading" when none is named."""
+        states, plus, intent = self.knowledge.partition("+")
+        return states, intent if plus else "heading"
 
 
 STATES = ("tracked", "true")
@@ -93,8 +93,7 @@ class CrowdShield:
         self.tracker = _core.PeopleTracker(grid, tracker or _core.PeopleTrackerSettings())
         self.predictor = _core.CrowdPredictor(grid, self.world)
         self.steps = max(1, int(round(self.s.horizon / self.world.dt)))
-        self.states, _, intent = self.s.knowledge.partition("+")
-        self.intent = intent or "heading"
+        self.states, self.intent = self.s.knowledge_parts()
         self.truth = None             # the World, for the privileged knowledge (attach_world)
         self.vetoes = 0               # cycles in which the actor's command was replaced
         self.cycles = 0
@@ -122,7 +121,8 @@ class CrowdShield:
             peds = np.asarray(self.truth.pedestrians, dtype=float).reshape(-1, 7)
             near = np.hypot(peds[:, 0] - pose[0], peds[:, 1] - pose[1]) < self.s.people_radius
             p = peds[near, :5]
-            wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)[near]
+            if self.intent in PRIVILEGED_INTENTS:
+                wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)[near]
         else:
             p = self.tracker.people(t).reshape(-1, 5)
             p = p[np.hypot(p[:, 0] - pose[0], p[:, 1] - pose[1]) < self.s.people_radius]

@@ -27,6 +27,13 @@ std::shared_ptr<const OccupancyGrid> room() {
   return g;
 }
 
+/// The room with the distance field and ray caster a Crowd refers to.
+struct RoomWorld {
+  std::shared_ptr<const OccupancyGrid> grid = room();
+  DistanceField df{*grid};
+  RayCaster caster{*grid, 10.0};
+};
+
 Pedestrian person(double x, double y, double vx, double vy, double r = 0.25) {
   Pedestrian p;
   p.x = x;
@@ -66,19 +73,17 @@ std::vector<float> scanOf(double rx, double ry, double yaw, const std::vector<Pe
 }  // namespace
 
 TEST(CrowdPrediction, TrackedPeopleWalkOnAsTheyWereWalking) {
-  auto g = room();
-  DistanceField df(*g);
-  RayCaster caster(*g, 10.0);
+  const RoomWorld w;
   CrowdSettings s;
   // far apart and from the walls: no forces but the drive, which is balanced (v0 = |v|)
-  Crowd crowd(df, caster, s, {person(5, 5, 0.8, 0.6), person(15, 15, 0, 0)});
+  Crowd crowd(w.df, w.caster, s, {person(5, 5, 0.8, 0.6), person(15, 15, 0, 0)});
   for (int k = 0; k < 20; ++k) crowd.step(0.1, nullptr, 0);
   EXPECT_NEAR(crowd.pedestrians()[0].x, 5 + 0.8 * 2.0, 1e-9);
   EXPECT_NEAR(crowd.pedestrians()[0].y, 5 + 0.6 * 2.0, 1e-9);
   EXPECT_NEAR(crowd.pedestrians()[1].x, 15, 1e-12);  // standing still stays
   EXPECT_NEAR(crowd.pedestrians()[1].y, 15, 1e-12);
   // two people walking into each other turn aside (the social force acts on tracked people too)
-  Crowd pair(df, caster, s, {person(9, 10, 1.0, 0.0), person(11, 10.05, -1.0, 0.0)});
+  Crowd pair(w.df, w.caster, s, {person(9, 10, 1.0, 0.0), person(11, 10.05, -1.0, 0.0)});
   for (int k = 0; k < 20; ++k) pair.step(0.1, nullptr, 0);
   const auto& q = pair.pedestrians();
   EXPECT_GT(std::hypot(q[0].x - q[1].x, q[0].y - q[1].y), q[0].radius + q[1].radius);
@@ -88,12 +93,12 @@ TEST(CrowdPrediction, TrackedPeopleWalkOnAsTheyWereWalking) {
   turner.hx = 0.0;
   turner.hy = 2.0;  // any length: the direction counts
   turner.v0 = 1.0;
-  Crowd intent(df, caster, s, {turner});
+  Crowd intent(w.df, w.caster, s, {turner});
   for (int k = 0; k < 30; ++k) intent.step(0.1, nullptr, 0);
   EXPECT_NEAR(intent.pedestrians()[0].vy, 1.0, 0.01);  // 1 - (1 - dt / tau)^30 of the way
   EXPECT_NEAR(intent.pedestrians()[0].vx, 0.0, 1e-12);
-  EXPECT_THROW(Crowd(df, caster, s, {person(NAN, 1, 0, 0)}), std::invalid_argument);
-  EXPECT_THROW(Crowd(df, caster, s, {person(1, 1, 0, 0, 0.0)}), std::invalid_argument);
+  EXPECT_THROW(Crowd(w.df, w.caster, s, {person(NAN, 1, 0, 0)}), std::invalid_argument);
+  EXPECT_THROW(Crowd(w.df, w.caster, s, {person(1, 1, 0, 0, 0.0)}), std::invalid_argument);
 }
 
 TEST(CrowdPrediction, InertPeopleGiveTheGeometricGap) {
@@ -189,10 +194,8 @@ Flow eastWest() {
 }  // namespace
 
 TEST(CrowdPrediction, LikeliestRouteFollowsTheHeading) {
-  auto g = room();
-  DistanceField df(*g);
-  RayCaster caster(*g, 10.0);
-  const Crowd routes(df, caster, CrowdSettings{}, {eastWest()}, 0, 0);
+  const RoomWorld w;
+  const Crowd routes(w.df, w.caster, CrowdSettings{}, {eastWest()}, 0, 0);
   int flow = -1, target = -1, direction = 0;
   // heading east, a little north: toward the east waypoint, on forward (the field's directions
   // come in steps of about 27 degrees: cosines of 0.79 and up are a match)
@@ -207,17 +210,15 @@ TEST(CrowdPrediction, LikeliestRouteFollowsTheHeading) {
   // north of the route heading north: away from both waypoints
   EXPECT_LT(routes.likeliestRoute(10, 12, 0, 1, &flow, &target, &direction), 0.0);
   // no flows: nothing to match, outputs untouched
-  const Crowd none(df, caster, CrowdSettings{}, {}, 0, 0);
+  const Crowd none(w.df, w.caster, CrowdSettings{}, {}, 0, 0);
   flow = 7;
   EXPECT_EQ(none.likeliestRoute(10, 10, 1, 0, &flow, &target, &direction), -2.0);
   EXPECT_EQ(flow, 7);
 }
 
 TEST(CrowdPrediction, SetPeopleOnARouteWalksIt) {
-  auto g = room();
-  DistanceField df(*g);
-  RayCaster caster(*g, 10.0);
-  Crowd crowd(df, caster, CrowdSettings{}, {eastWest()}, 0, 0);
+  const RoomWorld w;
+  Crowd crowd(w.df, w.caster, CrowdSettings{}, {eastWest()}, 0, 0);
   Pedestrian p = person(5, 12, 0, 0);  // standing, north of the route, heading for the east waypoint
   p.flow = 0;
   p.target = 1;
