@@ -59,6 +59,11 @@ class RayCaster {
   /// 0 when (x, y) is inside an obstacle or off the map.
   float cast(double x, double y, double angle) const;
 
+  /// Loop iterations cast(x, y, angle) takes (jumps plus exact boundary steps): a
+  /// diagnostic for tests and benchmarks of the walk's cost. A ray crosses at most about
+  /// 2 * max_range / resolution cell boundaries, so more steps than that means a crawl.
+  long castSteps(double x, double y, double angle) const;
+
   /// One scan from `pose`: out[i] = cast along pose.yaw + angle_min + i * inc.
   void castScan(const Pose2D& pose, const ScanGeometry& geom, float* out) const;
 
@@ -74,7 +79,8 @@ class RayCaster {
   size_t memoryBytes() const { return table_.size(); }
 
  private:
-  float castCells(float gx, float gy, float dx, float dy) const;
+  float castCells(float gx, float gy, float dx, float dy, long* steps) const;
+  float castCounted(double x, double y, double angle, long* steps) const;
 
   const OccupancyGrid* grid_;
   double max_range_;

@@ -23,6 +23,10 @@ constexpr float kCellSlack = 1.4143f;
 // Jumps are stored in half cells: 253 units = 126.5 cells, beyond a 6 m range at 0.05 m.
 constexpr float kUnitsPerCell = 2.0f;
 constexpr float kCellsPerUnit = 1.0f / kUnitsPerCell;
+// Where the hair moves the float position by less than its rounding step (a direction
+// component near 0, large coordinates), a walk can take a few more hair steps to leave a
+// cell; after this many in a row the cell index steps across the boundary by itself.
+constexpr int kMaxStuckSteps = 64;
 }  // namespace
 
 RayCaster::RayCaster(const OccupancyGrid& grid, double max_range, const ObstaclePolicy& policy)
@@ -55,7 +59,8 @@ RayCaster::RayCaster(const OccupancyGrid& grid, double max_range, const Obstacle
 }
 
 // (gx, gy): ray start in padded cell units; (dx, dy): unit direction in the grid frame.
-float RayCaster::castCells(float gx, float gy, float dx, float dy) const {
+// Counts its loop iterations into *steps when given one.
+float RayCaster::castCells(float gx, float gy, float dx, float dy, long* steps) const {
   const uint8_t* tab = table_.data();
   int ix = static_cast<int>(gx), iy = static_cast<int>(gy);
   uint8_t v = tab[iy * stride_ + ix];
@@ -64,21 +69,42 @@ float RayCaster::castCells(float gx, float gy, float dx, float dy) const {
   // Per-axis reciprocal for the exact boundary walk; huge where the axis is unused.
   const float inv_dx = dx != 0.0f ? 1.0f / dx : 1e30f;
   const float inv_dy = dy != 0.0f ? 1.0f / dy : 1e30f;
-  const float step_x = dx > 0.0f ? 1.0f : 0.0f;
-  const float step_y = dy > 0.0f ? 1.0f : 0.0f;
+  // A zero component counts as positive, so its boundary time (next boundary - g) * 1e30
+  // is huge and positive (never the next boundary).
+  const float step_x = dx >= 0.0f ? 1.0f : 0.0f;
+  const float step_y = dy >= 0.0f ? 1.0f : 0.0f;
+  const int cell_x = dx >= 0.0f ? 1 : -1, cell_y = dy >= 0.0f ? 1 : -1;
   float t = 0.0f;
+  int stuck = 0;  // walk steps in a row whose position did not leave the cell
   while (true) {
-    if (v > 1) {
+    if (steps != nullptr) ++*steps;
+    const bool walk = v == 1;
+    float tx = 0.0f, ty = 0.0f;
+    if (!walk) {
       t += static_cast<float>(v - 1) * kCellsPerUnit;
     } else {
       // Exact walk to the next cell boundary (plus a hair to land inside the next cell).
-      const float tx = (static_cast<float>(ix) + step_x - gx) * inv_dx;
-      const float ty = (static_cast<float>(iy) + step_y - gy) * inv_dy;
+      tx = (static_cast<float>(ix) + step_x - gx) * inv_dx;
+      ty = (static_cast<float>(iy) + step_y - gy) * inv_dy;
       t = std::max(t, std::min(tx, ty)) + 1e-4f;
     }
     if (t >= rmax) return kInfF;
-    ix = static_cast<int>(gx + t * dx);
-    iy = static_cast<int>(gy + t * dy);
+    const int nx = static_cast<int>(gx + t * dx), ny = static_cast<int>(gy + t * dy);
+    stuck = walk && nx == ix && ny == iy ? stuck + 1 : 0;
+    if (stuck > kMaxStuckSteps) {
+      // The float position does not cross the boundary (a start on a cell boundary with a
+      // direction component of ~1e-16): step the index across it, or the walk would
+      // crawl by the hair all the way (~1e6 steps per ray).
+      if (tx <= ty) {
+        ix += cell_x;
+      } else {
+        iy += cell_y;
+      }
+      stuck = 0;
+    } else {
+      ix = nx;
+      iy = ny;
+    }
     v = tab[iy * stride_ + ix];
     if (v == kObstacle) return t;
     if (v == kOffMap) return kInfF;
@@ -112,15 +138,20 @@ __attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, 
   const __m256i ix0 = _mm256_cvttps_epi32(gx), iy0 = _mm256_cvttps_epi32(gy);
   const __m256i v0 = _mm256_set1_epi32(tab[static_cast<int>(gy0) * stride + static_cast<int>(gx0)]);
 
+  const __m256i itwo = _mm256_set1_epi32(2), vmax_stuck = _mm256_set1_epi32(kMaxStuckSteps);
   __m256 dx[G], dy[G], inv_dx[G], inv_dy[G], step_x[G], step_y[G], t[G], result[G], active[G];
-  __m256i ix[G], iy[G], v[G];
+  __m256i ix[G], iy[G], v[G], cell_x[G], cell_y[G], stuck_n[G];
   for (int g = 0; g < G; ++g) {
     dx[g] = _mm256_loadu_ps(dxs + 8 * g);
     dy[g] = _mm256_loadu_ps(dys + 8 * g);
     inv_dx[g] = _mm256_blendv_ps(big, _mm256_div_ps(one, dx[g]), _mm256_cmp_ps(dx[g], zero, _CMP_NEQ_OQ));
     inv_dy[g] = _mm256_blendv_ps(big, _mm256_div_ps(one, dy[g]), _mm256_cmp_ps(dy[g], zero, _CMP_NEQ_OQ));
-    step_x[g] = _mm256_and_ps(_mm256_cmp_ps(dx[g], zero, _CMP_GT_OQ), one);
-    step_y[g] = _mm256_and_ps(_mm256_cmp_ps(dy[g], zero, _CMP_GT_OQ), one);
+    const __m256 pos_x = _mm256_cmp_ps(dx[g], zero, _CMP_GE_OQ), pos_y = _mm256_cmp_ps(dy[g], zero, _CMP_GE_OQ);
+    step_x[g] = _mm256_and_ps(pos_x, one);
+    step_y[g] = _mm256_and_ps(pos_y, one);
+    cell_x[g] = _mm256_sub_epi32(_mm256_and_si256(_mm256_castps_si256(pos_x), itwo), ione);  // +1 or -1
+    cell_y[g] = _mm256_sub_epi32(_mm256_and_si256(_mm256_castps_si256(pos_y), itwo), ione);
+    stuck_n[g] = izero;
     t[g] = zero;
     result[g] = _mm256_set1_ps(std::numeric_limits<float>::infinity());
     active[g] = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
@@ -140,10 +171,27 @@ __attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, 
           _mm256_mul_ps(_mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(iy[g]), step_y[g]), gy), inv_dy[g]);
       const __m256 t_walk = _mm256_add_ps(_mm256_max_ps(t[g], _mm256_min_ps(tx, ty)), hair);
       const __m256 t_next = _mm256_blendv_ps(t_walk, _mm256_add_ps(t[g], jump_len), is_jump);
-      t[g] = _mm256_blendv_ps(t[g], t_next, active[g]);
+      const __m256 was_active = active[g];
+      t[g] = _mm256_blendv_ps(t[g], t_next, was_active);
       active[g] = _mm256_andnot_ps(_mm256_cmp_ps(t[g], vrmax, _CMP_GE_OQ), active[g]);  // out of range
-      ix[g] = _mm256_cvttps_epi32(_mm256_add_ps(gx, _mm256_mul_ps(t[g], dx[g])));
-      iy[g] = _mm256_cvttps_epi32(_mm256_add_ps(gy, _mm256_mul_ps(t[g], dy[g])));
+      // The cell at the new position; a walk whose position did not leave its cell steps
+      // the index across the boundary instead (see castCells).
+      const __m256i nx = _mm256_cvttps_epi32(_mm256_add_ps(gx, _mm256_mul_ps(t[g], dx[g])));
+      const __m256i ny = _mm256_cvttps_epi32(_mm256_add_ps(gy, _mm256_mul_ps(t[g], dy[g])));
+      const __m256i same = _mm256_andnot_si256(
+          _mm256_castps_si256(is_jump),
+          _mm256_and_si256(_mm256_cmpeq_epi32(nx, ix[g]), _mm256_cmpeq_epi32(ny, iy[g])));
+      stuck_n[g] = _mm256_and_si256(same, _mm256_add_epi32(stuck_n[g], ione));
+      const __m256i stuck = _mm256_cmpgt_epi32(stuck_n[g], vmax_stuck);
+      stuck_n[g] = _mm256_andnot_si256(stuck, stuck_n[g]);
+      const __m256i walk_x = _mm256_castps_si256(_mm256_cmp_ps(tx, ty, _CMP_LE_OQ));
+      const __m256i new_ix = _mm256_add_epi32(nx, _mm256_and_si256(_mm256_and_si256(stuck, walk_x), cell_x[g]));
+      const __m256i new_iy = _mm256_add_epi32(ny, _mm256_and_si256(_mm256_andnot_si256(walk_x, stuck), cell_y[g]));
+      // Finished lanes keep their (valid) cell: the gather below reads every lane.
+      ix[g] = _mm256_castps_si256(
+          _mm256_blendv_ps(_mm256_castsi256_ps(ix[g]), _mm256_castsi256_ps(new_ix), was_active));
+      iy[g] = _mm256_castps_si256(
+          _mm256_blendv_ps(_mm256_castsi256_ps(iy[g]), _mm256_castsi256_ps(new_iy), was_active));
       const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(iy[g], vstride), ix[g]);
       v[g] = _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(tab), idx, 1), byte);
       const __m256 hit = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(v[g], izero)), active[g]);
@@ -179,16 +227,22 @@ __attribute__((target("avx512f"))) void castGroups16(const uint8_t* tab, int str
   const __m512i ix0 = _mm512_cvttps_epi32(gx), iy0 = _mm512_cvttps_epi32(gy);
   const __m512i v0 = _mm512_set1_epi32(tab[static_cast<int>(gy0) * stride + static_cast<int>(gx0)]);
 
+  const __m512i iminus = _mm512_set1_epi32(-1), vmax_stuck = _mm512_set1_epi32(kMaxStuckSteps);
   __m512 dx[G], dy[G], inv_dx[G], inv_dy[G], step_x[G], step_y[G], t[G], result[G];
-  __m512i ix[G], iy[G], v[G];
+  __m512i ix[G], iy[G], v[G], cell_x[G], cell_y[G], stuck_n[G];
   __mmask16 active[G];
   for (int g = 0; g < G; ++g) {
     dx[g] = _mm512_loadu_ps(dxs + 16 * g);
     dy[g] = _mm512_loadu_ps(dys + 16 * g);
     inv_dx[g] = _mm512_mask_div_ps(big, _mm512_cmp_ps_mask(dx[g], zero, _CMP_NEQ_OQ), one, dx[g]);
     inv_dy[g] = _mm512_mask_div_ps(big, _mm512_cmp_ps_mask(dy[g], zero, _CMP_NEQ_OQ), one, dy[g]);
-    step_x[g] = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(dx[g], zero, _CMP_GT_OQ), one);
-    step_y[g] = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(dy[g], zero, _CMP_GT_OQ), one);
+    const __mmask16 pos_x = _mm512_cmp_ps_mask(dx[g], zero, _CMP_GE_OQ);
+    const __mmask16 pos_y = _mm512_cmp_ps_mask(dy[g], zero, _CMP_GE_OQ);
+    step_x[g] = _mm512_maskz_mov_ps(pos_x, one);
+    step_y[g] = _mm512_maskz_mov_ps(pos_y, one);
+    cell_x[g] = _mm512_mask_blend_epi32(pos_x, iminus, ione);  // +1 or -1
+    cell_y[g] = _mm512_mask_blend_epi32(pos_y, iminus, ione);
+    stuck_n[g] = izero;
     t[g] = zero;
     result[g] = _mm512_set1_ps(std::numeric_limits<float>::infinity());
     active[g] = 0xFFFF;
@@ -206,10 +260,23 @@ __attribute__((target("avx512f"))) void castGroups16(const uint8_t* tab, int str
       const __m512 ty = _mm512_mul_ps(_mm512_sub_ps(_mm512_add_ps(_mm512_cvtepi32_ps(iy[g]), step_y[g]), gy), inv_dy[g]);
       const __m512 t_walk = _mm512_add_ps(_mm512_max_ps(t[g], _mm512_min_ps(tx, ty)), hair);
       const __m512 t_next = _mm512_mask_blend_ps(is_jump, t_walk, _mm512_add_ps(t[g], jump_len));
-      t[g] = _mm512_mask_mov_ps(t[g], active[g], t_next);
+      const __mmask16 was_active = active[g];
+      t[g] = _mm512_mask_mov_ps(t[g], was_active, t_next);
       active[g] &= static_cast<__mmask16>(~_mm512_cmp_ps_mask(t[g], vrmax, _CMP_GE_OQ));  // out of range
-      ix[g] = _mm512_cvttps_epi32(_mm512_add_ps(gx, _mm512_mul_ps(t[g], dx[g])));
-      iy[g] = _mm512_cvttps_epi32(_mm512_add_ps(gy, _mm512_mul_ps(t[g], dy[g])));
+      // The cell at the new position; a walk whose position did not leave its cell steps
+      // the index across the boundary instead (see castCells).
+      const __m512i nx = _mm512_cvttps_epi32(_mm512_add_ps(gx, _mm512_mul_ps(t[g], dx[g])));
+      const __m512i ny = _mm512_cvttps_epi32(_mm512_add_ps(gy, _mm512_mul_ps(t[g], dy[g])));
+      const __mmask16 same = static_cast<__mmask16>(
+          ~is_jump & _mm512_cmpeq_epi32_mask(nx, ix[g]) & _mm512_cmpeq_epi32_mask(ny, iy[g]));
+      stuck_n[g] = _mm512_maskz_add_epi32(same, stuck_n[g], ione);
+      const __mmask16 stuck = _mm512_cmpgt_epi32_mask(stuck_n[g], vmax_stuck);
+      stuck_n[g] = _mm512_mask_mov_epi32(stuck_n[g], stuck, izero);
+      const __mmask16 walk_x = _mm512_cmp_ps_mask(tx, ty, _CMP_LE_OQ);
+      const __m512i new_ix = _mm512_mask_add_epi32(nx, static_cast<__mmask16>(stuck & walk_x), nx, cell_x[g]);
+      const __m512i new_iy = _mm512_mask_add_epi32(ny, static_cast<__mmask16>(stuck & ~walk_x), ny, cell_y[g]);
+      ix[g] = _mm512_mask_mov_epi32(ix[g], was_active, new_ix);
+      iy[g] = _mm512_mask_mov_epi32(iy[g], was_active, new_iy);
       const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(iy[g], vstride), ix[g]);
       v[g] = _mm512_and_si512(_mm512_mask_i32gather_epi32(ioff, active[g], idx, tab, 1), byte);
       const __mmask16 hit = _mm512_cmpeq_epi32_mask(v[g], izero) & active[g];
@@ -271,15 +338,23 @@ const std::vector<double>& beamTable(const ScanGeometry& geom) {
 
 }  // namespace
 
-float RayCaster::cast(double x, double y, double angle) const {
+float RayCaster::castCounted(double x, double y, double angle, long* steps) const {
   double px, py;
   grid_->worldToGrid(x, y, &px, &py);
   const double gx = px * inv_res_ + 1.0, gy = py * inv_res_ + 1.0;  // +1: padding
   if (!(gx >= 1.0 && gy >= 1.0 && gx < stride_ - 1 && gy < grid_->height() + 1)) return 0.0f;
   const double a = angle - grid_->origin().yaw;
   const float t = castCells(static_cast<float>(gx), static_cast<float>(gy), static_cast<float>(std::cos(a)),
-                            static_cast<float>(std::sin(a)));
+                            static_cast<float>(std::sin(a)), steps);
   return t * static_cast<float>(grid_->resolution());
+}
+
+float RayCaster::cast(double x, double y, double angle) const { return castCounted(x, y, angle, nullptr); }
+
+long RayCaster::castSteps(double x, double y, double angle) const {
+  long steps = 0;
+  castCounted(x, y, angle, &steps);
+  return steps;
 }
 
 void RayCaster::castScan(const Pose2D& pose, const ScanGeometry& geom, float* out) const {
@@ -334,7 +409,7 @@ void RayCaster::castScan(const Pose2D& pose, const ScanGeometry& geom, float* ou
     }
   }
 #endif
-  for (; i < geom.beams; ++i) out[i] = castCells(fgx, fgy, dxs[i], dys[i]) * res;
+  for (; i < geom.beams; ++i) out[i] = castCells(fgx, fgy, dxs[i], dys[i], nullptr) * res;
 }
 
 void RayCaster::castScans(const Pose2D* poses, int n, const ScanGeometry& geom, float* out) const {

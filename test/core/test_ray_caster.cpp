@@ -139,6 +139,33 @@ TEST(RayCaster, ScanMatchesSingleRaysOnEverySimdPath) {
   setSimdLevel(SimdLevel::kAuto);
 }
 
+// Rays along a grid axis (a zero direction component, e.g. a person sliding along a wall or
+// the robot at heading 0) from cells next to a wall: the exact boundary walk must still
+// step cell by cell. It once crawled by its 1e-4-cell hair (~2e6 steps for a 10 m ray).
+TEST(RayCaster, AxisAlignedRaysNextToWallsStepCellByCell) {
+  const OccupancyGrid g = makeRoom(12.0, 9.0, false, 0);  // interior x in [-0.95, 10.95], y in [2.05, 10.95]
+  const ObstaclePolicy policy;
+  const double range = 10.0;
+  const RayCaster caster(g, range, policy);
+  const long bound = static_cast<long>(2.0 * range / g.resolution()) + 8;
+  const double starts[][2] = {{5.0, 2.06}, {5.0, 2.08}, {5.013, 10.94}, {-0.94, 6.0}, {10.93, 4.3}, {3.3, 2.051}};
+  for (const auto& s : starts) {
+    for (const double a : {0.0, -0.0, M_PI / 2, M_PI, -M_PI, -M_PI / 2}) {
+      const long steps = caster.castSteps(s[0], s[1], a);
+      EXPECT_LE(steps, bound) << "x=" << s[0] << " y=" << s[1] << " a=" << a;
+      const float fast = caster.cast(s[0], s[1], a);
+      const float ref = reference::castPerCell(g, policy, s[0], s[1], a, range);
+      if (std::isinf(ref)) {
+        EXPECT_TRUE(std::isinf(fast) || fast > range - 0.051) << "x=" << s[0] << " y=" << s[1] << " a=" << a;
+      } else {
+        EXPECT_NEAR(fast, ref, 0.0501f) << "x=" << s[0] << " y=" << s[1] << " a=" << a;
+      }
+    }
+  }
+  // Far from walls the skip table jumps: a ray across the room's middle takes few steps.
+  EXPECT_LT(caster.castSteps(5.0, 6.5, 0.0), 40);
+}
+
 TEST(RayCaster, CirclesExactDistances) {
   ScanGeometry geom;
   geom.max_range = 6.0;
