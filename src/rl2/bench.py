@@ -17,6 +17,8 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
 - rl-rotate: the RL actor with the baseline's rotate-in-place recovery;
 - rl-shield: the RL actor under rl2.safety_shield (speed cut when it could not stop short
   of what the scan sees), no recovery;
+- rl-crowd, rl2-crowd: the RL actor under rl2.crowd_shield (actions vetoed that the
+  lidar-tracked crowd, rolled forward, would collide with), without and with (RL)^2 recovery;
 - rl2-minmax, rl2-raw, rl2-nocritic: rl2 with the critic values min-max scaled, raw, or
   left out of the selection (the normalization ablation).
 
@@ -55,6 +57,9 @@ METHODS: Dict[str, Tuple[str, str]] = {
     "rl-rotate": ("rl", "rotate"),
     # the RL actor under the stopping-distance safety shield (rl2.safety_shield), no recovery
     "rl-shield": ("rl-shield", "none"),
+    # the RL actor under the crowd-prediction shield (rl2.crowd_shield: lidar-tracked people
+    # rolled forward with the crowd model), without and with (RL)^2 recovery
+    "rl-crowd": ("rl-crowd", "none"), "rl2-crowd": ("rl-crowd", "rl2"),
     # ablations of the recovery-point selector's critic term (rl2 uses "share")
     "rl2-minmax": ("rl", "rl2:minmax"), "rl2-raw": ("rl", "rl2:none"), "rl2-nocritic": ("rl", "rl2:nocritic"),
 }
@@ -478,7 +483,7 @@ def load_partial(path: str, model_sha: str, code_sha: str = "") -> Dict[str, Tup
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--methods", default="baseline,rl,rl2",
-                    help="comma-separated: baseline, rl, rl2 (also rl-rotate, rl-shield; ablations rl2-minmax, rl2-raw, rl2-nocritic)")
+                    help="comma-separated: baseline, rl, rl2 (also rl-rotate, rl-shield, rl-crowd, rl2-crowd; ablations rl2-minmax, rl2-raw, rl2-nocritic)")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     ap.add_argument("--pedestrians", default="100", help="comma-separated pedestrian counts")
     ap.add_argument("--sweep", action="store_true", help="pedestrians 100,150,200,250")
