@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -164,6 +165,32 @@ TEST(RayCaster, AxisAlignedRaysNextToWallsStepCellByCell) {
   }
   // Far from walls the skip table jumps: a ray across the room's middle takes few steps.
   EXPECT_LT(caster.castSteps(5.0, 6.5, 0.0), 40);
+  // The scan kernels at heading 0 from the same starts and from starts on a cell boundary
+  // (y = 2.1: beams at +-pi have a y component of ~1e-16, and the walk must step the index
+  // across the boundary itself): every beam as the per-cell reference.
+  ScanGeometry geom;
+  geom.max_range = range;
+  std::vector<float> scan(geom.beams);
+  for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+    if (setSimdLevel(level) != level) continue;  // the CPU lacks it
+    for (const auto& s : {std::array<double, 2>{5.0, 2.1}, std::array<double, 2>{4.0, 2.1},
+                          std::array<double, 2>{-0.9, 6.0}, std::array<double, 2>{5.0, 2.06}}) {
+      const Pose2D pose{s[0], s[1], 0.0};
+      caster.castScan(pose, geom, scan.data());
+      for (int i = 0; i < geom.beams; ++i) {
+        const double a = geom.angle_min + i * geom.angle_increment;
+        const float ref = reference::castPerCell(g, policy, s[0], s[1], a, range);
+        if (std::isinf(ref) || std::isinf(scan[i])) {
+          EXPECT_TRUE((std::isinf(ref) && std::isinf(scan[i])) || std::min(ref, scan[i]) > range - 0.051)
+              << "level " << static_cast<int>(level) << " x=" << s[0] << " y=" << s[1] << " beam " << i;
+        } else {
+          EXPECT_NEAR(scan[i], ref, 0.0501f)
+              << "level " << static_cast<int>(level) << " x=" << s[0] << " y=" << s[1] << " beam " << i;
+        }
+      }
+    }
+  }
+  setSimdLevel(SimdLevel::kAuto);
 }
 
 TEST(RayCaster, CirclesExactDistances) {
