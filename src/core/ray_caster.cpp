@@ -123,11 +123,13 @@ std::atomic<int> g_requested_level{static_cast<int>(SimdLevel::kAuto)};
 
 /// G groups of eight rays from one start point, in lockstep: the same arithmetic as
 /// castCells (AVX2 without FMA, so results match the scalar path), one gather per group
-/// and step. Several independent groups per loop hide the gather latency.
+/// and step. Several independent groups per loop hide the gather latency. A lane still
+/// walking after max_steps (a ray whose float position cannot cross a cell boundary; see
+/// castCells) gets NaN, and the function returns true: the caller recasts it in scalar.
 template <int G>
-__attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, float gx0, float gy0,
+__attribute__((target("avx2"))) bool castGroups(const uint8_t* tab, int stride, float gx0, float gy0,
                                                 const float* dxs, const float* dys, float rmax, float scale,
-                                                float* out) {
+                                                int max_steps, float* out) {
   const __m256 gx = _mm256_set1_ps(gx0), gy = _mm256_set1_ps(gy0);
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
   const __m256 big = _mm256_set1_ps(1e30f);
@@ -138,20 +140,15 @@ __attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, 
   const __m256i ix0 = _mm256_cvttps_epi32(gx), iy0 = _mm256_cvttps_epi32(gy);
   const __m256i v0 = _mm256_set1_epi32(tab[static_cast<int>(gy0) * stride + static_cast<int>(gx0)]);
 
-  const __m256i itwo = _mm256_set1_epi32(2), vmax_stuck = _mm256_set1_epi32(kMaxStuckSteps);
   __m256 dx[G], dy[G], inv_dx[G], inv_dy[G], step_x[G], step_y[G], t[G], result[G], active[G];
-  __m256i ix[G], iy[G], v[G], cell_x[G], cell_y[G], stuck_n[G];
+  __m256i ix[G], iy[G], v[G];
   for (int g = 0; g < G; ++g) {
     dx[g] = _mm256_loadu_ps(dxs + 8 * g);
     dy[g] = _mm256_loadu_ps(dys + 8 * g);
     inv_dx[g] = _mm256_blendv_ps(big, _mm256_div_ps(one, dx[g]), _mm256_cmp_ps(dx[g], zero, _CMP_NEQ_OQ));
     inv_dy[g] = _mm256_blendv_ps(big, _mm256_div_ps(one, dy[g]), _mm256_cmp_ps(dy[g], zero, _CMP_NEQ_OQ));
-    const __m256 pos_x = _mm256_cmp_ps(dx[g], zero, _CMP_GE_OQ), pos_y = _mm256_cmp_ps(dy[g], zero, _CMP_GE_OQ);
-    step_x[g] = _mm256_and_ps(pos_x, one);
-    step_y[g] = _mm256_and_ps(pos_y, one);
-    cell_x[g] = _mm256_sub_epi32(_mm256_and_si256(_mm256_castps_si256(pos_x), itwo), ione);  // +1 or -1
-    cell_y[g] = _mm256_sub_epi32(_mm256_and_si256(_mm256_castps_si256(pos_y), itwo), ione);
-    stuck_n[g] = izero;
+    step_x[g] = _mm256_and_ps(_mm256_cmp_ps(dx[g], zero, _CMP_GE_OQ), one);  // zero counts as positive
+    step_y[g] = _mm256_and_ps(_mm256_cmp_ps(dy[g], zero, _CMP_GE_OQ), one);
     t[g] = zero;
     result[g] = _mm256_set1_ps(std::numeric_limits<float>::infinity());
     active[g] = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
@@ -159,8 +156,10 @@ __attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, 
     iy[g] = iy0;
     v[g] = v0;
   }
+  int any = 0;
+  int steps_left = max_steps;
   while (true) {
-    int any = 0;
+    any = 0;
     for (int g = 0; g < G; ++g) {
       if (G > 1 && _mm256_movemask_ps(active[g]) == 0) continue;  // this group is done
       const __m256 jump_len = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(v[g], ione)), half);
@@ -171,27 +170,10 @@ __attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, 
           _mm256_mul_ps(_mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(iy[g]), step_y[g]), gy), inv_dy[g]);
       const __m256 t_walk = _mm256_add_ps(_mm256_max_ps(t[g], _mm256_min_ps(tx, ty)), hair);
       const __m256 t_next = _mm256_blendv_ps(t_walk, _mm256_add_ps(t[g], jump_len), is_jump);
-      const __m256 was_active = active[g];
-      t[g] = _mm256_blendv_ps(t[g], t_next, was_active);
+      t[g] = _mm256_blendv_ps(t[g], t_next, active[g]);
       active[g] = _mm256_andnot_ps(_mm256_cmp_ps(t[g], vrmax, _CMP_GE_OQ), active[g]);  // out of range
-      // The cell at the new position; a walk whose position did not leave its cell steps
-      // the index across the boundary instead (see castCells).
-      const __m256i nx = _mm256_cvttps_epi32(_mm256_add_ps(gx, _mm256_mul_ps(t[g], dx[g])));
-      const __m256i ny = _mm256_cvttps_epi32(_mm256_add_ps(gy, _mm256_mul_ps(t[g], dy[g])));
-      const __m256i same = _mm256_andnot_si256(
-          _mm256_castps_si256(is_jump),
-          _mm256_and_si256(_mm256_cmpeq_epi32(nx, ix[g]), _mm256_cmpeq_epi32(ny, iy[g])));
-      stuck_n[g] = _mm256_and_si256(same, _mm256_add_epi32(stuck_n[g], ione));
-      const __m256i stuck = _mm256_cmpgt_epi32(stuck_n[g], vmax_stuck);
-      stuck_n[g] = _mm256_andnot_si256(stuck, stuck_n[g]);
-      const __m256i walk_x = _mm256_castps_si256(_mm256_cmp_ps(tx, ty, _CMP_LE_OQ));
-      const __m256i new_ix = _mm256_add_epi32(nx, _mm256_and_si256(_mm256_and_si256(stuck, walk_x), cell_x[g]));
-      const __m256i new_iy = _mm256_add_epi32(ny, _mm256_and_si256(_mm256_andnot_si256(walk_x, stuck), cell_y[g]));
-      // Finished lanes keep their (valid) cell: the gather below reads every lane.
-      ix[g] = _mm256_castps_si256(
-          _mm256_blendv_ps(_mm256_castsi256_ps(ix[g]), _mm256_castsi256_ps(new_ix), was_active));
-      iy[g] = _mm256_castps_si256(
-          _mm256_blendv_ps(_mm256_castsi256_ps(iy[g]), _mm256_castsi256_ps(new_iy), was_active));
+      ix[g] = _mm256_cvttps_epi32(_mm256_add_ps(gx, _mm256_mul_ps(t[g], dx[g])));
+      iy[g] = _mm256_cvttps_epi32(_mm256_add_ps(gy, _mm256_mul_ps(t[g], dy[g])));
       const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(iy[g], vstride), ix[g]);
       v[g] = _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(tab), idx, 1), byte);
       const __m256 hit = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(v[g], izero)), active[g]);
@@ -200,9 +182,11 @@ __attribute__((target("avx2"))) void castGroups(const uint8_t* tab, int stride, 
       active[g] = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(v[g], ioff)), active[g]);  // off map
       any |= _mm256_movemask_ps(active[g]);
     }
-    if (any == 0) break;
+    if (any == 0 || __builtin_expect(--steps_left == 0, 0)) break;
   }
-  for (int g = 0; g < G; ++g) _mm256_storeu_ps(out + 8 * g, result[g]);
+  const __m256 nan = _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN());
+  for (int g = 0; g < G; ++g) _mm256_storeu_ps(out + 8 * g, _mm256_blendv_ps(result[g], nan, active[g]));
+  return any != 0;
 }
 
 bool cpuHasAvx512() {
@@ -213,11 +197,11 @@ bool cpuHasAvx512() {
 /// The AVX-512 variant of castGroups: G groups of sixteen rays, mask registers for the
 /// lane states and masked gathers (finished lanes load nothing). Same algorithm; the
 /// compiler may fuse multiply-adds here, so results can differ from the scalar path by
-/// float rounding.
+/// float rounding. Unfinished lanes after max_steps: NaN and true, as castGroups.
 template <int G>
-__attribute__((target("avx512f"))) void castGroups16(const uint8_t* tab, int stride, float gx0, float gy0,
+__attribute__((target("avx512f"))) bool castGroups16(const uint8_t* tab, int stride, float gx0, float gy0,
                                                      const float* dxs, const float* dys, float rmax, float scale,
-                                                     float* out) {
+                                                     int max_steps, float* out) {
   const __m512 gx = _mm512_set1_ps(gx0), gy = _mm512_set1_ps(gy0);
   const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f), big = _mm512_set1_ps(1e30f);
   const __m512 half = _mm512_set1_ps(kCellsPerUnit), hair = _mm512_set1_ps(1e-4f);
@@ -227,22 +211,16 @@ __attribute__((target("avx512f"))) void castGroups16(const uint8_t* tab, int str
   const __m512i ix0 = _mm512_cvttps_epi32(gx), iy0 = _mm512_cvttps_epi32(gy);
   const __m512i v0 = _mm512_set1_epi32(tab[static_cast<int>(gy0) * stride + static_cast<int>(gx0)]);
 
-  const __m512i iminus = _mm512_set1_epi32(-1), vmax_stuck = _mm512_set1_epi32(kMaxStuckSteps);
   __m512 dx[G], dy[G], inv_dx[G], inv_dy[G], step_x[G], step_y[G], t[G], result[G];
-  __m512i ix[G], iy[G], v[G], cell_x[G], cell_y[G], stuck_n[G];
+  __m512i ix[G], iy[G], v[G];
   __mmask16 active[G];
   for (int g = 0; g < G; ++g) {
     dx[g] = _mm512_loadu_ps(dxs + 16 * g);
     dy[g] = _mm512_loadu_ps(dys + 16 * g);
     inv_dx[g] = _mm512_mask_div_ps(big, _mm512_cmp_ps_mask(dx[g], zero, _CMP_NEQ_OQ), one, dx[g]);
     inv_dy[g] = _mm512_mask_div_ps(big, _mm512_cmp_ps_mask(dy[g], zero, _CMP_NEQ_OQ), one, dy[g]);
-    const __mmask16 pos_x = _mm512_cmp_ps_mask(dx[g], zero, _CMP_GE_OQ);
-    const __mmask16 pos_y = _mm512_cmp_ps_mask(dy[g], zero, _CMP_GE_OQ);
-    step_x[g] = _mm512_maskz_mov_ps(pos_x, one);
-    step_y[g] = _mm512_maskz_mov_ps(pos_y, one);
-    cell_x[g] = _mm512_mask_blend_epi32(pos_x, iminus, ione);  // +1 or -1
-    cell_y[g] = _mm512_mask_blend_epi32(pos_y, iminus, ione);
-    stuck_n[g] = izero;
+    step_x[g] = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(dx[g], zero, _CMP_GE_OQ), one);  // zero: positive
+    step_y[g] = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(dy[g], zero, _CMP_GE_OQ), one);
     t[g] = zero;
     result[g] = _mm512_set1_ps(std::numeric_limits<float>::infinity());
     active[g] = 0xFFFF;
@@ -250,8 +228,10 @@ __attribute__((target("avx512f"))) void castGroups16(const uint8_t* tab, int str
     iy[g] = iy0;
     v[g] = v0;
   }
+  unsigned any = 0;
+  int steps_left = max_steps;
   while (true) {
-    unsigned any = 0;
+    any = 0;
     for (int g = 0; g < G; ++g) {
       if (G > 1 && active[g] == 0) continue;
       const __m512 jump_len = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_sub_epi32(v[g], ione)), half);
@@ -260,23 +240,10 @@ __attribute__((target("avx512f"))) void castGroups16(const uint8_t* tab, int str
       const __m512 ty = _mm512_mul_ps(_mm512_sub_ps(_mm512_add_ps(_mm512_cvtepi32_ps(iy[g]), step_y[g]), gy), inv_dy[g]);
       const __m512 t_walk = _mm512_add_ps(_mm512_max_ps(t[g], _mm512_min_ps(tx, ty)), hair);
       const __m512 t_next = _mm512_mask_blend_ps(is_jump, t_walk, _mm512_add_ps(t[g], jump_len));
-      const __mmask16 was_active = active[g];
-      t[g] = _mm512_mask_mov_ps(t[g], was_active, t_next);
+      t[g] = _mm512_mask_mov_ps(t[g], active[g], t_next);
       active[g] &= static_cast<__mmask16>(~_mm512_cmp_ps_mask(t[g], vrmax, _CMP_GE_OQ));  // out of range
-      // The cell at the new position; a walk whose position did not leave its cell steps
-      // the index across the boundary instead (see castCells).
-      const __m512i nx = _mm512_cvttps_epi32(_mm512_add_ps(gx, _mm512_mul_ps(t[g], dx[g])));
-      const __m512i ny = _mm512_cvttps_epi32(_mm512_add_ps(gy, _mm512_mul_ps(t[g], dy[g])));
-      const __mmask16 same = static_cast<__mmask16>(
-          ~is_jump & _mm512_cmpeq_epi32_mask(nx, ix[g]) & _mm512_cmpeq_epi32_mask(ny, iy[g]));
-      stuck_n[g] = _mm512_maskz_add_epi32(same, stuck_n[g], ione);
-      const __mmask16 stuck = _mm512_cmpgt_epi32_mask(stuck_n[g], vmax_stuck);
-      stuck_n[g] = _mm512_mask_mov_epi32(stuck_n[g], stuck, izero);
-      const __mmask16 walk_x = _mm512_cmp_ps_mask(tx, ty, _CMP_LE_OQ);
-      const __m512i new_ix = _mm512_mask_add_epi32(nx, static_cast<__mmask16>(stuck & walk_x), nx, cell_x[g]);
-      const __m512i new_iy = _mm512_mask_add_epi32(ny, static_cast<__mmask16>(stuck & ~walk_x), ny, cell_y[g]);
-      ix[g] = _mm512_mask_mov_epi32(ix[g], was_active, new_ix);
-      iy[g] = _mm512_mask_mov_epi32(iy[g], was_active, new_iy);
+      ix[g] = _mm512_cvttps_epi32(_mm512_add_ps(gx, _mm512_mul_ps(t[g], dx[g])));
+      iy[g] = _mm512_cvttps_epi32(_mm512_add_ps(gy, _mm512_mul_ps(t[g], dy[g])));
       const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(iy[g], vstride), ix[g]);
       v[g] = _mm512_and_si512(_mm512_mask_i32gather_epi32(ioff, active[g], idx, tab, 1), byte);
       const __mmask16 hit = _mm512_cmpeq_epi32_mask(v[g], izero) & active[g];
@@ -284,9 +251,11 @@ __attribute__((target("avx512f"))) void castGroups16(const uint8_t* tab, int str
       active[g] &= static_cast<__mmask16>(~hit & ~_mm512_cmpeq_epi32_mask(v[g], ioff));
       any |= active[g];
     }
-    if (any == 0) break;
+    if (any == 0 || __builtin_expect(--steps_left == 0, 0)) break;
   }
-  for (int g = 0; g < G; ++g) _mm512_storeu_ps(out + 16 * g, result[g]);
+  const __m512 nan = _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN());
+  for (int g = 0; g < G; ++g) _mm512_storeu_ps(out + 16 * g, _mm512_mask_mov_ps(result[g], active[g], nan));
+  return any != 0;
 }
 
 }  // namespace
@@ -389,23 +358,32 @@ void RayCaster::castScan(const Pose2D& pose, const ScanGeometry& geom, float* ou
   int i = 0;
 #ifdef RL2_HAVE_X86
   const SimdLevel level = activeSimdLevel();
+  // A ray crosses at most ~2 boundaries per cell of range; far more steps mean a lane that
+  // cannot cross one, which the scalar walk below handles.
+  const int max_steps = 4 * static_cast<int>(max_range_cells_) + 256;
+  bool unfinished = false;
   if (level == SimdLevel::kAvx512) {
     for (; i + 64 <= geom.beams; i += 64) {
-      castGroups16<4>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+      unfinished |= castGroups16<4>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, max_steps, out + i);
     }
     for (; i + 32 <= geom.beams; i += 32) {
-      castGroups16<2>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+      unfinished |= castGroups16<2>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, max_steps, out + i);
     }
     for (; i + 16 <= geom.beams; i += 16) {
-      castGroups16<1>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+      unfinished |= castGroups16<1>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, max_steps, out + i);
     }
   }
   if (level >= SimdLevel::kAvx2) {
     for (; i + 32 <= geom.beams; i += 32) {
-      castGroups<4>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+      unfinished |= castGroups<4>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, max_steps, out + i);
     }
     for (; i + 8 <= geom.beams; i += 8) {
-      castGroups<1>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, out + i);
+      unfinished |= castGroups<1>(table_.data(), stride_, fgx, fgy, dxs + i, dys + i, max_range_cells_, res, max_steps, out + i);
+    }
+  }
+  if (unfinished) {
+    for (int k = 0; k < i; ++k) {
+      if (std::isnan(out[k])) out[k] = castCells(fgx, fgy, dxs[k], dys[k], nullptr) * res;
     }
   }
 #endif
