@@ -72,6 +72,19 @@ void compareWithReference(const OccupancyGrid& g, double max_range, int rays, ui
   EXPECT_GT(hits, rays / 10);
 }
 
+/// A fast range against the per-cell reference for a scan beam: within one cell, or both
+/// without a hit (where one of them ends within a cell of `range`, the other may not hit).
+::testing::AssertionResult sameRange(float fast, float ref, double range) {
+  if (std::isinf(ref) || std::isinf(fast)) {
+    if ((std::isinf(ref) && std::isinf(fast)) || std::min(ref, fast) > static_cast<float>(range) - 0.051f) {
+      return ::testing::AssertionSuccess();
+    }
+  } else if (std::fabs(static_cast<double>(fast) - ref) <= static_cast<double>(0.0501f)) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << "range " << fast << " vs per-cell reference " << ref;
+}
+
 }  // namespace
 
 TEST(RayCaster, KnownGeometry) {
@@ -128,12 +141,7 @@ TEST(RayCaster, ScanMatchesSingleRaysOnEverySimdPath) {
       for (int i = 0; i < geom.beams; ++i) {
         const double a = pose.yaw + geom.angle_min + i * geom.angle_increment;
         const float ref = reference::castPerCell(g, policy, pose.x, pose.y, a, 6.0);
-        if (std::isinf(ref) || std::isinf(scan[i])) {
-          EXPECT_TRUE((std::isinf(ref) && std::isinf(scan[i])) || std::min(ref, scan[i]) > 6.0f - 0.051f)
-              << "level " << static_cast<int>(level) << " beam " << i;
-        } else {
-          ASSERT_NEAR(scan[i], ref, 0.0501f) << "level " << static_cast<int>(level) << " beam " << i;
-        }
+        ASSERT_TRUE(sameRange(scan[i], ref, 6.0)) << "level " << static_cast<int>(level) << " beam " << i;
       }
     }
   }
@@ -180,13 +188,8 @@ TEST(RayCaster, AxisAlignedRaysNextToWallsStepCellByCell) {
       for (int i = 0; i < geom.beams; ++i) {
         const double a = geom.angle_min + i * geom.angle_increment;
         const float ref = reference::castPerCell(g, policy, s[0], s[1], a, range);
-        if (std::isinf(ref) || std::isinf(scan[i])) {
-          EXPECT_TRUE((std::isinf(ref) && std::isinf(scan[i])) || std::min(ref, scan[i]) > range - 0.051)
-              << "level " << static_cast<int>(level) << " x=" << s[0] << " y=" << s[1] << " beam " << i;
-        } else {
-          EXPECT_NEAR(scan[i], ref, 0.0501f)
-              << "level " << static_cast<int>(level) << " x=" << s[0] << " y=" << s[1] << " beam " << i;
-        }
+        EXPECT_TRUE(sameRange(scan[i], ref, range))
+            << "level " << static_cast<int>(level) << " x=" << s[0] << " y=" << s[1] << " beam " << i;
       }
     }
   }
