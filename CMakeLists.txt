@@ -53,6 +53,7 @@ add_library(rl2_core
   src/core/world_prediction.cpp
   src/core/crowd_prediction.cpp
   src/core/people_tracker.cpp
+  src/core/crowd_shield.cpp
   src/core/likelihood_field.cpp
   src/core/particle_filter.cpp
   src/core/costmap.cpp
@@ -138,6 +139,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_static_guard.cpp
     test/core/test_world_prediction.cpp
     test/core/test_crowd_prediction.cpp
+    test/core/test_crowd_shield.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

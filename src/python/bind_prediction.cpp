@@ -3,6 +3,7 @@
 
 #include "bindings.h"
 #include "rl2/crowd_prediction.h"
+#include "rl2/crowd_shield.h"
 #include "rl2/people_tracker.h"
 #include "rl2/world.h"
 
@@ -85,6 +86,39 @@ py::array_t<double> peopleArray(const rl2::PeopleTracker& t, double at) {
   }
   return out;
 }
+
+py::array_t<double> pedestriansArray(const std::vector<rl2::Pedestrian>& ppl) {
+  // (x, y, vx, vy, radius, ivx, ivy): the intended velocity is 0 for people with none
+  py::array_t<double> out({static_cast<py::ssize_t>(ppl.size()), py::ssize_t{7}});
+  auto o = out.mutable_unchecked<2>();
+  for (size_t i = 0; i < ppl.size(); ++i) {
+    const auto& p = ppl[i];
+    const bool intent = p.v0 > 0.0;
+    o(i, 0) = p.x;
+    o(i, 1) = p.y;
+    o(i, 2) = p.vx;
+    o(i, 3) = p.vy;
+    o(i, 4) = p.radius;
+    o(i, 5) = intent ? p.hx * p.v0 : 0.0;
+    o(i, 6) = intent ? p.hy * p.v0 : 0.0;
+  }
+  return out;
+}
+
+rl2::RobotState robotFrom(const py::sequence& pose, double v, double w) {
+  rl2::RobotState st;
+  st.pose = poseFrom(pose);
+  st.v = v;
+  st.w = w;
+  return st;
+}
+
+std::pair<double, double> goalFrom(const py::sequence& g) {
+  if (py::len(g) != 2) throw py::value_error("subgoal must be (x, y)");
+  return {g[0].cast<double>(), g[1].cast<double>()};
+}
+
+py::tuple decisionTuple(const rl2::ShieldDecision& d) { return py::make_tuple(d.v, d.w, d.vetoed, d.gap); }
 
 }  // namespace
 
@@ -179,4 +213,129 @@ void bindPrediction(py::module_& m) {
         std::copy(d.begin(), d.end(), out.mutable_data());
         return out;
       });
+
+  py::enum_<rl2::PersonIntent>(m, "PersonIntent", "Where the crowd shield assumes a tracked person goes")
+      .value("HEADING", rl2::PersonIntent::kHeading)
+      .value("SPEED", rl2::PersonIntent::kSpeed)
+      .value("ROUTES", rl2::PersonIntent::kRoutes);
+  m.def("person_intent", [](const std::string& name) { return valueErrors([&] { return rl2::personIntentFrom(name); }); },
+        py::arg("name"), "\"heading\" / \"speed\" / \"routes\" -> PersonIntent");
+
+  py::class_<rl2::ShieldRanking>(m, "ShieldRanking",
+                                 "The crowd shield's candidate commands and their ranking (rl2/crowd_shield.h)")
+      .def(py::init<>())
+      .def_readwrite("window", &rl2::ShieldRanking::window, "[s] commands reachable in this time")
+      .def_readwrite("v_samples", &rl2::ShieldRanking::v_samples)
+      .def_readwrite("w_samples", &rl2::ShieldRanking::w_samples)
+      .def_readwrite("max_v", &rl2::ShieldRanking::max_v, "[m/s]")
+      .def_readwrite("max_w", &rl2::ShieldRanking::max_w, "[rad/s]")
+      .def_readwrite("acc_v", &rl2::ShieldRanking::acc_v, "[m/s^2]")
+      .def_readwrite("acc_w", &rl2::ShieldRanking::acc_w, "[rad/s^2]")
+      .def_readwrite("clearance_margin", &rl2::ShieldRanking::clearance_margin, "[m] clearance counts up to this")
+      .def_readwrite("clearance_weight", &rl2::ShieldRanking::clearance_weight, "score per metre of clearance")
+      .def("validate", [](const rl2::ShieldRanking& s) { valueErrors([&] { s.validate(); }); });
+
+  m.def("candidate_commands",
+        [](const rl2::ShieldRanking& r, double v0, double w0) {
+          const auto c = valueErrors([&] { return rl2::candidateCommands(r, v0, w0); });
+          py::array_t<double> out({static_cast<py::ssize_t>(c.size() / 2), py::ssize_t{2}});
+          std::copy(c.begin(), c.end(), out.mutable_data());
+          return out;
+        },
+        py::arg("ranking"), py::arg("v0"), py::arg("w0"),
+        "[v_samples * w_samples, 2] commands (v outer, w inner) reachable from (v0, w0) within ranking.window");
+  m.def("rank_rollouts",
+        [](const rl2::ShieldRanking& r, const py::sequence& pose, const py::sequence& goal, const DArray& clear,
+           const DArray& ex, const DArray& ey) {
+          if (clear.ndim() != 2 || clear.shape(0) < 1 || clear.shape(1) < 1)
+            throw py::value_error("clearance must be a [C, K] array (C, K >= 1)");
+          const py::ssize_t n = clear.shape(0);
+          if (ex.ndim() != 1 || ey.ndim() != 1 || ex.shape(0) != n || ey.shape(0) != n)
+            throw py::value_error("ex and ey must be [C] arrays, one end point per rollout");
+          const auto g = goalFrom(goal);
+          const auto sc = rl2::rankRollouts(r, poseFrom(pose), g.first, g.second, clear.data(), static_cast<int>(n),
+                                            static_cast<int>(clear.shape(1)), ex.data(), ey.data());
+          auto out = vector1d<double>(n);
+          std::copy(sc.begin(), sc.end(), out.mutable_data());
+          return out;
+        },
+        py::arg("ranking"), py::arg("pose"), py::arg("subgoal"), py::arg("clearance"), py::arg("ex"), py::arg("ey"),
+        "scores [C] of rollouts (clearance [C, K], end points ex, ey [C]): progress toward the sub-goal plus "
+        "clearance_weight x least gap (up to clearance_margin), or -1000 + the step of the first contact");
+
+  py::class_<rl2::CrowdShieldSettings>(m, "CrowdShieldSettings", "rl2/crowd_shield.h")
+      .def(py::init<>())
+      .def_readwrite("horizon", &rl2::CrowdShieldSettings::horizon, "[s] how far commands are rolled forward")
+      .def_readwrite("margin", &rl2::CrowdShieldSettings::margin,
+                     "[m] the actor's command stands while its least predicted gap exceeds this")
+      .def_readwrite("people_radius", &rl2::CrowdShieldSettings::people_radius, "[m] farther people take no part")
+      .def_readwrite("intent", &rl2::CrowdShieldSettings::intent)
+      .def_readwrite("route_prior", &rl2::CrowdShieldSettings::route_prior)
+      .def_readwrite("ranking", &rl2::CrowdShieldSettings::ranking)
+      .def_readwrite("tracker", &rl2::CrowdShieldSettings::tracker)
+      .def("validate", [](const rl2::CrowdShieldSettings& s) { valueErrors([&] { s.validate(); }); });
+
+  py::class_<rl2::CrowdShield>(m, "CrowdShield",
+                               "The crowd-prediction shield under the RL actor (rl2/crowd_shield.h)")
+      .def(py::init([](const rl2::OccupancyGrid& grid, const rl2::CrowdShieldSettings& s,
+                       const rl2::WorldSettings& world) {
+             std::unique_ptr<rl2::CrowdShield> p;
+             valueErrors([&] {
+               p = std::make_unique<rl2::CrowdShield>(std::make_shared<const rl2::OccupancyGrid>(grid), s, world.crowd,
+                                                      world.robot, world.dt);
+             });
+             return p;
+           }),
+           py::arg("grid"), py::arg("settings") = rl2::CrowdShieldSettings{}, py::arg("world") = rl2::WorldSettings{},
+           "world: the crowd model, robot kinematics and step assumed (the simulator's by default)")
+      .def("reset", &rl2::CrowdShield::reset)
+      .def("set_routes",
+           [](rl2::CrowdShield& c, std::vector<rl2::Flow> flows) { valueErrors([&] { c.setRoutes(std::move(flows)); }); },
+           py::arg("flows"), "the scene's pedestrian routes (intent ROUTES only)")
+      .def("observe",
+           [](rl2::CrowdShield& c, double t, const py::sequence& pose, const FArray& ranges, double angle_min,
+              double angle_increment, double range_min, double range_max) {
+             if (ranges.ndim() != 1) throw py::value_error("ranges must be a 1-D array");
+             const rl2::Pose2D p = poseFrom(pose);
+             valueErrors([&] {
+               c.observe(t, p, ranges.data(), static_cast<size_t>(ranges.size()), angle_min, angle_increment,
+                         range_min, range_max);
+             });
+           },
+           py::arg("t"), py::arg("pose"), py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"),
+           py::arg("range_min"), py::arg("range_max"), "one scan at time t from the pose estimate (map frame)")
+      .def("people",
+           [](const rl2::CrowdShield& c, double t, const py::sequence& pose) {
+             return pedestriansArray(c.people(t, poseFrom(pose)));
+           },
+           py::arg("t"), py::arg("pose"),
+           "[P, 7] the tracked people within people_radius as predicted: x, y, vx, vy, radius, intended velocity "
+           "(0, 0: none)")
+      .def("filter",
+           [](rl2::CrowdShield& c, double t, const py::sequence& pose, double v, double w, const py::sequence& goal,
+              double v_cmd, double w_cmd) {
+             const auto st = robotFrom(pose, v, w);
+             const auto g = goalFrom(goal);
+             return decisionTuple(valueErrors([&] { return c.filter(t, st, g.first, g.second, v_cmd, w_cmd); }));
+           },
+           py::arg("t"), py::arg("pose"), py::arg("v"), py::arg("w"), py::arg("subgoal"), py::arg("v_cmd"),
+           py::arg("w_cmd"),
+           "the actor's (v_cmd, w_cmd) with the robot at pose (map frame), measured (v, w), among the tracked "
+           "people at time t -> (v, w, vetoed, the actor's command's least predicted gap [m])")
+      .def("filter_among",
+           [](rl2::CrowdShield& c, const DArray& people, const py::sequence& pose, double v, double w,
+              const py::sequence& goal, double v_cmd, double w_cmd) {
+             const auto ppl = peopleFrom(people);
+             const auto st = robotFrom(pose, v, w);
+             const auto g = goalFrom(goal);
+             return decisionTuple(valueErrors([&] { return c.filterAmong(ppl, st, g.first, g.second, v_cmd, w_cmd); }));
+           },
+           py::arg("people"), py::arg("pose"), py::arg("v"), py::arg("w"), py::arg("subgoal"), py::arg("v_cmd"),
+           py::arg("w_cmd"), "filter among the given people ([P, 5] or [P, 7] as CrowdPredictor.predict takes them)")
+      .def_property_readonly("tracker", &rl2::CrowdShield::tracker, py::return_value_policy::reference_internal)
+      .def_property_readonly("predictor", &rl2::CrowdShield::predictor, py::return_value_policy::reference_internal)
+      .def_property_readonly("settings", &rl2::CrowdShield::settings)
+      .def_property_readonly("steps", &rl2::CrowdShield::steps, "prediction steps per rollout")
+      .def_property_readonly("cycles", &rl2::CrowdShield::cycles)
+      .def_property_readonly("vetoes", &rl2::CrowdShield::vetoes);
 }

@@ -26,6 +26,8 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from rl2 import _core
+
 
 @dataclass
 class OracleSettings:
@@ -47,12 +49,19 @@ class OracleSettings:
     people_radius: float = 6.0    # [m] world_model: only people this close take part (0: everybody)
 
 
+def ranking(s: OracleSettings) -> "_core.ShieldRanking":
+    """The candidate window and ranking weights of `s` for the core's candidate_commands and
+    rank_rollouts (the crowd shield's, rl2/crowd_shield.h)."""
+    r = _core.ShieldRanking()
+    for name in ("window", "v_samples", "w_samples", "max_v", "max_w", "acc_v", "acc_w", "clearance_weight"):
+        setattr(r, name, getattr(s, name))
+    r.clearance_margin = s.margin
+    return r
+
+
 def candidate_commands(s: OracleSettings, v0: float, w0: float) -> np.ndarray:
     """[v_samples * w_samples, 2] commands reachable from (v0, w0) within s.window seconds."""
-    v = np.linspace(max(0.0, v0 - s.acc_v * s.window), min(s.max_v, v0 + s.acc_v * s.window), s.v_samples)
-    w = np.linspace(max(-s.max_w, w0 - s.acc_w * s.window), min(s.max_w, w0 + s.acc_w * s.window), s.w_samples)
-    vv, ww = np.meshgrid(v, w, indexing="ij")
-    return np.stack([vv.ravel(), ww.ravel()], axis=1)
+    return _core.candidate_commands(ranking(s), float(v0), float(w0))
 
 
 def rank_rollouts(s: OracleSettings, pose, subgoal, clear: np.ndarray, ex: np.ndarray, ey: np.ndarray):
@@ -60,15 +69,9 @@ def rank_rollouts(s: OracleSettings, pose, subgoal, clear: np.ndarray, ex: np.nd
     s.clearance_weight x the least clearance (up to s.margin) for those that touch nothing;
     those that do rank below all of them, a later contact above an earlier one. Returns
     (score [C], least clearance [C])."""
-    k = clear.shape[1]
-    hit = clear <= 0.0                                            # [C, K]
-    first_hit = np.where(hit.any(axis=1), hit.argmax(axis=1), k)  # steps until the first contact
-    gx, gy = subgoal
-    d0 = math.hypot(gx - float(pose[0]), gy - float(pose[1]))
-    progress = d0 - np.hypot(gx - ex, gy - ey)
-    least = clear.min(axis=1)
-    score = progress + s.clearance_weight * np.minimum(least, s.margin)
-    return np.where(first_hit >= k, score, -1e3 + first_hit), least
+    score = _core.rank_rollouts(ranking(s), tuple(float(c) for c in pose[:3]), (float(subgoal[0]), float(subgoal[1])),
+                                clear, ex, ey)
+    return score, clear.min(axis=1)
 
 
 class OraclePlanner:

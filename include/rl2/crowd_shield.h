@@ -1,0 +1,137 @@
+/// @file crowd_shield.h
+/// @brief A crowd-prediction shield under the RL actor (ROS-free): the actor's command stands
+/// unless, rolled forward among the people the lidar shows, it would touch someone; then the
+/// best of a small set of reachable commands goes out instead.
+///
+/// Each control cycle the scan goes to a PeopleTracker (people_tracker.h: scan points the
+/// static map does not explain, grouped into bodies, tracked for their velocity). The actor's
+/// command, held for `horizon` seconds, is rolled forward with a CrowdPredictor
+/// (crowd_prediction.h): the tracked people within `people_radius` react to the robot and to
+/// each other with the crowd's social force and, by `intent`, walk on as they walk, speed up
+/// along their heading to at least `route_prior.preferred_speed`, or follow a known route. If
+/// the command's least predicted gap is above `margin` it goes out unchanged; otherwise every
+/// command of a v_samples x w_samples grid reachable within `window` seconds is rolled the same
+/// way and ranked (rankRollouts): those that touch nothing first, by progress toward the
+/// sub-goal plus clearance_weight x their least gap (counted up to clearance_margin); those that
+/// do below, a later contact above an earlier one. The best goes out.
+///
+/// The ROS LocalPlanner nodelet (~crowd_shield) and rl2.crowd_shield.CrowdShield (the
+/// in-process benchmark) both drive this class.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "rl2/crowd.h"
+#include "rl2/crowd_prediction.h"
+#include "rl2/diff_drive.h"
+#include "rl2/occupancy_grid.h"
+#include "rl2/people_tracker.h"
+#include "rl2/pose2d.h"
+
+namespace rl2 {
+
+/// Where the shield assumes a tracked person goes.
+enum class PersonIntent {
+  kHeading = 0,  ///< on along its heading at its speed (standing people stand)
+  kSpeed = 1,    ///< on along its heading at max(its speed, route_prior.preferred_speed)
+  kRoutes = 2,   ///< a known route (setRoutes) when it walks along one (RoutePrior), else on as it walks
+};
+
+/// Parses "heading" / "speed" / "routes"; throws std::invalid_argument for anything else.
+PersonIntent personIntentFrom(const std::string& name);
+const char* personIntentName(PersonIntent intent);
+
+/// The candidate commands and how they are ranked.
+struct ShieldRanking {
+  double window = 0.3;            ///< [s] candidates: commands reachable from the measured (v, w) in this time
+  int v_samples = 5;              ///< speeds in the window (>= 1)
+  int w_samples = 7;              ///< turn rates in the window (>= 1)
+  double max_v = 1.0;             ///< [m/s] candidates' speed range is [0, max_v] (the actor's limits)
+  double max_w = 1.0;             ///< [rad/s] and turn rate range [-max_w, max_w]
+  double acc_v = 1.0;             ///< [m/s^2] the robot's accelerations, for the window
+  double acc_w = 3.0;             ///< [rad/s^2]
+  double clearance_margin = 0.5;  ///< [m] clearance counts in the score up to this
+  double clearance_weight = 4.0;  ///< score per metre of clearance
+  void validate() const;          ///< throws std::invalid_argument naming the bad field
+};
+
+struct CrowdShieldSettings {
+  double horizon = 1.0;           ///< [s] how far commands are rolled forward (in steps of the predictor's dt)
+  double margin = 0.0;            ///< [m] the actor's command stands while its least predicted gap exceeds this
+  double people_radius = 6.0;     ///< [m] tracked people farther than this from the robot take no part
+  PersonIntent intent = PersonIntent::kSpeed;
+  RoutePrior route_prior;         ///< intents kSpeed (its preferred_speed) and kRoutes
+  ShieldRanking ranking;
+  PeopleTrackerSettings tracker;
+  void validate() const;          ///< throws std::invalid_argument naming the bad field
+};
+
+/// One cycle's outcome.
+struct ShieldDecision {
+  double v = 0.0, w = 0.0;  ///< the command that goes out
+  bool vetoed = false;      ///< the actor's command was replaced
+  double gap = 0.0;         ///< [m] the actor's command's least predicted gap
+};
+
+/// v_samples x w_samples commands (v outer, w inner) reachable from (v0, w0) within
+/// `window` seconds, clipped to [0, max_v] x [-max_w, max_w]; row-major [n, 2].
+std::vector<double> candidateCommands(const ShieldRanking& r, double v0, double w0);
+
+/// Scores of rollouts (clearance [n, steps] row-major, end points ex, ey [n]) from `pose`
+/// toward `goal`: progress toward it plus clearance_weight x the least gap (up to
+/// clearance_margin) for those with no gap <= 0; those with one score -1000 + the step of
+/// their first contact.
+std::vector<double> rankRollouts(const ShieldRanking& r, const Pose2D& pose, double goal_x, double goal_y,
+                                 const double* clearance, int n, int steps, const double* ex, const double* ey);
+
+class CrowdShield {
+ public:
+  /// The crowd model and robot kinematics assumed (the simulator's by default) and the
+  /// prediction step dt [s]. Throws std::invalid_argument for a null map or bad settings.
+  CrowdShield(std::shared_ptr<const OccupancyGrid> grid, const CrowdShieldSettings& settings,
+              const CrowdSettings& crowd, const DiffDriveSettings& robot, double dt);
+
+  /// Forgets every track (the cycle counters stay).
+  void reset();
+
+  /// The scene's pedestrian routes; only intent kRoutes uses them. Throws
+  /// std::invalid_argument for an invalid flow.
+  void setRoutes(std::vector<Flow> flows);
+
+  /// One scan at time t [s] from the robot's pose estimate (map frame); see PeopleTracker::update.
+  void observe(double t, const Pose2D& pose, const float* ranges, size_t n, double angle_min, double angle_increment,
+               double range_min, double range_max);
+
+  /// The tracked people within people_radius of `pose` at time t, as the prediction takes
+  /// them (an intent by `intent`).
+  std::vector<Pedestrian> people(double t, const Pose2D& pose) const;
+
+  /// The shield on the actor's command (v_cmd, w_cmd) with the robot at `robot` (map-frame
+  /// pose estimate, measured v, w) and sub-goal (goal_x, goal_y) in the map frame, among the
+  /// tracked people at time t. Throws std::invalid_argument on non-finite input.
+  ShieldDecision filter(double t, const RobotState& robot, double goal_x, double goal_y, double v_cmd, double w_cmd);
+  /// The same among `people` given as the prediction takes them (e.g. an evaluation's
+  /// privileged ones), not the tracker's.
+  ShieldDecision filterAmong(const std::vector<Pedestrian>& people, const RobotState& robot, double goal_x,
+                             double goal_y, double v_cmd, double w_cmd);
+
+  const PeopleTracker& tracker() const { return tracker_; }
+  const CrowdPredictor& predictor() const { return predictor_; }
+  const CrowdShieldSettings& settings() const { return s_; }
+  int steps() const { return steps_; }
+  int64_t cycles() const { return cycles_; }  ///< filter calls so far
+  int64_t vetoes() const { return vetoes_; }  ///< of them, those that replaced the actor's command
+
+ private:
+  CrowdShieldSettings s_;
+  PeopleTracker tracker_;
+  CrowdPredictor predictor_;
+  int steps_;
+  int64_t cycles_ = 0, vetoes_ = 0;
+};
+
+}  // namespace rl2

@@ -1,0 +1,197 @@
+#include "rl2/crowd_shield.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace rl2 {
+namespace {
+
+[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("crowd shield: " + what); }
+
+void positive(double v, const char* name) {
+  if (!(v > 0.0) || !std::isfinite(v)) bad(std::string(name) + " must be positive, got " + std::to_string(v));
+}
+
+void nonNegative(double v, const char* name) {
+  if (!(v >= 0.0) || !std::isfinite(v)) bad(std::string(name) + " must be >= 0, got " + std::to_string(v));
+}
+
+/// n values from a to b, as numpy.linspace computes them (the last one exactly b).
+std::vector<double> linspace(double a, double b, int n) {
+  std::vector<double> out(static_cast<size_t>(n), a);
+  if (n < 2) return out;
+  const double step = (b - a) / (n - 1);
+  for (int i = 1; i < n - 1; ++i) out[i] = i * step + a;
+  out[n - 1] = b;
+  return out;
+}
+
+bool finiteState(const RobotState& r) {
+  return std::isfinite(r.pose.x) && std::isfinite(r.pose.y) && std::isfinite(r.pose.yaw) && std::isfinite(r.v) &&
+         std::isfinite(r.w);
+}
+
+}  // namespace
+
+PersonIntent personIntentFrom(const std::string& name) {
+  if (name == "heading") return PersonIntent::kHeading;
+  if (name == "speed") return PersonIntent::kSpeed;
+  if (name == "routes") return PersonIntent::kRoutes;
+  bad("intent must be heading, speed or routes, got '" + name + "'");
+}
+
+const char* personIntentName(PersonIntent intent) {
+  switch (intent) {
+    case PersonIntent::kHeading: return "heading";
+    case PersonIntent::kSpeed: return "speed";
+    case PersonIntent::kRoutes: return "routes";
+  }
+  return "?";
+}
+
+void ShieldRanking::validate() const {
+  positive(window, "window");
+  if (v_samples < 1 || w_samples < 1) bad("v_samples and w_samples must be >= 1");
+  positive(max_v, "max_v");
+  positive(max_w, "max_w");
+  nonNegative(acc_v, "acc_v");
+  nonNegative(acc_w, "acc_w");
+  nonNegative(clearance_margin, "clearance_margin");
+  nonNegative(clearance_weight, "clearance_weight");
+}
+
+void CrowdShieldSettings::validate() const {
+  positive(horizon, "horizon");
+  nonNegative(margin, "margin");
+  positive(people_radius, "people_radius");
+  if (intent != PersonIntent::kHeading && intent != PersonIntent::kSpeed && intent != PersonIntent::kRoutes)
+    bad("unknown intent");
+  route_prior.validate();
+  ranking.validate();
+  tracker.validate();
+}
+
+std::vector<double> candidateCommands(const ShieldRanking& r, double v0, double w0) {
+  if (!std::isfinite(v0) || !std::isfinite(w0)) bad("the measured velocity must be finite");
+  const auto v = linspace(std::max(0.0, v0 - r.acc_v * r.window), std::min(r.max_v, v0 + r.acc_v * r.window), r.v_samples);
+  const auto w =
+      linspace(std::max(-r.max_w, w0 - r.acc_w * r.window), std::min(r.max_w, w0 + r.acc_w * r.window), r.w_samples);
+  std::vector<double> out;
+  out.reserve(v.size() * w.size() * 2);
+  for (double vi : v) {
+    for (double wi : w) {
+      out.push_back(vi);
+      out.push_back(wi);
+    }
+  }
+  return out;
+}
+
+std::vector<double> rankRollouts(const ShieldRanking& r, const Pose2D& pose, double goal_x, double goal_y,
+                                 const double* clearance, int n, int steps, const double* ex, const double* ey) {
+  const double d0 = std::hypot(goal_x - pose.x, goal_y - pose.y);
+  std::vector<double> score(static_cast<size_t>(n));
+  for (int c = 0; c < n; ++c) {
+    const double* row = clearance + static_cast<size_t>(c) * steps;
+    int first_hit = steps;
+    double least = row[0];
+    for (int k = 0; k < steps; ++k) {
+      if (row[k] <= 0.0 && first_hit == steps) first_hit = k;
+      least = std::min(least, row[k]);
+    }
+    const double progress = d0 - std::hypot(goal_x - ex[c], goal_y - ey[c]);
+    score[c] = first_hit < steps ? -1e3 + first_hit
+                                 : progress + r.clearance_weight * std::min(least, r.clearance_margin);
+  }
+  return score;
+}
+
+CrowdShield::CrowdShield(std::shared_ptr<const OccupancyGrid> grid, const CrowdShieldSettings& settings,
+                         const CrowdSettings& crowd, const DiffDriveSettings& robot, double dt)
+    : s_((settings.validate(), settings)),
+      tracker_(grid, settings.tracker),
+      predictor_(grid, crowd, robot, dt),
+      steps_(std::max(1, static_cast<int>(std::lround(settings.horizon / dt)))) {}
+
+void CrowdShield::reset() { tracker_.reset(); }
+
+void CrowdShield::setRoutes(std::vector<Flow> flows) {
+  if (s_.intent == PersonIntent::kRoutes) predictor_.setRoutes(std::move(flows), s_.route_prior);
+}
+
+void CrowdShield::observe(double t, const Pose2D& pose, const float* ranges, size_t n, double angle_min,
+                          double angle_increment, double range_min, double range_max) {
+  tracker_.update(t, pose, ranges, n, angle_min, angle_increment, range_min, range_max);
+}
+
+std::vector<Pedestrian> CrowdShield::people(double t, const Pose2D& pose) const {
+  std::vector<Pedestrian> out;
+  for (Pedestrian p : tracker_.people(t)) {
+    if (!(std::hypot(p.x - pose.x, p.y - pose.y) < s_.people_radius)) continue;
+    p.v0 = 0.0;  // no intent of its own: walks on as it walks, or a known route (kRoutes)
+    p.hx = p.hy = 0.0;
+    if (s_.intent == PersonIntent::kSpeed) {
+      const double speed = std::hypot(p.vx, p.vy);
+      if (speed > 1e-9) {  // standing people stand
+        p.hx = p.vx / speed;
+        p.hy = p.vy / speed;
+        p.v0 = std::max(speed, s_.route_prior.preferred_speed);
+      }
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+ShieldDecision CrowdShield::filter(double t, const RobotState& robot, double goal_x, double goal_y, double v_cmd,
+                                   double w_cmd) {
+  if (!std::isfinite(t)) bad("time must be finite");
+  return filterAmong(people(t, robot.pose), robot, goal_x, goal_y, v_cmd, w_cmd);
+}
+
+ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, const RobotState& robot, double goal_x,
+                                        double goal_y, double v_cmd, double w_cmd) {
+  if (!finiteState(robot)) bad("the robot's pose and velocity must be finite");
+  if (!std::isfinite(goal_x) || !std::isfinite(goal_y)) bad("the sub-goal must be finite");
+  if (!std::isfinite(v_cmd) || !std::isfinite(w_cmd)) bad("the actor's command must be finite");
+  ++cycles_;
+  // row 0: the actor's command; then the candidates, each held for the horizon
+  std::vector<double> cmds{v_cmd, w_cmd};
+  const std::vector<double> cand = candidateCommands(s_.ranking, robot.v, robot.w);
+  cmds.insert(cmds.end(), cand.begin(), cand.end());
+  const int n = static_cast<int>(cmds.size() / 2), k = steps_;
+  std::vector<double> seq(static_cast<size_t>(n) * k * 2);
+  for (int c = 0; c < n; ++c) {
+    for (int j = 0; j < k; ++j) {
+      seq[(static_cast<size_t>(c) * k + j) * 2] = cmds[2 * c];
+      seq[(static_cast<size_t>(c) * k + j) * 2 + 1] = cmds[2 * c + 1];
+    }
+  }
+  // the actor's command alone first: most cycles it stands and the candidates are not needed
+  std::vector<double> clear(static_cast<size_t>(n) * k), poses(static_cast<size_t>(n) * k * 3);
+  predictor_.predict(robot, people, seq.data(), 1, k, clear.data(), poses.data());
+  ShieldDecision d;
+  d.gap = *std::min_element(clear.begin(), clear.begin() + k);
+  if (d.gap > s_.margin) {
+    d.v = v_cmd;
+    d.w = w_cmd;
+    return d;
+  }
+  ++vetoes_;
+  d.vetoed = true;
+  predictor_.predict(robot, people, seq.data() + static_cast<size_t>(k) * 2, n - 1, k, clear.data() + k,
+                     poses.data() + static_cast<size_t>(k) * 3);
+  std::vector<double> ex(n), ey(n);
+  for (int c = 0; c < n; ++c) {
+    ex[c] = poses[(static_cast<size_t>(c) * k + k - 1) * 3];
+    ey[c] = poses[(static_cast<size_t>(c) * k + k - 1) * 3 + 1];
+  }
+  const auto score = rankRollouts(s_.ranking, robot.pose, goal_x, goal_y, clear.data(), n, k, ex.data(), ey.data());
+  const int best = static_cast<int>(std::max_element(score.begin(), score.end()) - score.begin());
+  d.v = cmds[2 * best];
+  d.w = cmds[2 * best + 1];
+  return d;
+}
+
+}  // namespace rl2

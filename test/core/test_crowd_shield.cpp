@@ -1,0 +1,250 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "rl2/crowd_shield.h"
+#include "room_scene.h"
+
+using namespace rl2;
+using namespace rl2_test;
+
+namespace {
+
+constexpr double kDt = 0.1;
+constexpr int kBeams = 360;
+constexpr double kRangeMax = 10.0;
+
+CrowdShield makeShield(const CrowdShieldSettings& s = {}) {
+  return CrowdShield(room(), s, CrowdSettings{}, DiffDriveSettings{}, kDt);
+}
+
+RobotState robotAt(double x, double y, double yaw, double v, double w = 0.0) {
+  RobotState r;
+  r.pose = Pose2D{x, y, yaw};
+  r.v = v;
+  r.w = w;
+  return r;
+}
+
+/// A scan of the room and of `people` from the robot's pose, into the shield.
+void observe(CrowdShield* shield, double t, const Pose2D& pose, const std::vector<Pedestrian>& people) {
+  const auto scan = scanOf(pose.x, pose.y, pose.yaw, people, kBeams, kRangeMax);
+  shield->observe(t, pose, scan.data(), scan.size(), -kPi + kPi / kBeams, 2 * kPi / kBeams, 0.1, kRangeMax);
+}
+
+/// The reference for the ranking: every candidate rolled alone through the predictor, the
+/// score written out from the definition.
+int referenceBest(const CrowdPredictor& pred, const ShieldRanking& r, const RobotState& robot,
+                  const std::vector<Pedestrian>& people, double gx, double gy, const std::vector<double>& cmds,
+                  int steps) {
+  int best = -1;
+  double best_score = -1e300;
+  for (size_t c = 0; c < cmds.size() / 2; ++c) {
+    std::vector<double> seq;
+    for (int k = 0; k < steps; ++k) {
+      seq.push_back(cmds[2 * c]);
+      seq.push_back(cmds[2 * c + 1]);
+    }
+    std::vector<double> clear(steps), poses(3 * steps);
+    pred.predict(robot, people, seq.data(), 1, steps, clear.data(), poses.data());
+    double score;
+    const auto hit = std::find_if(clear.begin(), clear.end(), [](double g) { return g <= 0.0; });
+    if (hit != clear.end()) {
+      score = -1000.0 + static_cast<double>(hit - clear.begin());
+    } else {
+      const double ex = poses[3 * (steps - 1)], ey = poses[3 * (steps - 1) + 1];
+      const double least = *std::min_element(clear.begin(), clear.end());
+      score = std::hypot(gx - robot.pose.x, gy - robot.pose.y) - std::hypot(gx - ex, gy - ey) +
+              r.clearance_weight * std::min(least, r.clearance_margin);
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = static_cast<int>(c);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST(CrowdShield, CandidatesSpanTheDynamicWindowWithinTheLimits) {
+  ShieldRanking r;  // 5 x 7 over +-0.3 m/s, +-0.9 rad/s
+  const auto c = candidateCommands(r, 0.5, 0.0);
+  ASSERT_EQ(c.size(), 2u * 5 * 7);
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 7; ++j) {
+      EXPECT_NEAR(c[2 * (i * 7 + j)], 0.2 + 0.15 * i, 1e-12);          // v outer
+      EXPECT_NEAR(c[2 * (i * 7 + j) + 1], -0.9 + 0.3 * j, 1e-12);      // w inner
+    }
+  }
+  // at the limits the window is clipped: v in [0, 0.3] from standing, w in [0.1, 1] near max_w
+  const auto e = candidateCommands(r, 0.0, 0.9);
+  EXPECT_DOUBLE_EQ(e[0], 0.0);
+  EXPECT_DOUBLE_EQ(e[e.size() - 2], 0.3);
+  EXPECT_NEAR(e[1], 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(e[13], 1.0);
+  r.v_samples = r.w_samples = 1;  // one sample: the window's low end
+  const auto one = candidateCommands(r, 0.5, 0.2);
+  ASSERT_EQ(one.size(), 2u);
+  EXPECT_NEAR(one[0], 0.2, 1e-12);
+  EXPECT_NEAR(one[1], -0.7, 1e-12);
+  EXPECT_THROW(candidateCommands(r, NAN, 0.0), std::invalid_argument);
+}
+
+TEST(CrowdShield, RankingPutsContactLastAndLaterContactAboveEarlier) {
+  const ShieldRanking r;  // clearance counts up to 0.5 m, 4 per metre
+  const Pose2D pose{0, 0, 0};
+  // four rollouts of 3 steps toward (5, 0): safe and far, safe and near-miss, contact at 2, contact at 0
+  const std::vector<double> clear = {1.0, 0.8, 0.9, 0.3, 0.2, 0.25, 0.5, 0.4, -0.1, 0.0, 0.6, 0.6};
+  const std::vector<double> ex = {0.5, 1.0, 2.0, 3.0}, ey = {0.0, 0.0, 0.0, 0.0};
+  const auto s = rankRollouts(r, pose, 5.0, 0.0, clear.data(), 4, 3, ex.data(), ey.data());
+  ASSERT_EQ(s.size(), 4u);
+  EXPECT_NEAR(s[0], 0.5 + 4 * 0.5, 1e-12);  // 0.8 m least, counted as 0.5
+  EXPECT_NEAR(s[1], 1.0 + 4 * 0.2, 1e-12);
+  EXPECT_DOUBLE_EQ(s[2], -1000.0 + 2);
+  EXPECT_DOUBLE_EQ(s[3], -1000.0);  // a gap of exactly 0 is contact
+  EXPECT_GT(s[1], s[2]);
+  EXPECT_GT(s[2], s[3]);
+}
+
+TEST(CrowdShield, LeavesACommandAloneThatTouchesNobody) {
+  CrowdShield shield = makeShield();
+  const RobotState robot = robotAt(5.0, 10.0, 0.0, 0.6);
+  const std::vector<Pedestrian> people = {person(8.0, 14.0, 0.0, 0.5)};  // off to the side, walking away
+  for (int k = 0; k < 10; ++k) {
+    const double t = kDt * k;
+    std::vector<Pedestrian> now = people;
+    now[0].y += 0.5 * t;
+    observe(&shield, t, robot.pose, now);
+    const ShieldDecision d = shield.filter(t, robot, 12.0, 10.0, 0.8, 0.1);
+    EXPECT_FALSE(d.vetoed);
+    EXPECT_EQ(d.v, 0.8);
+    EXPECT_EQ(d.w, 0.1);
+    EXPECT_GT(d.gap, 0.5);
+  }
+  EXPECT_EQ(shield.tracker().tracks().size(), 1u);
+  EXPECT_EQ(shield.cycles(), 10);
+  EXPECT_EQ(shield.vetoes(), 0);
+}
+
+TEST(CrowdShield, ReplacesACommandIntoTheWallWithTheBestSafeCandidate) {
+  CrowdShield shield = makeShield();
+  const RobotState robot = robotAt(19.0, 10.0, 0.0, 0.6);  // 0.95 m short of the east wall's face
+  observe(&shield, 0.0, robot.pose, {});
+  const ShieldDecision d = shield.filter(0.0, robot, 19.9, 10.0, 0.8, 0.0);
+  EXPECT_TRUE(d.vetoed);
+  EXPECT_LE(d.gap, 0.0);
+  EXPECT_EQ(shield.vetoes(), 1);
+  // the replacement is the reference ranking's best, and it touches nothing
+  const auto cand = candidateCommands(shield.settings().ranking, robot.v, robot.w);
+  const int best = referenceBest(shield.predictor(), shield.settings().ranking, robot, {}, 19.9, 10.0, cand,
+                                 shield.steps());
+  ASSERT_GE(best, 0);
+  EXPECT_EQ(d.v, cand[2 * best]);
+  EXPECT_EQ(d.w, cand[2 * best + 1]);
+  std::vector<double> seq, clear(shield.steps());
+  for (int k = 0; k < shield.steps(); ++k) {
+    seq.push_back(d.v);
+    seq.push_back(d.w);
+  }
+  shield.predictor().predict(robot, {}, seq.data(), 1, shield.steps(), clear.data());
+  EXPECT_GT(*std::min_element(clear.begin(), clear.end()), 0.0);
+}
+
+TEST(CrowdShield, VetoesDrivingAtSomeoneWalkingAtTheRobot) {
+  CrowdShield shield = makeShield();
+  const Pedestrian walker = person(8.0, 10.0, -1.0, 0.0);  // on the robot's line, walking at it
+  int vetoed_at = -1;
+  double gap_then = 0.0;  // the true gap when the shield first vetoes
+  for (int k = 0; k < 30 && vetoed_at < 0; ++k) {
+    const double t = kDt * k;
+    const RobotState robot = robotAt(4.0 + 0.6 * t, 10.0, 0.0, 0.6);
+    Pedestrian now = walker;
+    now.x += walker.vx * t;
+    observe(&shield, t, robot.pose, {now});
+    const ShieldDecision d = shield.filter(t, robot, 16.0, 10.0, 0.8, 0.0);
+    if (k == 0) {
+      EXPECT_FALSE(d.vetoed);  // first sighting: no velocity yet, and 3.6 m apart
+    }
+    if (d.vetoed) {
+      vetoed_at = k;
+      gap_then = now.x - robot.pose.x - now.radius - 0.18;
+      EXPECT_LE(d.gap, 0.0);
+    }
+  }
+  // the walker closes at 1.6 m/s, but the people the shield predicts give way to the robot as
+  // the simulator's do (this one does not), so the alarm comes late: measured at a 0.21 m gap,
+  // before contact
+  ASSERT_GE(vetoed_at, 1);
+  EXPECT_GT(gap_then, 0.0);
+  EXPECT_LT(gap_then, 1.0);
+  EXPECT_EQ(shield.vetoes(), 1);
+}
+
+TEST(CrowdShield, PeopleTakeTheIntentTheSettingsName) {
+  CrowdShieldSettings s;
+  s.people_radius = 6.0;
+  CrowdShield speed = makeShield(s);
+  s.intent = PersonIntent::kHeading;
+  CrowdShield heading = makeShield(s);
+  const Pose2D pose{5.0, 10.0, 0.0};
+  // a slow walker 3 m ahead, someone standing, and a walker 8 m away (beyond people_radius)
+  const std::vector<Pedestrian> start = {person(8.0, 10.0, 0.0, 0.5), person(5.0, 13.0, 0.0, 0.0),
+                                         person(13.0, 10.0, -0.5, 0.0)};
+  for (int k = 0; k < 8; ++k) {
+    std::vector<Pedestrian> now = start;
+    for (auto& p : now) {
+      p.x += p.vx * kDt * k;
+      p.y += p.vy * kDt * k;
+    }
+    observe(&speed, kDt * k, pose, now);
+    observe(&heading, kDt * k, pose, now);
+  }
+  const double t = kDt * 7;
+  const auto ps = speed.people(t, pose), ph = heading.people(t, pose);
+  ASSERT_EQ(ps.size(), 2u);  // the far one is left out
+  ASSERT_EQ(ph.size(), 2u);
+  for (size_t i = 0; i < ps.size(); ++i) {
+    const double sp = std::hypot(ps[i].vx, ps[i].vy);
+    EXPECT_EQ(ph[i].v0, 0.0);  // "heading": no intent, walks on as it walks
+    if (sp > 0.3) {            // the walker: on along its heading at the prior's speed
+      EXPECT_NEAR(ps[i].v0, std::max(sp, 1.15), 1e-12);
+      EXPECT_NEAR(ps[i].hx * sp, ps[i].vx, 1e-9);
+      EXPECT_NEAR(ps[i].hy * sp, ps[i].vy, 1e-9);
+    } else {
+      EXPECT_LT(sp, 0.1);
+    }
+  }
+  EXPECT_EQ(personIntentFrom("routes"), PersonIntent::kRoutes);
+  EXPECT_STREQ(personIntentName(PersonIntent::kSpeed), "speed");
+  EXPECT_THROW(personIntentFrom("goal"), std::invalid_argument);
+}
+
+TEST(CrowdShield, RejectsBadSettingsAndInput) {
+  CrowdShieldSettings s;
+  s.horizon = 0.0;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s = CrowdShieldSettings{};
+  s.margin = -0.1;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s = CrowdShieldSettings{};
+  s.ranking.v_samples = 0;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s = CrowdShieldSettings{};
+  s.tracker.gate = 0.0;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  EXPECT_THROW(CrowdShield(nullptr, CrowdShieldSettings{}, CrowdSettings{}, DiffDriveSettings{}, kDt),
+               std::invalid_argument);
+  EXPECT_THROW(CrowdShield(room(), CrowdShieldSettings{}, CrowdSettings{}, DiffDriveSettings{}, 0.0),
+               std::invalid_argument);
+  CrowdShield shield = makeShield();
+  const RobotState ok = robotAt(5.0, 10.0, 0.0, 0.0);
+  EXPECT_THROW(shield.filter(0.0, ok, NAN, 10.0, 0.5, 0.0), std::invalid_argument);
+  EXPECT_THROW(shield.filter(0.0, ok, 8.0, 10.0, 0.5, INFINITY), std::invalid_argument);
+  EXPECT_THROW(shield.filter(NAN, ok, 8.0, 10.0, 0.5, 0.0), std::invalid_argument);
+  EXPECT_THROW(shield.filter(0.0, robotAt(5.0, NAN, 0.0, 0.0), 8.0, 10.0, 0.5, 0.0), std::invalid_argument);
+  EXPECT_EQ(shield.cycles(), 0);  // refused calls are not counted
+}
