@@ -13,14 +13,17 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
   away from it instead);
 - rl: Dijkstra + the RL actor, no localization recovery (stuck: the navigator's back-up or
   rotate in place, as move_base would);
-- rl2: Dijkstra + the RL actor + (RL)^2 recovery (critic-selected recovery points);
+- rl2: Dijkstra + the RL actor under the crowd-prediction shield (rl2/crowd_shield.h: the
+  actor's command replaced when the lidar-tracked crowd, rolled 1 s forward, would touch the
+  robot; the LocalPlanner nodelet's ~crowd_shield) + (RL)^2 recovery (critic-selected
+  recovery points): the full system, as nav.launch method:=rl2 runs it;
+- rl2-noshield: rl2 without the crowd shield (the paper's (RL)^2: the actor + recovery);
 - rl-rotate: the RL actor with the baseline's rotate-in-place recovery;
 - rl-shield: the RL actor under rl2.safety_shield (speed cut when it could not stop short
   of what the scan sees), no recovery;
-- rl-crowd, rl2-crowd: the RL actor under rl2.crowd_shield (actions vetoed that the
-  lidar-tracked crowd, rolled forward, would collide with), without and with (RL)^2 recovery;
-- rl2-minmax, rl2-raw, rl2-nocritic: rl2 with the critic values min-max scaled, raw, or
-  left out of the selection (the normalization ablation).
+- rl-crowd: the RL actor under the crowd shield, no recovery;
+- rl2-minmax, rl2-raw, rl2-nocritic: rl2-noshield with the critic values min-max scaled, raw,
+  or left out of the selection (the normalization ablation).
 
 Metrics (rl2.metrics, the paper's Table I): lost (estimate > 3.0 m from the truth for all
 of 10 s), frozen (forward speed < 0.2 m/s for all of 10 s), success (within 0.5 m of the
@@ -52,15 +55,19 @@ import numpy as np
 from rl2.metrics import wilson
 
 METHODS: Dict[str, Tuple[str, str]] = {
-    "baseline": ("dwa", "rotate"), "rl": ("rl", "none"), "rl2": ("rl", "rl2"),
+    # the paper's three: move_base-like baseline, the actor, and rl2's full system (the actor
+    # under the crowd shield, with (RL)^2 recovery)
+    "baseline": ("dwa", "rotate"), "rl": ("rl", "none"), "rl2": ("rl-crowd", "rl2"),
+    # the paper's (RL)^2: the actor and recovery, no crowd shield
+    "rl2-noshield": ("rl", "rl2"),
     # the RL actor with the baseline's recovery (rotate in place), for rl2's side by side
     "rl-rotate": ("rl", "rotate"),
     # the RL actor under the stopping-distance safety shield (rl2.safety_shield), no recovery
     "rl-shield": ("rl-shield", "none"),
     # the RL actor under the crowd-prediction shield (rl2.crowd_shield: lidar-tracked people
-    # rolled forward with the crowd model), without and with (RL)^2 recovery
-    "rl-crowd": ("rl-crowd", "none"), "rl2-crowd": ("rl-crowd", "rl2"),
-    # ablations of the recovery-point selector's critic term (rl2 uses "share")
+    # rolled forward with the crowd model), no recovery
+    "rl-crowd": ("rl-crowd", "none"),
+    # ablations of the recovery-point selector's critic term (rl2 uses "share"), without the shield
     "rl2-minmax": ("rl", "rl2:minmax"), "rl2-raw": ("rl", "rl2:none"), "rl2-nocritic": ("rl", "rl2:nocritic"),
 }
 SCENARIOS = ("corridor", "supermarket", "airport")
@@ -483,7 +490,7 @@ def load_partial(path: str, model_sha: str, code_sha: str = "") -> Dict[str, Tup
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--methods", default="baseline,rl,rl2",
-                    help="comma-separated: baseline, rl, rl2 (also rl-rotate, rl-shield, rl-crowd, rl2-crowd; ablations rl2-minmax, rl2-raw, rl2-nocritic)")
+                    help="comma-separated: baseline, rl, rl2 (also rl2-noshield, rl-rotate, rl-shield, rl-crowd; ablations rl2-minmax, rl2-raw, rl2-nocritic)")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     ap.add_argument("--pedestrians", default="100", help="comma-separated pedestrian counts")
     ap.add_argument("--sweep", action="store_true", help="pedestrians 100,150,200,250")

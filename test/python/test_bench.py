@@ -46,14 +46,15 @@ def test_rl_methods_need_a_model():
         run_spec(Spec("rl", "corridor", 0, BENCH_SEED_BASE, 5.0))
 
 
-def test_every_method_has_its_planner_and_the_crowd_methods_run():
+def test_every_method_has_its_planner_and_rl2_runs_under_the_crowd_shield():
     model = os.path.join(os.path.dirname(__file__), "..", "..", "models", "ppo", "model.pt")
     init_worker(model)
     for method, (planner, recovery) in bench.METHODS.items():
         assert planner in bench._FACTORIES, method
         assert recovery.split(":")[0] in ("none", "rotate", "rl2"), method
-    row, tr = run_spec(Spec("rl2-crowd", "supermarket", 20, BENCH_SEED_BASE, 8.0))
-    assert row["method"] == "rl2-crowd" and row["path_length"] > 1.0 and len(tr) >= 5
+    assert bench.METHODS["rl2"] == ("rl-crowd", "rl2") and bench.METHODS["rl"] == ("rl", "none")
+    row, tr = run_spec(Spec("rl2", "supermarket", 20, BENCH_SEED_BASE, 8.0))
+    assert row["method"] == "rl2" and row["path_length"] > 1.0 and len(tr) >= 5
 
 
 def _rows():
