@@ -103,6 +103,8 @@ class CrowdShield {
   void setRoutes(std::vector<Flow> flows);
 
   /// One scan at time t [s] from the robot's pose estimate (map frame); see PeopleTracker::update.
+  /// A filter call for the same t and pose rolls the robot from the tracker's aligned pose, so
+  /// that it stands where the scan says among the people and walls.
   void observe(double t, const Pose2D& pose, const float* ranges, size_t n, double angle_min, double angle_increment,
                double range_min, double range_max);
 
@@ -132,6 +134,8 @@ class CrowdShield {
   CrowdPredictor predictor_;
   int steps_;
   int64_t cycles_ = 0, vetoes_ = 0;
+  double observed_t_ = -1e300;  ///< the last scan's time and pose estimate
+  Pose2D observed_;
 };
 
 }  // namespace rl2

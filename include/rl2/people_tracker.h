@@ -4,7 +4,13 @@
 /// for their velocity. What rl2::CrowdPredictor needs to roll the crowd forward without the
 /// simulator's state.
 ///
-/// Per scan: a beam's end point (in the map frame, from the robot's pose estimate) farther
+/// Per scan: the pose estimate is first aligned to the map (within +-`align_yaw` and
+/// +-`align_xy` of it, on grids of twice `align_yaw_step` and `align_xy_step`, then one step
+/// around the best; heading, position, heading again; at most `align_points` beams), the pose whose beam
+/// end points lie closest to the mapped obstacles' faces, each point's distance counted up to
+/// 2 x static_margin): a localization error of a degree puts the walls 5 cm off per 3 m of range,
+/// and without it the walls' points would be people. Then a beam's end point (in the map
+/// frame, from the aligned pose) farther
 /// than `static_margin` from every mapped obstacle is a person point; consecutive person
 /// points closer than `segment_gap` form one segment, split into equal parts when wider than
 /// `max_width` (people shoulder to shoulder). The lidar sees the near side of a body: the
@@ -37,6 +43,11 @@ struct PeopleTrackerSettings {
   double beta = 0.3;            ///< velocity gain (per update: v += beta / dt * residual)
   double max_speed = 2.5;       ///< [m/s] velocity estimates are capped here
   double coast = 0.5;           ///< [s] an unseen track is kept (extrapolated) this long
+  double align_yaw = 0.05;      ///< [rad] the scan is aligned to the map within this of the estimate's heading (0: off)
+  double align_yaw_step = 0.005;  ///< [rad]
+  double align_xy = 0.1;        ///< [m] and within this of its position, per axis (0: off)
+  double align_xy_step = 0.025;   ///< [m]
+  int align_points = 120;       ///< at most this many beams (evenly spread) score a candidate pose
   void validate() const;        ///< throws std::invalid_argument naming the bad field
 };
 
@@ -64,6 +75,8 @@ class PeopleTracker {
               double range_min, double range_max);
 
   const std::vector<TrackedPerson>& tracks() const { return tracks_; }
+  /// The last scan's pose after the alignment to the map (the estimate when alignment is off).
+  const Pose2D& alignedPose() const { return aligned_; }
   /// This scan's detections (x, y of body centres, map frame).
   const std::vector<double>& detections() const { return detections_; }
   /// The tracks as people for CrowdPredictor, extrapolated to time t at their velocities.
@@ -78,6 +91,11 @@ class PeopleTracker {
   std::vector<double> detections_;
   uint32_t next_id_ = 0;
   double last_t_ = -1e300;
+  Pose2D aligned_;
+  std::vector<double> lx_, ly_;  ///< this scan's end points in the robot frame (valid beams)
+  std::vector<size_t> beam_;     ///< and their beam indices
+
+  Pose2D align(const Pose2D& pose) const;
 };
 
 }  // namespace rl2

@@ -114,7 +114,10 @@ CrowdShield::CrowdShield(std::shared_ptr<const OccupancyGrid> grid, const CrowdS
       predictor_(grid, crowd, robot, dt),
       steps_(std::max(1, static_cast<int>(std::lround(settings.horizon / dt)))) {}
 
-void CrowdShield::reset() { tracker_.reset(); }
+void CrowdShield::reset() {
+  tracker_.reset();
+  observed_t_ = -1e300;
+}
 
 void CrowdShield::setRoutes(std::vector<Flow> flows) {
   if (s_.intent == PersonIntent::kRoutes) predictor_.setRoutes(std::move(flows), s_.route_prior);
@@ -123,6 +126,8 @@ void CrowdShield::setRoutes(std::vector<Flow> flows) {
 void CrowdShield::observe(double t, const Pose2D& pose, const float* ranges, size_t n, double angle_min,
                           double angle_increment, double range_min, double range_max) {
   tracker_.update(t, pose, ranges, n, angle_min, angle_increment, range_min, range_max);
+  observed_t_ = t;
+  observed_ = pose;
 }
 
 std::vector<Pedestrian> CrowdShield::people(double t, const Pose2D& pose) const {
@@ -147,7 +152,11 @@ std::vector<Pedestrian> CrowdShield::people(double t, const Pose2D& pose) const 
 ShieldDecision CrowdShield::filter(double t, const RobotState& robot, double goal_x, double goal_y, double v_cmd,
                                    double w_cmd) {
   if (!std::isfinite(t)) bad("time must be finite");
-  return filterAmong(people(t, robot.pose), robot, goal_x, goal_y, v_cmd, w_cmd);
+  RobotState r = robot;
+  if (t == observed_t_ && r.pose.x == observed_.x && r.pose.y == observed_.y && r.pose.yaw == observed_.yaw) {
+    r.pose = tracker_.alignedPose();  // this scan's: where the scan puts the robot among walls and people
+  }
+  return filterAmong(people(t, r.pose), r, goal_x, goal_y, v_cmd, w_cmd);
 }
 
 ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, const RobotState& robot, double goal_x,

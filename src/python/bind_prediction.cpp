@@ -183,6 +183,11 @@ void bindPrediction(py::module_& m) {
       .def_readwrite("beta", &rl2::PeopleTrackerSettings::beta)
       .def_readwrite("max_speed", &rl2::PeopleTrackerSettings::max_speed)
       .def_readwrite("coast", &rl2::PeopleTrackerSettings::coast)
+      .def_readwrite("align_yaw", &rl2::PeopleTrackerSettings::align_yaw, "[rad] scan-to-map alignment range (0: off)")
+      .def_readwrite("align_yaw_step", &rl2::PeopleTrackerSettings::align_yaw_step, "[rad]")
+      .def_readwrite("align_xy", &rl2::PeopleTrackerSettings::align_xy, "[m] per axis (0: off)")
+      .def_readwrite("align_xy_step", &rl2::PeopleTrackerSettings::align_xy_step, "[m]")
+      .def_readwrite("align_points", &rl2::PeopleTrackerSettings::align_points, "beams that score a candidate pose")
       .def("validate", [](const rl2::PeopleTrackerSettings& s) { valueErrors([&] { s.validate(); }); });
 
   py::class_<rl2::PeopleTracker>(m, "PeopleTracker", "People from the lidar and the static map (rl2/people_tracker.h)")
@@ -207,6 +212,12 @@ void bindPrediction(py::module_& m) {
            py::arg("range_min"), py::arg("range_max"))
       .def_property_readonly("tracks", &tracksArray, "[T, 7]: id, x, y, vx, vy, stamp, hits")
       .def("people", &peopleArray, py::arg("t"), "[P, 5] (x, y, vx, vy, radius) extrapolated to time t")
+      .def_property_readonly("aligned_pose",
+                             [](const rl2::PeopleTracker& t) {
+                               const auto& p = t.alignedPose();
+                               return py::make_tuple(p.x, p.y, p.yaw);
+                             },
+                             "the last scan's pose (x, y, yaw) after the alignment to the map")
       .def_property_readonly("detections", [](const rl2::PeopleTracker& t) {
         const auto& d = t.detections();
         py::array_t<double> out({static_cast<py::ssize_t>(d.size() / 2), py::ssize_t{2}});

@@ -134,6 +134,40 @@ Flow eastWest() {
 }
 }  // namespace
 
+TEST(PeopleTracker, AlignsAnOffEstimateToTheMapSoWallsAreNotPeople) {
+  // the scan is taken from the true pose, the tracker is told a pose 6 / 4 cm and 1.7 degrees
+  // off (a localizer's error): the walls' end points miss the map by up to ~0.2 m at 7 m
+  const double range_max = 8.0;
+  const int beams = 360;
+  const Pose2D truth{4.0, 5.0, 0.4}, told{4.06, 4.96, 0.43};
+  const std::vector<Pedestrian> people = {person(7.0, 7.0, 0.0, 0.0, 0.25)};
+  const auto scan = scanOf(truth.x, truth.y, truth.yaw, people, beams, range_max);
+  PeopleTrackerSettings off;
+  off.align_yaw = off.align_xy = 0.0;
+  PeopleTracker aligned(room()), unaligned(room(), off);
+  for (PeopleTracker* t : {&aligned, &unaligned}) {
+    t->update(0.0, told, scan.data(), scan.size(), -kPi + kPi / beams, 2 * kPi / beams, 0.1, range_max);
+  }
+  EXPECT_GT(unaligned.detections().size(), 2u);  // without the alignment: wall pieces as people
+  ASSERT_EQ(aligned.detections().size(), 2u);    // with it: the one person
+  EXPECT_NEAR(aligned.detections()[0], 7.0, 0.1);
+  EXPECT_NEAR(aligned.detections()[1], 7.0, 0.1);
+  const Pose2D& p = aligned.alignedPose();
+  EXPECT_NEAR(p.x, truth.x, 0.03);
+  EXPECT_NEAR(p.y, truth.y, 0.03);
+  EXPECT_NEAR(p.yaw, truth.yaw, 0.006);
+  EXPECT_EQ(unaligned.alignedPose().x, told.x);  // off: the estimate as told
+  // an exact estimate stays within a cell's quarter (the walls' faces fit it best)
+  PeopleTracker exact(room());
+  exact.update(0.0, truth, scan.data(), scan.size(), -kPi + kPi / beams, 2 * kPi / beams, 0.1, range_max);
+  EXPECT_NEAR(exact.alignedPose().x, truth.x, 0.0125);
+  EXPECT_NEAR(exact.alignedPose().y, truth.y, 0.0125);
+  EXPECT_NEAR(exact.alignedPose().yaw, truth.yaw, 0.0025);
+  PeopleTrackerSettings bad;
+  bad.align_xy_step = 0.0;
+  EXPECT_THROW(PeopleTracker(room(), bad), std::invalid_argument);
+}
+
 TEST(CrowdPrediction, LikeliestRouteFollowsTheHeading) {
   const RoomWorld w;
   const Crowd routes(w.df, w.caster, CrowdSettings{}, {eastWest()}, 0, 0);
