@@ -4,6 +4,7 @@
   <arg name="planner" default="dwa" doc="dwa | rl (the RL actor: the LocalPlanner nodelet)"/>
   <arg name="model" default="$(find rl2)/models/ppo/model.safetensors" doc="RL policy for planner:=rl (the safetensors export of a .pt checkpoint: python -m rl2.policy --export)"/>
   <arg name="recovery" default="rotate" doc="rotate | rl2 (needs planner:=rl: the critic) | none"/>
+  <arg name="crowd_shield" default="false" doc="planner:=rl: the actor's commands through the crowd-prediction shield (rl2/crowd_shield.h)"/>
   <arg name="map_file" default="" doc="map YAML for the recovery-point cache (empty: computed from /map)"/>
   <arg name="manager" default="rl2_manager" doc="nodelet manager for the costmap and local planner nodelets"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
@@ -22,6 +23,11 @@
   <node if="$(eval planner == 'rl')" pkg="nodelet" type="nodelet" name="local_planner"
         args="load rl2/LocalPlanner $(arg manager)" output="screen" respawn="true">
     <param name="model" value="$(arg model)"/>
+    <!-- lidar-tracked people rolled 1 s forward with the crowd model: commands that would
+         touch someone are replaced (~tracked_people, ~crowd_shield_veto for rviz / rqt) -->
+    <param name="crowd_shield" value="$(arg crowd_shield)"/>
+    <param name="acc_lim_x" value="1.0"/>
+    <param name="acc_lim_theta" value="3.0"/>
     <remap from="subgoal" to="move_base/subgoal"/>
   </node>
   <!-- recovery:=rl2: the mode switcher (normal <-> recovery, restarts the localizer) and the

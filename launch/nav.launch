@@ -4,7 +4,7 @@
        navigator (move_base action, /move_base_simple/goal), local_planner (rl / rl2),
        mode_switcher + recovery_selector (rl2), rviz (gui:=true).
      method: baseline = Dijkstra + DWA + rotate in place when lost or stuck;
-             rl = Dijkstra + the RL actor, no recovery; rl2 = rl + (RL)^2 recovery
+             rl = Dijkstra + the RL actor, no recovery; rl2 = the actor under the crowd shield + (RL)^2 recovery
      (the same combinations as python -m rl2.bench). -->
 <launch>
   <arg name="scenario" default="corridor" doc="corridor | supermarket | airport"/>
@@ -17,6 +17,7 @@
   <arg name="manager" default="rl2_manager"/>
   <arg name="planner" value="$(eval {'baseline': 'dwa', 'rl': 'rl', 'rl2': 'rl'}[method])"/>
   <arg name="recovery" value="$(eval {'baseline': 'rotate', 'rl': 'none', 'rl2': 'rl2'}[method])"/>
+  <arg name="crowd_shield" value="$(eval method == 'rl2')"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
 
   <include file="$(find rl2)/launch/sim.launch">
@@ -35,6 +36,7 @@
   <include file="$(find rl2)/launch/move_base.launch">
     <arg name="planner" value="$(arg planner)"/>
     <arg name="recovery" value="$(arg recovery)"/>
+    <arg name="crowd_shield" value="$(arg crowd_shield)"/>
     <arg name="model" value="$(arg model)"/>
     <arg name="map_file" value="$(find rl2)/maps/$(arg scenario).yaml"/>
     <arg name="manager" value="$(arg manager)"/>

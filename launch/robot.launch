@@ -18,6 +18,7 @@
   <arg name="manager" default="rl2_manager"/>
   <arg name="planner" value="$(eval {'baseline': 'dwa', 'rl': 'rl', 'rl2': 'rl'}[method])"/>
   <arg name="recovery" value="$(eval {'baseline': 'rotate', 'rl': 'none', 'rl2': 'rl2'}[method])"/>
+  <arg name="crowd_shield" value="$(eval method == 'rl2')"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
 
   <include file="$(find rl2)/launch/map_server.launch">
@@ -34,6 +35,7 @@
   <include file="$(find rl2)/launch/move_base.launch">
     <arg name="planner" value="$(arg planner)"/>
     <arg name="recovery" value="$(arg recovery)"/>
+    <arg name="crowd_shield" value="$(arg crowd_shield)"/>
     <arg name="model" value="$(arg model)"/>
     <arg name="map_file" value="$(arg map_file)"/>
     <arg name="manager" value="$(arg manager)"/>

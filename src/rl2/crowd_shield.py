@@ -42,7 +42,7 @@ README.md; the privileged ones are evaluation only, like rl2.oracle_planner):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
@@ -93,11 +93,18 @@ PRIVILEGED_INTENTS = ("dir", "v0", "intent")
 
 class CrowdShield:
     def __init__(self, grid: "_core.OccupancyGrid", settings: CrowdShieldSettings = None,
-                 world: "_core.WorldSettings" = None):
+                 world: "_core.WorldSettings" = None, actor_limits: Optional[Tuple[float, float]] = None):
+        """actor_limits: the actor's (v_max, w_max), the candidates' limits (as the LocalPlanner
+        nodelet takes them from the network; default: settings.ranking's)."""
         self.s = settings or CrowdShieldSettings()
         self.s.validate()
         self.world = world or _core.WorldSettings()  # the crowd model and robot kinematics assumed
-        self.core = _core.CrowdShield(grid, self.s.core(), self.world)
+        core = self.s.core()
+        if actor_limits is not None:
+            r = core.ranking
+            r.max_v, r.max_w = (float(c) for c in actor_limits)
+            core.ranking = r
+        self.core = _core.CrowdShield(grid, core, self.world)
         self.states, self.intent = self.s.knowledge_parts()
         self.truth = None             # the World, for the privileged knowledge (attach_world)
 

@@ -194,7 +194,8 @@ class RlLocalPlanner:
         if self.guard_settings is not None:
             self.guard = _core.StaticGuard(grid, self.guard_settings)
         if self.shield_settings is not None:
-            self.shield = CrowdShield(grid, self.shield_settings)
+            self.shield = CrowdShield(grid, self.shield_settings,
+                                      actor_limits=(self.policy.cfg.v_max, self.policy.cfg.w_max))
             self.shield.set_routes(self.routes)
             if self.world is not None:
                 self.shield.attach_world(self.world)

@@ -2,6 +2,7 @@
 
 #include <geometry_msgs/Twist.h>
 #include <geometry_msgs/TwistStamped.h>
+#include <visualization_msgs/MarkerArray.h>
 #include <tf2/utils.h>
 
 #include "rl2/ros/conversions.h"
@@ -54,6 +55,28 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   // a command acts a cycle after the scan it answers, and for a cycle: two periods
   guard_settings_.period = positiveParam(pnh, "static_guard_period", 0.2);
   guard_settings_.validate();  // throws std::invalid_argument naming the bad value
+  use_shield_ = pnh.param("crowd_shield", false);
+  auto& cs = shield_settings_;
+  cs.horizon = positiveParam(pnh, "crowd_shield_horizon", cs.horizon);
+  cs.margin = pnh.param("crowd_shield_margin", cs.margin);
+  cs.people_radius = positiveParam(pnh, "crowd_shield_people_radius", cs.people_radius);
+  const std::string intent = pnh.param<std::string>("crowd_shield_intent", personIntentName(cs.intent));
+  cs.intent = personIntentFrom(intent);  // throws std::invalid_argument for an unknown name
+  if (cs.intent == PersonIntent::kRoutes) {
+    throw std::invalid_argument("parameter " + pnh.resolveName("crowd_shield_intent") +
+                                " = routes needs the scene's pedestrian routes, which the node does not have: use "
+                                "speed or heading");
+  }
+  shield_step_ = positiveParam(pnh, "crowd_shield_step", shield_step_);
+  robot_model_.radius = guard_settings_.radius;
+  robot_model_.acc_v = positiveParam(pnh, "acc_lim_x", robot_model_.acc_v);
+  robot_model_.acc_w = positiveParam(pnh, "acc_lim_theta", robot_model_.acc_w);
+  cs.ranking.acc_v = robot_model_.acc_v;  // the candidates: what the robot can reach
+  cs.ranking.acc_w = robot_model_.acc_w;
+  cs.ranking.max_v = planner_->settings().network.v_max;  // within the actor's limits
+  cs.ranking.max_w = planner_->settings().network.w_max;
+  robot_model_.validate();
+  cs.validate();
   last_scan_ = ros::Time(0);
 
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
@@ -62,7 +85,11 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   odom_sub_ = nh.subscribe("odom", 1, &LocalPlanner::onOdom, this, hints);
   subgoal_sub_ = nh.subscribe("subgoal", 1, &LocalPlanner::onSubgoal, this, hints);
   scan_sub_ = nh.subscribe("scan", 1, &LocalPlanner::onScan, this, hints);
-  if (use_guard_) map_sub_ = nh.subscribe("map", 1, &LocalPlanner::onMap, this);
+  if (use_shield_) {
+    people_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("tracked_people", 1);
+    veto_pub_ = pnh.advertise<geometry_msgs::TwistStamped>("crowd_shield_veto", 10);
+  }
+  if (use_guard_ || use_shield_) map_sub_ = nh.subscribe("map", 1, &LocalPlanner::onMap, this);
   score_srv_ = pnh.advertiseService("score_goals", &LocalPlanner::onScore, this);
   // scan watchdog: commands answer scans, so without scans a stop must come from here
   watchdog_ = nh.createTimer(ros::Duration(0.05), &LocalPlanner::onWatchdog, this);
@@ -70,8 +97,9 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   spinner_ = std::make_unique<ros::AsyncSpinner>(2, &queue_);
   spinner_->start();
   const auto& s = planner_->settings();
-  ROS_INFO("local_planner: RL policy %s (%d beams x %d frames, every %d. scan; final approach %s)", model_.c_str(),
-           s.network.beams, s.network.frames, s.frame_stride, s.final_approach ? "on" : "off");
+  ROS_INFO("local_planner: RL policy %s (%d beams x %d frames, every %d. scan; final approach %s; static guard %s; "
+           "crowd shield %s)", model_.c_str(), s.network.beams, s.network.frames, s.frame_stride,
+           s.final_approach ? "on" : "off", use_guard_ ? "on" : "off", use_shield_ ? "on" : "off");
 }
 
 LocalPlanner::~LocalPlanner() {
@@ -122,54 +150,158 @@ void LocalPlanner::onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg) {
 
 void LocalPlanner::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
   std::unique_ptr<StaticGuard> guard;
+  std::unique_ptr<CrowdShield> shield;
   try {
-    guard = std::make_unique<StaticGuard>(fromMessage(*msg), guard_settings_);
+    const auto grid = std::make_shared<const OccupancyGrid>(fromMessage(*msg));
+    if (use_guard_) guard = std::make_unique<StaticGuard>(*grid, guard_settings_);
+    if (use_shield_) shield = std::make_unique<CrowdShield>(grid, shield_settings_, crowd_model_, robot_model_, shield_step_);
   } catch (const std::exception& e) {
-    ROS_ERROR("local_planner: map rejected, static guard off until a usable one arrives: %s", e.what());
+    ROS_ERROR("local_planner: map rejected, static guard and crowd shield off until a usable one arrives: %s", e.what());
     std::lock_guard<std::mutex> lock(mutex_);
     guard_.reset();
+    shield_.reset();
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);
   guard_ = std::move(guard);
-  ROS_INFO("local_planner: static guard on a %u x %u map (margin %.3f m)", msg->info.width, msg->info.height,
-           guard_settings_.margin);
+  shield_ = std::move(shield);
+  ROS_INFO("local_planner: %s%s on a %u x %u map", use_guard_ ? "static guard" : "",
+           use_shield_ ? (use_guard_ ? " and crowd shield" : "crowd shield") : "", msg->info.width, msg->info.height);
 }
 
-void LocalPlanner::guard(double* v, double* w) {
+bool LocalPlanner::robotPose(Pose2D* pose, std::string* why) {
+  if (odom_frame_.empty()) {
+    *why = "no odometry yet";
+    return false;
+  }
+  // The robot's pose in the map: the latest odometry pose, through tf's map -> odom
+  // (which changes slowly), and driven on at the measured velocity for the odometry's age.
+  Planar t;
+  if (!lookup(global_frame_, odom_frame_, &t, why)) {
+    *why = "no " + global_frame_ + " -> " + odom_frame_ + " transform: " + *why;
+    return false;
+  }
+  const Pose2D& o = odom_pose_;
+  *pose = Pose2D{t.x + t.c * o.x - t.s * o.y, t.y + t.s * o.x + t.c * o.y, o.yaw + std::atan2(t.s, t.c)};
+  const double age = std::clamp((ros::Time::now() - odom_stamp_).toSec(), 0.0, 0.5);
+  if (age > 0.0 && v_ > 0.0) {
+    const double mid = pose->yaw + 0.5 * w_ * age;  // midpoint heading of the arc
+    pose->x += v_ * age * std::cos(mid);
+    pose->y += v_ * age * std::sin(mid);
+    pose->yaw += w_ * age;
+  }
+  return true;
+}
+
+void LocalPlanner::guard(const Pose2D* pose, const std::string& no_pose, double* v, double* w) {
   if (!use_guard_) return;
   if (!guard_) {
     ROS_WARN_THROTTLE(5.0, "local_planner: static guard waiting for a map on %s", map_sub_.getTopic().c_str());
     return;
   }
-  if (odom_frame_.empty()) {
-    ROS_WARN_THROTTLE(5.0, "local_planner: static guard waiting for odometry");
+  if (pose == nullptr) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: static guard skipped: %s", no_pose.c_str());
     return;
   }
-  // The robot's pose in the map: the latest odometry pose, through tf's map -> odom
-  // (which changes slowly), and driven on at the measured velocity for the odometry's age.
-  Planar t;
-  std::string why;
-  if (!lookup(global_frame_, odom_frame_, &t, &why)) {
-    ROS_WARN_THROTTLE(2.0, "local_planner: static guard skipped, no %s -> %s transform: %s", global_frame_.c_str(),
-                      odom_frame_.c_str(), why.c_str());
-    return;
-  }
-  const Pose2D& o = odom_pose_;
-  Pose2D pose{t.x + t.c * o.x - t.s * o.y, t.y + t.s * o.x + t.c * o.y, o.yaw + std::atan2(t.s, t.c)};
-  const double age = std::clamp((ros::Time::now() - odom_stamp_).toSec(), 0.0, 0.5);
-  if (age > 0.0 && v_ > 0.0) {
-    const double mid = pose.yaw + 0.5 * w_ * age;  // midpoint heading of the arc
-    pose.x += v_ * age * std::cos(mid);
-    pose.y += v_ * age * std::sin(mid);
-    pose.yaw += w_ * age;
-  }
-  const GuardedCommand g = guard_->filter(pose, v_, *v, *w);
+  const GuardedCommand g = guard_->filter(*pose, v_, *v, *w);
   if (g.scale < 1.0) {
     ROS_DEBUG_THROTTLE(1.0, "local_planner: static guard kept %.0f %% of %.2f m/s", 100 * g.scale, *v);
   }
   *v = g.v;
   *w = g.w;
+}
+
+void LocalPlanner::observeCrowd(const sensor_msgs::LaserScan& scan, const Pose2D& pose) {
+  const double t = scan.header.stamp.toSec();
+  auto observe = [&] {
+    shield_->observe(t, pose, scan.ranges.data(), scan.ranges.size(), scan.angle_min, scan.angle_increment,
+                     scan.range_min, scan.range_max);
+  };
+  try {
+    observe();
+  } catch (const std::invalid_argument& e) {
+    // time went back (a restarted simulation, a looped bag): start tracking afresh
+    ROS_WARN("local_planner: crowd shield: %s; tracks dropped", e.what());
+    shield_->reset();
+    try {
+      observe();
+    } catch (const std::invalid_argument& again) {
+      ROS_WARN_THROTTLE(2.0, "local_planner: crowd shield: scan not usable: %s", again.what());
+    }
+  }
+}
+
+bool LocalPlanner::shield(const sensor_msgs::LaserScan& scan, const Pose2D& pose, double* v, double* w) {
+  Planar t;
+  std::string why;
+  const std::string& frame = subgoal_.header.frame_id.empty() ? global_frame_ : subgoal_.header.frame_id;
+  if (!lookup(global_frame_, frame, &t, &why)) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: crowd shield skipped: no %s -> %s transform: %s", global_frame_.c_str(),
+                      frame.c_str(), why.c_str());
+    return false;
+  }
+  const double gx = t.x + t.c * subgoal_.point.x - t.s * subgoal_.point.y;
+  const double gy = t.y + t.s * subgoal_.point.x + t.c * subgoal_.point.y;
+  RobotState robot;
+  robot.pose = pose;
+  robot.v = v_;
+  robot.w = w_;
+  ShieldDecision d;
+  try {
+    d = shield_->filter(scan.header.stamp.toSec(), robot, gx, gy, *v, *w);
+  } catch (const std::invalid_argument& e) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: crowd shield skipped: %s", e.what());
+    return false;
+  }
+  if (!d.vetoed) return false;
+  ROS_DEBUG("local_planner: crowd shield: (%.2f, %.2f) -> (%.2f, %.2f), predicted gap %.2f m", *v, *w, d.v, d.w, d.gap);
+  ROS_INFO_THROTTLE(10.0, "local_planner: crowd shield replaced %ld of %ld commands so far",
+                    static_cast<long>(shield_->vetoes()), static_cast<long>(shield_->cycles()));
+  *v = d.v;
+  *w = d.w;
+  return true;
+}
+
+void LocalPlanner::publishPeople(const ros::Time& stamp) {
+  // for rviz: each tracked person a disc (marker id = track id) and its velocity an arrow
+  // from the disc's centre to where it will be in 1 s
+  visualization_msgs::MarkerArray out;
+  visualization_msgs::Marker clear;
+  clear.action = visualization_msgs::Marker::DELETEALL;
+  out.markers.push_back(clear);
+  for (const Pedestrian& p : shield_->tracker().people(stamp.toSec())) {
+    visualization_msgs::Marker m;
+    m.header.stamp = stamp;
+    m.header.frame_id = global_frame_;
+    m.ns = "tracked_people";
+    m.id = static_cast<int>(p.id);
+    m.type = visualization_msgs::Marker::CYLINDER;
+    m.pose.position.x = p.x;
+    m.pose.position.y = p.y;
+    m.pose.position.z = 0.5;
+    m.pose.orientation.w = 1.0;
+    m.scale.x = m.scale.y = 2 * p.radius;
+    m.scale.z = 1.0;
+    m.color.r = 1.0;
+    m.color.g = 0.5;
+    m.color.a = 0.6;
+    out.markers.push_back(m);
+    m.ns = "tracked_velocity";
+    m.type = visualization_msgs::Marker::ARROW;
+    m.pose = geometry_msgs::Pose();
+    m.pose.orientation.w = 1.0;
+    m.points.resize(2);
+    m.points[0].x = p.x;
+    m.points[0].y = p.y;
+    m.points[1].x = p.x + p.vx;
+    m.points[1].y = p.y + p.vy;
+    m.scale.x = 0.05;  // shaft and head diameters
+    m.scale.y = 0.12;
+    m.scale.z = 0.0;
+    m.color.a = 1.0;
+    out.markers.push_back(m);
+  }
+  people_pub_.publish(out);
 }
 
 bool LocalPlanner::baseFrom(const std::string& frame, Planar* t, std::string* why) {
@@ -201,6 +333,8 @@ void LocalPlanner::onWatchdog(const ros::TimerEvent&) {
 
 void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   geometry_msgs::Twist cmd;
+  geometry_msgs::TwistStamped vetoed;  // the actor's command the crowd shield replaced
+  bool veto = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const ros::Time now = ros::Time::now();
@@ -211,6 +345,14 @@ void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
       ROS_ERROR_THROTTLE(2.0, "local_planner: %s", e.what());
       stop("bad scan");
       return;
+    }
+    // where the robot is (for the guard and the shield); the shield tracks people on every scan
+    Pose2D pose;
+    std::string no_pose;
+    const bool have_pose = (use_guard_ || use_shield_) && robotPose(&pose, &no_pose);
+    if (shield_ && have_pose) {
+      observeCrowd(*msg, pose);
+      if (people_pub_.getNumSubscribers() > 0) publishPeople(msg->header.stamp);
     }
     if (!have_subgoal_ || (now - subgoal_received_).toSec() > subgoal_timeout_) {
       stop("no fresh sub-goal");
@@ -226,7 +368,18 @@ void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     const double gx = t.x + t.c * subgoal_.point.x - t.s * subgoal_.point.y;
     const double gy = t.y + t.s * subgoal_.point.x + t.c * subgoal_.point.y;
     auto [v, w] = planner_->act(gx, gy, v_, w_);
-    guard(&v, &w);
+    if (use_shield_) {
+      if (!shield_) {
+        ROS_WARN_THROTTLE(5.0, "local_planner: crowd shield waiting for a map on %s", map_sub_.getTopic().c_str());
+      } else if (!have_pose) {
+        ROS_WARN_THROTTLE(2.0, "local_planner: crowd shield skipped: %s", no_pose.c_str());
+      } else {
+        vetoed.twist.linear.x = v;
+        vetoed.twist.angular.z = w;
+        veto = shield(*msg, pose, &v, &w);
+      }
+    }
+    guard(have_pose ? &pose : nullptr, no_pose, &v, &w);
     cmd.linear.x = v;
     cmd.angular.z = w;
     driving_ = true;
@@ -238,6 +391,11 @@ void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     st.header.frame_id = base_frame_;
     st.twist = cmd;
     stamped_pub_.publish(st);
+  }
+  if (veto) {
+    vetoed.header.stamp = msg->header.stamp;
+    vetoed.header.frame_id = base_frame_;
+    veto_pub_.publish(vetoed);
   }
 }
 

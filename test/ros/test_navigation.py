@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: a MoveBase goal through actionlib succeeds; cancel preempts; bad goals abort
 with a reason; /move_base_simple/goal drives the robot; the graph of the method (~method:
-baseline | rl | rl2) is up."""
+baseline | rl | rl2) is up; for rl2 the local planner's crowd shield tracks the simulated
+people from the scans."""
 
 import math
 import sys
@@ -114,6 +115,56 @@ class NavigationTest(unittest.TestCase):
             mode = rospy.wait_for_message("/mode_switcher/mode", String, timeout=10).data
             self.assertIn(mode, ("normal", "recovery"))
         self.assertIn("/localizer", nodes)
+
+    def test_7_crowd_shield_tracks_the_people(self):
+        # rl2's local planner runs the crowd shield (rl2/crowd_shield.h); rl's does not. Its
+        # tracked people (from the scans, at the localizer's pose) are compared with the
+        # simulator's at the same stamps.
+        from rl2.msg import PedestrianArray
+        from visualization_msgs.msg import MarkerArray
+        method = rospy.get_param("~method", "baseline")
+        if method == "baseline":
+            return
+        self.assertEqual(rospy.get_param("/local_planner/crowd_shield"), method == "rl2")
+        if method != "rl2" or not rospy.get_param("~pedestrians", 0):
+            return
+        truth, tracked = {}, []
+        lock = threading.Lock()
+
+        def on_truth(msg):
+            with lock:
+                truth[round(msg.header.stamp.to_sec(), 2)] = [(p.position.x, p.position.y) for p in msg.pedestrians]
+
+        def on_tracked(msg):
+            with lock:
+                discs = [m for m in msg.markers if m.ns == "tracked_people"]
+                if discs:
+                    tracked.append((round(discs[0].header.stamp.to_sec(), 2),
+                                    [(m.pose.position.x, m.pose.position.y) for m in discs]))
+
+        subs = [rospy.Subscriber("/pedestrians", PedestrianArray, on_truth, queue_size=20),
+                rospy.Subscriber("/local_planner/tracked_people", MarkerArray, on_tracked, queue_size=20)]
+        self.client.send_goal(goal_at(self.truth.x + 8.0, 6.0))  # drive among them meanwhile
+        try:
+            end = time.monotonic() + 60
+            while time.monotonic() < end:
+                with lock:
+                    n = sum(len(p) for _, p in tracked)
+                if n >= 100:
+                    break
+                time.sleep(0.2)
+        finally:
+            self.client.cancel_goal()
+            for s in subs:
+                s.unregister()
+        with lock:
+            pairs = [(truth.get(t), people) for t, people in tracked]
+        near = [min(math.hypot(x - a, y - b) for a, b in now) for now, people in pairs if now for x, y in people]
+        close = sum(d < 0.5 for d in near)
+        print(f"crowd shield: {len(near)} tracked people in {len(pairs)} scans, {close} within 0.5 m of a "
+              f"simulated one", flush=True)
+        self.assertGreaterEqual(len(near), 50, "the crowd shield tracked too few people")
+        self.assertGreater(close, 0.8 * len(near), f"tracked people far from the simulated ones: {sorted(near)[-10:]}")
 
 
 if __name__ == "__main__":

@@ -25,6 +25,21 @@
 /// actor's command goes out unguarded with a throttled warning. The guard assumes the command
 /// acts within ~static_guard_period; the odometry pose is advanced by its age at the measured
 /// velocity; a real robot with more scan-to-motor latency needs a longer period or a larger margin.
+///
+/// ~crowd_shield (false; nav.launch turns it on for method:=rl2): before the static guard, the
+/// actor's command goes through rl2::CrowdShield (rl2/crowd_shield.h): people tracked in the
+/// scan (against the map on `map`, at the same pose as the guard's), rolled forward with the
+/// crowd model; a command that would touch someone within ~crowd_shield_horizon [s] (1.0) is
+/// replaced by the best reachable one. ~crowd_shield_margin [m] (0.0), ~crowd_shield_people_radius
+/// [m] (6.0), ~crowd_shield_intent (speed | heading | routes: where people are assumed to
+/// walk; routes needs a route prior, which only the in-process benchmark has, so the node
+/// refuses it), ~crowd_shield_step [s] (0.1: the prediction step), ~acc_lim_x [m/s^2] (1.0) and
+/// ~acc_lim_theta [rad/s^2] (3.0: the robot's, for the prediction and the candidates). It
+/// publishes ~tracked_people (visualization_msgs/MarkerArray in global_frame while subscribed:
+/// namespace tracked_people a disc per track, marker id = track id; tracked_velocity an arrow
+/// to where the person will be in 1 s) and, for
+/// each replaced command, ~crowd_shield_veto (geometry_msgs/TwistStamped: the actor's command
+/// that did not go out, stamped with its scan).
 #pragma once
 
 #include <geometry_msgs/PointStamped.h>
@@ -41,6 +56,7 @@
 #include <mutex>
 #include <string>
 
+#include "rl2/crowd_shield.h"
 #include "rl2/rl_planner.h"
 #include "rl2/static_guard.h"
 
@@ -60,8 +76,15 @@ class LocalPlanner {
   void onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent&);
   void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg);
-  /// The static-map guard on (v, w) (call with mutex_ held); no-op when off or not ready.
-  void guard(double* v, double* w);
+  /// The robot's pose in global_frame now (call with mutex_ held): the latest odometry pose
+  /// through tf, driven on at the measured velocity for its age; false (and why) without one.
+  bool robotPose(Pose2D* pose, std::string* why);
+  /// The static-map guard on (v, w) at `pose` (call with mutex_ held); no-op when off or not ready.
+  void guard(const Pose2D* pose, const std::string& no_pose, double* v, double* w);
+  /// The crowd shield on (v, w) toward the sub-goal (call with mutex_ held); true when it replaced them.
+  bool shield(const sensor_msgs::LaserScan& scan, const Pose2D& pose, double* v, double* w);
+  void observeCrowd(const sensor_msgs::LaserScan& scan, const Pose2D& pose);
+  void publishPeople(const ros::Time& stamp);
   bool onScore(rl2::ScoreGoals::Request& req, rl2::ScoreGoals::Response& res);
   struct Planar {  // a planar transform: p_target = (x, y) + R(yaw) p_source, with c, s = cos, sin(yaw)
     double x = 0, y = 0, c = 1, s = 0;
@@ -82,6 +105,12 @@ class LocalPlanner {
   bool use_guard_ = true;
   StaticGuardSettings guard_settings_;
   std::unique_ptr<StaticGuard> guard_;
+  bool use_shield_ = false;
+  CrowdShieldSettings shield_settings_;
+  CrowdSettings crowd_model_;                  // the people's model the shield assumes
+  DiffDriveSettings robot_model_;              // and the robot's kinematics
+  double shield_step_ = 0.1;                   // [s] prediction step
+  std::unique_ptr<CrowdShield> shield_;
   std::string model_, base_frame_, global_frame_;
   double subgoal_timeout_ = 0.5, scan_timeout_ = 0.5;
   double v_ = 0, w_ = 0;                       // measured velocity
@@ -93,7 +122,7 @@ class LocalPlanner {
   ros::Time subgoal_received_, last_scan_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
-  ros::Publisher cmd_pub_, stamped_pub_;
+  ros::Publisher cmd_pub_, stamped_pub_, people_pub_, veto_pub_;
   ros::Subscriber scan_sub_, odom_sub_, subgoal_sub_, map_sub_;
   ros::ServiceServer score_srv_;
   ros::Timer watchdog_;
