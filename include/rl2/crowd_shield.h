@@ -103,7 +103,8 @@ class CrowdShield {
   void setRoutes(std::vector<Flow> flows);
 
   /// One scan at time t [s] from the robot's pose estimate (map frame); see PeopleTracker::update.
-  /// A filter call for the same t and pose rolls the robot from the tracker's aligned pose, so
+  /// `pose` is the scan's origin (the lidar's pose). A filter call for the same t moves the
+  /// robot by the tracker's alignment of that pose to the map (PeopleTracker::alignedPose), so
   /// that it stands where the scan says among the people and walls.
   void observe(double t, const Pose2D& pose, const float* ranges, size_t n, double angle_min, double angle_increment,
                double range_min, double range_max);

@@ -4,12 +4,12 @@
 /// for their velocity. What rl2::CrowdPredictor needs to roll the crowd forward without the
 /// simulator's state.
 ///
-/// Per scan: the pose estimate is first aligned to the map (within +-`align_yaw` and
-/// +-`align_xy` of it, on grids of twice `align_yaw_step` and `align_xy_step`, then one step
-/// around the best; heading, position, heading again; at most `align_points` beams), the pose whose beam
-/// end points lie closest to the mapped obstacles' faces, each point's distance counted up to
-/// 2 x static_margin): a localization error of a degree puts the walls 5 cm off per 3 m of range,
-/// and without it the walls' points would be people. Then a beam's end point (in the map
+/// Per scan: the pose estimate is first aligned to the map: Gauss-Newton steps (at most
+/// `align_iterations`, on at most `align_points` beams) on the distances of the beams' end
+/// points to the mapped obstacles' faces, points more than 2 x static_margin from every face
+/// left out (people), the correction bounded by `align_xy` per axis and `align_yaw`; the
+/// estimate stands unless the aligned pose fits the map better. A localization error of a
+/// degree puts the walls 5 cm off per 3 m of range, and without it the walls' points would be people. Then a beam's end point (in the map
 /// frame, from the aligned pose) farther
 /// than `static_margin` from every mapped obstacle is a person point; consecutive person
 /// points closer than `segment_gap` form one segment, split into equal parts when wider than
@@ -43,11 +43,10 @@ struct PeopleTrackerSettings {
   double beta = 0.3;            ///< velocity gain (per update: v += beta / dt * residual)
   double max_speed = 2.5;       ///< [m/s] velocity estimates are capped here
   double coast = 0.5;           ///< [s] an unseen track is kept (extrapolated) this long
-  double align_yaw = 0.05;      ///< [rad] the scan is aligned to the map within this of the estimate's heading (0: off)
-  double align_yaw_step = 0.005;  ///< [rad]
-  double align_xy = 0.1;        ///< [m] and within this of its position, per axis (0: off)
-  double align_xy_step = 0.025;   ///< [m]
-  int align_points = 120;       ///< at most this many beams (evenly spread) score a candidate pose
+  double align_yaw = 0.1;       ///< [rad] the scan is aligned to the map within this of the estimate's heading
+  double align_xy = 0.3;        ///< [m] and within this of its position, per axis
+  int align_iterations = 10;    ///< Gauss-Newton steps at most (0: no alignment)
+  int align_points = 120;       ///< at most this many beams (evenly spread) take part
   void validate() const;        ///< throws std::invalid_argument naming the bad field
 };
 

@@ -153,8 +153,11 @@ ShieldDecision CrowdShield::filter(double t, const RobotState& robot, double goa
                                    double w_cmd) {
   if (!std::isfinite(t)) bad("time must be finite");
   RobotState r = robot;
-  if (t == observed_t_ && r.pose.x == observed_.x && r.pose.y == observed_.y && r.pose.yaw == observed_.yaw) {
-    r.pose = tracker_.alignedPose();  // this scan's: where the scan puts the robot among walls and people
+  if (t == observed_t_) {  // this scan's alignment to the map moves the robot too: where the scan puts it
+    const Pose2D& a = tracker_.alignedPose();
+    const double d = a.yaw - observed_.yaw, c = std::cos(d), s = std::sin(d);
+    const double dx = r.pose.x - observed_.x, dy = r.pose.y - observed_.y;
+    r.pose = Pose2D{a.x + c * dx - s * dy, a.y + s * dx + c * dy, r.pose.yaw + d};
   }
   return filterAmong(people(t, r.pose), r, goal_x, goal_y, v_cmd, w_cmd);
 }

@@ -6,12 +6,15 @@
 #include <string>
 #include <tuple>
 
+#include <Eigen/Dense>
+
 namespace rl2 {
 namespace {
 
 [[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("people tracker: " + what); }
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kAlignScale = 0.05;  ///< [m] the alignment's robust (Cauchy) residual scale
 
 }  // namespace
 
@@ -31,8 +34,7 @@ void PeopleTrackerSettings::validate() const {
   if (min_points < 1) bad("min_points must be >= 1");
   if (!(align_yaw >= 0.0) || !std::isfinite(align_yaw)) bad("align_yaw must be >= 0");
   if (!(align_xy >= 0.0) || !std::isfinite(align_xy)) bad("align_xy must be >= 0");
-  if (align_yaw > 0.0) positive(align_yaw_step, "align_yaw_step");
-  if (align_xy > 0.0) positive(align_xy_step, "align_xy_step");
+  if (align_iterations < 0) bad("align_iterations must be >= 0");
   if (align_points < 1) bad("align_points must be >= 1");
 }
 
@@ -42,62 +44,48 @@ PeopleTracker::PeopleTracker(std::shared_ptr<const OccupancyGrid> grid, const Pe
 }
 
 Pose2D PeopleTracker::align(const Pose2D& pose) const {
-  // each end point's distance to the obstacles' faces (half a cell from the cells' centres,
-  // between which the field is interpolated), counted up to twice the static margin; at most
-  // align_points end points, evenly spread over the scan
+  // Gauss-Newton on the end points' distances to the obstacles' faces (half a cell from the
+  // cells' centres, between which the field is interpolated with its gradient); points
+  // farther than twice the static margin from every face are not the map's (people) and do
+  // not take part. At most align_points end points, evenly spread over the scan.
   const double cap = 2.0 * s_.static_margin, face = 0.5 * df_.resolution();
   const size_t stride = std::max<size_t>(1, (lx_.size() + s_.align_points - 1) / s_.align_points);
-  auto cost = [&](double x, double y, double yaw) {
-    const double c = std::cos(yaw), s = std::sin(yaw);
+  auto cost = [&](const Pose2D& p) {  // the truncated misfit of a pose
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
     double sum = 0.0, gx, gy;
     for (size_t i = 0; i < lx_.size(); i += stride) {
-      const double d = df_.interpolate(x + c * lx_[i] - s * ly_[i], y + s * lx_[i] + c * ly_[i], &gx, &gy);
+      const double d = df_.interpolate(p.x + c * lx_[i] - s * ly_[i], p.y + s * lx_[i] + c * ly_[i], &gx, &gy);
       sum += std::min(std::abs(d - face), cap);
     }
     return sum;
   };
-  Pose2D best = pose;
-  double best_cost = cost(pose.x, pose.y, pose.yaw);
-  auto tryPose = [&](double x, double y, double yaw) {  // an offset replaces the best only where it fits strictly better
-    const double c = cost(x, y, yaw);
-    if (c < best_cost) {
-      best_cost = c;
-      best = Pose2D{x, y, yaw};
+  Pose2D p = pose;
+  for (int it = 0; it < s_.align_iterations; ++it) {
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    int used = 0;
+    for (size_t i = 0; i < lx_.size(); i += stride) {
+      const double rx = c * lx_[i] - s * ly_[i], ry = s * lx_[i] + c * ly_[i];  // the point, rotated
+      double gx, gy;
+      const double r = df_.interpolate(p.x + rx, p.y + ry, &gx, &gy) - face;
+      if (std::abs(r) > cap || (gx == 0.0 && gy == 0.0)) continue;
+      const double wgt = 1.0 / (1.0 + (r / kAlignScale) * (r / kAlignScale));  // Cauchy: far points count less
+      const Eigen::Vector3d j(gx, gy, -gx * ry + gy * rx);  // d r / d (x, y, yaw)
+      h += wgt * j * j.transpose();
+      g += wgt * j * r;
+      ++used;
     }
-  };
-  // heading first (a heading error moves far points most), then position at that heading,
-  // each over its range on a grid of twice its step, then one step around the best; then the
-  // heading once more, two steps either way
-  if (s_.align_yaw > 0.0) {
-    const int k = static_cast<int>(std::floor(s_.align_yaw / (2 * s_.align_yaw_step) + 1e-9));
-    const Pose2D c0 = best;
-    for (int i = -k; i <= k; ++i) {
-      if (i != 0) tryPose(c0.x, c0.y, c0.yaw + 2 * i * s_.align_yaw_step);
-    }
-    const Pose2D c1 = best;
-    for (int i : {-1, 1}) tryPose(c1.x, c1.y, c1.yaw + i * s_.align_yaw_step);
+    if (used < 3) break;
+    h.diagonal() += Eigen::Vector3d(1e-3, 1e-3, 1e-3 * 25.0) * used;  // damping: a step along an unseen axis stays small
+    const Eigen::Vector3d step = -h.ldlt().solve(g);
+    if (!step.allFinite()) break;
+    p.x = std::clamp(p.x + step.x(), pose.x - s_.align_xy, pose.x + s_.align_xy);
+    p.y = std::clamp(p.y + step.y(), pose.y - s_.align_xy, pose.y + s_.align_xy);
+    p.yaw = std::clamp(p.yaw + step.z(), pose.yaw - s_.align_yaw, pose.yaw + s_.align_yaw);
+    if (std::abs(step.x()) + std::abs(step.y()) < 1e-3 && std::abs(step.z()) < 2e-4) break;
   }
-  if (s_.align_xy > 0.0) {
-    const int k = static_cast<int>(std::floor(s_.align_xy / (2 * s_.align_xy_step) + 1e-9));
-    const double h = 2 * s_.align_xy_step;
-    const Pose2D c0 = best;
-    for (int i = -k; i <= k; ++i) {
-      for (int j = -k; j <= k; ++j) {
-        if (i != 0 || j != 0) tryPose(c0.x + i * h, c0.y + j * h, c0.yaw);
-      }
-    }
-    const Pose2D c1 = best;
-    for (int i = -1; i <= 1; ++i) {
-      for (int j = -1; j <= 1; ++j) {
-        if (i != 0 || j != 0) tryPose(c1.x + i * s_.align_xy_step, c1.y + j * s_.align_xy_step, c1.yaw);
-      }
-    }
-  }
-  if (s_.align_yaw > 0.0) {  // the heading again, at the new position
-    const Pose2D c2 = best;
-    for (int i : {-2, -1, 1, 2}) tryPose(c2.x, c2.y, c2.yaw + i * s_.align_yaw_step);
-  }
-  return best;
+  return cost(p) < cost(pose) ? p : pose;  // the estimate stands unless the aligned pose fits better
 }
 
 void PeopleTracker::reset() {
@@ -128,7 +116,7 @@ void PeopleTracker::update(double t, const Pose2D& pose, const float* ranges, si
     ly_.push_back(r * std::sin(a));
     beam_.push_back(i);
   }
-  aligned_ = (s_.align_yaw > 0.0 || s_.align_xy > 0.0) && !lx_.empty() ? align(pose) : pose;
+  aligned_ = s_.align_iterations > 0 && (s_.align_yaw > 0.0 || s_.align_xy > 0.0) && !lx_.empty() ? align(pose) : pose;
   detections_.clear();
   std::vector<double> px, py;  // the current segment's points
   auto flush = [&]() {

@@ -183,11 +183,11 @@ void bindPrediction(py::module_& m) {
       .def_readwrite("beta", &rl2::PeopleTrackerSettings::beta)
       .def_readwrite("max_speed", &rl2::PeopleTrackerSettings::max_speed)
       .def_readwrite("coast", &rl2::PeopleTrackerSettings::coast)
-      .def_readwrite("align_yaw", &rl2::PeopleTrackerSettings::align_yaw, "[rad] scan-to-map alignment range (0: off)")
-      .def_readwrite("align_yaw_step", &rl2::PeopleTrackerSettings::align_yaw_step, "[rad]")
-      .def_readwrite("align_xy", &rl2::PeopleTrackerSettings::align_xy, "[m] per axis (0: off)")
-      .def_readwrite("align_xy_step", &rl2::PeopleTrackerSettings::align_xy_step, "[m]")
-      .def_readwrite("align_points", &rl2::PeopleTrackerSettings::align_points, "beams that score a candidate pose")
+      .def_readwrite("align_yaw", &rl2::PeopleTrackerSettings::align_yaw, "[rad] largest heading correction")
+      .def_readwrite("align_xy", &rl2::PeopleTrackerSettings::align_xy, "[m] largest position correction per axis")
+      .def_readwrite("align_iterations", &rl2::PeopleTrackerSettings::align_iterations,
+                     "Gauss-Newton steps of the scan-to-map alignment (0: off)")
+      .def_readwrite("align_points", &rl2::PeopleTrackerSettings::align_points, "beams that take part")
       .def("validate", [](const rl2::PeopleTrackerSettings& s) { valueErrors([&] { s.validate(); }); });
 
   py::class_<rl2::PeopleTracker>(m, "PeopleTracker", "People from the lidar and the static map (rl2/people_tracker.h)")

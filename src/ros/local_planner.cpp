@@ -211,10 +211,18 @@ void LocalPlanner::guard(const Pose2D* pose, const std::string& no_pose, double*
   *w = g.w;
 }
 
-void LocalPlanner::observeCrowd(const sensor_msgs::LaserScan& scan, const Pose2D& pose) {
+bool LocalPlanner::observeCrowd(const sensor_msgs::LaserScan& scan, Pose2D* base, std::string* why) {
+  // the scan's origin and the robot when it was taken: tf at the scan's stamp (the static
+  // guard's "now" pose would be up to a cycle later, and a tenth of a radian of turn puts the
+  // walls 0.6 m off at 6 m)
+  Pose2D lidar;
+  const std::string& laser = scan.header.frame_id.empty() ? base_frame_ : scan.header.frame_id;
+  if (!poseAt(laser, scan.header.stamp, &lidar, why) || !poseAt(base_frame_, scan.header.stamp, base, why)) {
+    return false;
+  }
   const double t = scan.header.stamp.toSec();
   auto observe = [&] {
-    shield_->observe(t, pose, scan.ranges.data(), scan.ranges.size(), scan.angle_min, scan.angle_increment,
+    shield_->observe(t, lidar, scan.ranges.data(), scan.ranges.size(), scan.angle_min, scan.angle_increment,
                      scan.range_min, scan.range_max);
   };
   try {
@@ -226,12 +234,14 @@ void LocalPlanner::observeCrowd(const sensor_msgs::LaserScan& scan, const Pose2D
     try {
       observe();
     } catch (const std::invalid_argument& again) {
-      ROS_WARN_THROTTLE(2.0, "local_planner: crowd shield: scan not usable: %s", again.what());
+      *why = std::string("scan not usable: ") + again.what();
+      return false;
     }
   }
+  return true;
 }
 
-bool LocalPlanner::shield(const sensor_msgs::LaserScan& scan, const Pose2D& pose, double* v, double* w) {
+bool LocalPlanner::shield(const sensor_msgs::LaserScan& scan, const Pose2D& base, double* v, double* w) {
   Planar t;
   std::string why;
   const std::string& frame = subgoal_.header.frame_id.empty() ? global_frame_ : subgoal_.header.frame_id;
@@ -243,7 +253,7 @@ bool LocalPlanner::shield(const sensor_msgs::LaserScan& scan, const Pose2D& pose
   const double gx = t.x + t.c * subgoal_.point.x - t.s * subgoal_.point.y;
   const double gy = t.y + t.s * subgoal_.point.x + t.c * subgoal_.point.y;
   RobotState robot;
-  robot.pose = pose;
+  robot.pose = base;
   robot.v = v_;
   robot.w = w_;
   ShieldDecision d;
@@ -308,16 +318,24 @@ bool LocalPlanner::baseFrom(const std::string& frame, Planar* t, std::string* wh
   return lookup(base_frame_, frame.empty() ? global_frame_ : frame, t, why);
 }
 
-bool LocalPlanner::lookup(const std::string& target, const std::string& source, Planar* t, std::string* why) {
+bool LocalPlanner::lookup(const std::string& target, const std::string& source, Planar* t, std::string* why,
+                          const ros::Time& at) {
   geometry_msgs::TransformStamped tf;
   try {
-    tf = tf_buffer_.lookupTransform(target, source, ros::Time(0), ros::Duration(0.05));
+    tf = tf_buffer_.lookupTransform(target, source, at, ros::Duration(0.05));
   } catch (const tf2::TransformException& e) {
     *why = e.what();
     return false;
   }
   const double a = tf2::getYaw(tf.transform.rotation);
   *t = Planar{tf.transform.translation.x, tf.transform.translation.y, std::cos(a), std::sin(a)};
+  return true;
+}
+
+bool LocalPlanner::poseAt(const std::string& frame, const ros::Time& at, Pose2D* pose, std::string* why) {
+  Planar t;
+  if (!lookup(global_frame_, frame, &t, why, at)) return false;
+  *pose = Pose2D{t.x, t.y, std::atan2(t.s, t.c)};
   return true;
 }
 
@@ -346,14 +364,13 @@ void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
       stop("bad scan");
       return;
     }
-    // where the robot is (for the guard and the shield); the shield tracks people on every scan
-    Pose2D pose;
-    std::string no_pose;
-    const bool have_pose = (use_guard_ || use_shield_) && robotPose(&pose, &no_pose);
-    if (shield_ && have_pose) {
-      observeCrowd(*msg, pose);
-      if (people_pub_.getNumSubscribers() > 0) publishPeople(msg->header.stamp);
-    }
+    // where the robot is now (the static guard's) and was at the scan (the crowd shield's,
+    // which tracks people on every scan)
+    Pose2D pose, scan_base;
+    std::string no_pose, no_scan_pose = "waiting for a map";
+    const bool have_pose = use_guard_ && robotPose(&pose, &no_pose);
+    const bool observed = shield_ && observeCrowd(*msg, &scan_base, &no_scan_pose);
+    if (observed && people_pub_.getNumSubscribers() > 0) publishPeople(msg->header.stamp);
     if (!have_subgoal_ || (now - subgoal_received_).toSec() > subgoal_timeout_) {
       stop("no fresh sub-goal");
       return;
@@ -371,12 +388,12 @@ void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     if (use_shield_) {
       if (!shield_) {
         ROS_WARN_THROTTLE(5.0, "local_planner: crowd shield waiting for a map on %s", map_sub_.getTopic().c_str());
-      } else if (!have_pose) {
-        ROS_WARN_THROTTLE(2.0, "local_planner: crowd shield skipped: %s", no_pose.c_str());
+      } else if (!observed) {
+        ROS_WARN_THROTTLE(2.0, "local_planner: crowd shield skipped: %s", no_scan_pose.c_str());
       } else {
         vetoed.twist.linear.x = v;
         vetoed.twist.angular.z = w;
-        veto = shield(*msg, pose, &v, &w);
+        veto = shield(*msg, scan_base, &v, &w);
       }
     }
     guard(have_pose ? &pose : nullptr, no_pose, &v, &w);

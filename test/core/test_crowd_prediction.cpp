@@ -143,7 +143,7 @@ TEST(PeopleTracker, AlignsAnOffEstimateToTheMapSoWallsAreNotPeople) {
   const std::vector<Pedestrian> people = {person(7.0, 7.0, 0.0, 0.0, 0.25)};
   const auto scan = scanOf(truth.x, truth.y, truth.yaw, people, beams, range_max);
   PeopleTrackerSettings off;
-  off.align_yaw = off.align_xy = 0.0;
+  off.align_iterations = 0;
   PeopleTracker aligned(room()), unaligned(room(), off);
   for (PeopleTracker* t : {&aligned, &unaligned}) {
     t->update(0.0, told, scan.data(), scan.size(), -kPi + kPi / beams, 2 * kPi / beams, 0.1, range_max);
@@ -164,7 +164,7 @@ TEST(PeopleTracker, AlignsAnOffEstimateToTheMapSoWallsAreNotPeople) {
   EXPECT_NEAR(exact.alignedPose().y, truth.y, 0.0125);
   EXPECT_NEAR(exact.alignedPose().yaw, truth.yaw, 0.0025);
   PeopleTrackerSettings bad;
-  bad.align_xy_step = 0.0;
+  bad.align_iterations = -1;
   EXPECT_THROW(PeopleTracker(room(), bad), std::invalid_argument);
 }
 

@@ -28,7 +28,8 @@
 ///
 /// ~crowd_shield (false; nav.launch turns it on for method:=rl2): before the static guard, the
 /// actor's command goes through rl2::CrowdShield (rl2/crowd_shield.h): people tracked in the
-/// scan (against the map on `map`, at the same pose as the guard's), rolled forward with the
+/// scan (against the map on `map`, from the lidar's pose at the scan's stamp through tf, which
+/// the tracker aligns to the map), rolled forward with the
 /// crowd model; a command that would touch someone within ~crowd_shield_horizon [s] (1.0) is
 /// replaced by the best reachable one. ~crowd_shield_margin [m] (0.0), ~crowd_shield_people_radius
 /// [m] (6.0), ~crowd_shield_intent (speed | heading | routes: where people are assumed to
@@ -81,9 +82,12 @@ class LocalPlanner {
   bool robotPose(Pose2D* pose, std::string* why);
   /// The static-map guard on (v, w) at `pose` (call with mutex_ held); no-op when off or not ready.
   void guard(const Pose2D* pose, const std::string& no_pose, double* v, double* w);
-  /// The crowd shield on (v, w) toward the sub-goal (call with mutex_ held); true when it replaced them.
-  bool shield(const sensor_msgs::LaserScan& scan, const Pose2D& pose, double* v, double* w);
-  void observeCrowd(const sensor_msgs::LaserScan& scan, const Pose2D& pose);
+  /// The crowd shield on (v, w) toward the sub-goal with the robot at `base` when the scan was
+  /// taken (call with mutex_ held); true when it replaced them.
+  bool shield(const sensor_msgs::LaserScan& scan, const Pose2D& base, double* v, double* w);
+  /// The scan into the shield's people tracker, from the lidar's pose at the scan's stamp;
+  /// false (and why) without that pose or the robot's (`base`).
+  bool observeCrowd(const sensor_msgs::LaserScan& scan, Pose2D* base, std::string* why);
   void publishPeople(const ros::Time& stamp);
   bool onScore(rl2::ScoreGoals::Request& req, rl2::ScoreGoals::Response& res);
   struct Planar {  // a planar transform: p_target = (x, y) + R(yaw) p_source, with c, s = cos, sin(yaw)
@@ -92,7 +96,10 @@ class LocalPlanner {
   /// `frame` -> the robot frame, tf at the latest time; false (and why) if tf cannot.
   bool baseFrom(const std::string& frame, Planar* t, std::string* why);
   /// `source` -> `target` (p_target = t p_source), tf at the latest time; false (and why) if tf cannot.
-  bool lookup(const std::string& target, const std::string& source, Planar* t, std::string* why);
+  bool lookup(const std::string& target, const std::string& source, Planar* t, std::string* why,
+              const ros::Time& at = ros::Time(0));
+  /// The pose of `frame` in global_frame at time `at` (tf, waiting up to 0.05 s); false (and why) if tf cannot.
+  bool poseAt(const std::string& frame, const ros::Time& at, Pose2D* pose, std::string* why);
   void stop(const char* why);  ///< one zero command if driving (call with mutex_ held)
 
   // The planner's callbacks run on a queue and thread of their own: in a nodelet manager

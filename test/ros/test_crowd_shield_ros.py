@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""rostest: the LocalPlanner nodelet's crowd shield (~crowd_shield) tracks a walker it sees
+only in the scans (drawn in by the test's relay), publishes it on ~tracked_people with its
+velocity, and replaces the actor's commands (~crowd_shield_veto) before the walker, coming
+straight at the robot, reaches it."""
+
+import math
+import sys
+import threading
+import unittest
+
+import rospy
+import rostest
+from geometry_msgs.msg import PointStamped, TwistStamped
+from nav_msgs.msg import Odometry
+from visualization_msgs.msg import MarkerArray
+
+from wait_util import ScanRelay, wait_until
+
+
+class CrowdShieldTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.lock = threading.Lock()
+        cls.vetoes, cls.tracked = [], []   # (sim time, v, w) replaced; (stamp, [(x, y, vx, vy)])
+        cls.truth = None
+        rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=1)
+        rospy.Subscriber("/local_planner/crowd_shield_veto", TwistStamped, cls.on_veto, queue_size=50)
+        rospy.Subscriber("/local_planner/tracked_people", MarkerArray, cls.on_tracked, queue_size=50)
+        cls.pub = rospy.Publisher("/subgoal", PointStamped, queue_size=1)
+        cls.relay = ScanRelay()
+        wait_until(lambda: cls.truth is not None and cls.relay.odom is not None, 60, "odometry")
+
+    @classmethod
+    def on_truth(cls, msg):
+        cls.truth = (msg.pose.pose.position.x, msg.pose.pose.position.y)
+
+    @classmethod
+    def on_veto(cls, msg):
+        with cls.lock:
+            cls.vetoes.append((msg.header.stamp.to_sec(), msg.twist.linear.x, msg.twist.angular.z))
+
+    @classmethod
+    def on_tracked(cls, msg):
+        discs = {m.id: m for m in msg.markers if m.ns == "tracked_people"}
+        arrows = {m.id: m for m in msg.markers if m.ns == "tracked_velocity"}
+        people = []
+        for i, d in discs.items():
+            a = arrows[i].points
+            people.append((d.pose.position.x, d.pose.position.y, a[1].x - a[0].x, a[1].y - a[0].y))
+        if discs:
+            with cls.lock:
+                cls.tracked.append((next(iter(discs.values())).header.stamp.to_sec(), people))
+
+    def send(self, x, y):
+        m = PointStamped()
+        m.header.stamp, m.header.frame_id = rospy.Time.now(), "map"
+        m.point.x, m.point.y = x, y
+        self.pub.publish(m)
+
+    def test_walker_is_tracked_and_the_actor_vetoed_before_contact(self):
+        # (the planner's map is the corridor's; identity map -> odom: the odometry frame is the map)
+        ox, oy, yaw = self.relay.odom
+        self.assertLess(abs(yaw), 0.3, "the corridor's start faces +x")
+        t0 = rospy.get_time()
+        # a walker 4 m ahead, coming straight at the robot at 1 m/s
+        walker = (ox + 4.0, oy, -1.0, 0.0, 0.25, t0)
+        self.relay.person = walker
+        contact = None
+        end = t0 + 6.0
+        while rospy.get_time() < end and not rospy.is_shutdown():
+            self.send(ox + 6.0, oy)      # the sub-goal: through the walker
+            bx, by, _ = self.relay.odom
+            px, py, r = self.relay.person_at(rospy.get_time())
+            if contact is None and math.hypot(px - bx, py - by) < r + 0.18:
+                contact = rospy.get_time()
+            rospy.sleep(0.1)
+        self.relay.person = None
+        self.send(float("nan"), float("nan"))
+        with self.lock:
+            vetoes, tracked = list(self.vetoes), list(self.tracked)
+        # the walker is tracked where the relay drew it, with its velocity
+        good = []
+        for stamp, people in tracked:
+            if stamp < t0 + 1.0:
+                continue
+            px, py = walker[0] + walker[2] * (stamp - t0), walker[1] + walker[3] * (stamp - t0)
+            near = [p for p in people if math.hypot(p[0] - px, p[1] - py) < 0.3]
+            if near:
+                good.append(near[0])
+        self.assertGreater(len(good), 10, f"the walker was tracked in {len(good)} scans: {tracked[-3:]}")
+        vx = sorted(p[2] for p in good)[len(good) // 2]
+        vy = sorted(p[3] for p in good)[len(good) // 2]
+        self.assertLess(math.hypot(vx + 1.0, vy), 0.3, f"median tracked velocity ({vx:.2f}, {vy:.2f})")
+        # and the shield replaced the actor's command before the walker reached the robot
+        self.assertTrue(vetoes, "the crowd shield never replaced a command")
+        first = vetoes[0][0]
+        print(f"crowd shield: first veto {first - t0:.1f} s after the walker appeared; contact at "
+              f"{'none' if contact is None else f'{contact - t0:.1f} s'}; {len(vetoes)} vetoes", flush=True)
+        if contact is not None:
+            self.assertLess(first, contact)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_crowd_shield_ros")
+    rostest.rosrun("rl2", "test_crowd_shield_ros", CrowdShieldTest, sys.argv)
