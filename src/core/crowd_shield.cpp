@@ -168,23 +168,24 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   if (!std::isfinite(goal_x) || !std::isfinite(goal_y)) bad("the sub-goal must be finite");
   if (!std::isfinite(v_cmd) || !std::isfinite(w_cmd)) bad("the actor's command must be finite");
   ++cycles_;
-  // row 0: the actor's command; then the candidates, each held for the horizon
-  std::vector<double> cmds{v_cmd, w_cmd};
-  const std::vector<double> cand = candidateCommands(s_.ranking, robot.v, robot.w);
-  cmds.insert(cmds.end(), cand.begin(), cand.end());
-  const int n = static_cast<int>(cmds.size() / 2), k = steps_;
-  std::vector<double> seq(static_cast<size_t>(n) * k * 2);
-  for (int c = 0; c < n; ++c) {
-    for (int j = 0; j < k; ++j) {
-      seq[(static_cast<size_t>(c) * k + j) * 2] = cmds[2 * c];
-      seq[(static_cast<size_t>(c) * k + j) * 2 + 1] = cmds[2 * c + 1];
+  const int k = steps_;
+  auto held = [k](const std::vector<double>& cmds) {  // [count, k, 2]: each command held for the horizon
+    const size_t count = cmds.size() / 2;
+    std::vector<double> seq(count * k * 2);
+    for (size_t c = 0; c < count; ++c) {
+      for (int j = 0; j < k; ++j) {
+        seq[(c * k + j) * 2] = cmds[2 * c];
+        seq[(c * k + j) * 2 + 1] = cmds[2 * c + 1];
+      }
     }
-  }
+    return seq;
+  };
   // the actor's command alone first: most cycles it stands and the candidates are not needed
-  std::vector<double> clear(static_cast<size_t>(n) * k), poses(static_cast<size_t>(n) * k * 3);
-  predictor_.predict(robot, people, seq.data(), 1, k, clear.data(), poses.data());
+  std::vector<double> cmds{v_cmd, w_cmd};
+  std::vector<double> clear(static_cast<size_t>(k)), poses(static_cast<size_t>(k) * 3);
+  predictor_.predict(robot, people, held(cmds).data(), 1, k, clear.data(), poses.data());
   ShieldDecision d;
-  d.gap = *std::min_element(clear.begin(), clear.begin() + k);
+  d.gap = *std::min_element(clear.begin(), clear.end());
   if (d.gap > s_.margin) {
     d.v = v_cmd;
     d.w = w_cmd;
@@ -192,8 +193,13 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   }
   ++vetoes_;
   d.vetoed = true;
-  predictor_.predict(robot, people, seq.data() + static_cast<size_t>(k) * 2, n - 1, k, clear.data() + k,
-                     poses.data() + static_cast<size_t>(k) * 3);
+  // row 0 the actor's command, then the candidates
+  const std::vector<double> cand = candidateCommands(s_.ranking, robot.v, robot.w);
+  cmds.insert(cmds.end(), cand.begin(), cand.end());
+  const int n = static_cast<int>(cmds.size() / 2);
+  clear.resize(static_cast<size_t>(n) * k);
+  poses.resize(static_cast<size_t>(n) * k * 3);
+  predictor_.predict(robot, people, held(cand).data(), n - 1, k, clear.data() + k, poses.data() + static_cast<size_t>(k) * 3);
   std::vector<double> ex(n), ey(n);
   for (int c = 0; c < n; ++c) {
     ex[c] = poses[(static_cast<size_t>(c) * k + k - 1) * 3];
