@@ -34,6 +34,15 @@ std::vector<rl2::Pedestrian> peopleFrom(const DArray& a) {
   return out;
 }
 
+/// Checks a scan's ranges (1-D) and pose, then calls fn(pose, ranges, n) with the core's bad-input
+/// errors as ValueError: the tracker's update and the shield's observe.
+template <typename Fn>
+void withScan(const py::sequence& pose, const FArray& ranges, Fn&& fn) {
+  if (ranges.ndim() != 1) throw py::value_error("ranges must be a 1-D array");
+  const rl2::Pose2D p = poseFrom(pose);
+  valueErrors([&] { fn(p, ranges.data(), static_cast<size_t>(ranges.size())); });
+}
+
 py::tuple predict(const rl2::CrowdPredictor& cp, const py::sequence& pose, double v, double w, const DArray& people,
                   const DArray& cmds) {
   if (cmds.ndim() != 3 || cmds.shape(2) != 2 || cmds.shape(0) < 1 || cmds.shape(1) < 1) {
@@ -201,11 +210,8 @@ void bindPrediction(py::module_& m) {
       .def("update",
            [](rl2::PeopleTracker& t, double stamp, const py::sequence& pose, const FArray& ranges, double angle_min,
               double angle_increment, double range_min, double range_max) {
-             if (ranges.ndim() != 1) throw py::value_error("ranges must be a 1-D array");
-             const rl2::Pose2D p = poseFrom(pose);
-             valueErrors([&] {
-               t.update(stamp, p, ranges.data(), static_cast<size_t>(ranges.size()), angle_min, angle_increment,
-                        range_min, range_max);
+             withScan(pose, ranges, [&](const rl2::Pose2D& p, const float* r, size_t n) {
+               t.update(stamp, p, r, n, angle_min, angle_increment, range_min, range_max);
              });
            },
            py::arg("t"), py::arg("pose"), py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"),
@@ -306,11 +312,8 @@ void bindPrediction(py::module_& m) {
       .def("observe",
            [](rl2::CrowdShield& c, double t, const py::sequence& pose, const FArray& ranges, double angle_min,
               double angle_increment, double range_min, double range_max) {
-             if (ranges.ndim() != 1) throw py::value_error("ranges must be a 1-D array");
-             const rl2::Pose2D p = poseFrom(pose);
-             valueErrors([&] {
-               c.observe(t, p, ranges.data(), static_cast<size_t>(ranges.size()), angle_min, angle_increment,
-                         range_min, range_max);
+             withScan(pose, ranges, [&](const rl2::Pose2D& p, const float* r, size_t n) {
+               c.observe(t, p, r, n, angle_min, angle_increment, range_min, range_max);
              });
            },
            py::arg("t"), py::arg("pose"), py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"),
