@@ -217,7 +217,10 @@ bool LocalPlanner::observeCrowd(const sensor_msgs::LaserScan& scan, Pose2D* base
   // walls 0.6 m off at 6 m)
   Pose2D lidar;
   const std::string& laser = scan.header.frame_id.empty() ? base_frame_ : scan.header.frame_id;
-  if (!poseAt(laser, scan.header.stamp, &lidar, why) || !poseAt(base_frame_, scan.header.stamp, base, why)) {
+  if (!poseAt(laser, scan.header.stamp, &lidar, why)) return false;
+  if (laser == base_frame_) {
+    *base = lidar;
+  } else if (!poseAt(base_frame_, scan.header.stamp, base, why)) {
     return false;
   }
   const double t = scan.header.stamp.toSec();
