@@ -140,10 +140,12 @@ class CrowdShield:
         if self.intent in ("heading", "routes"):
             return p
         speed = np.hypot(p[:, 2], p[:, 3])
-        heading = p[:, 2:4] / np.maximum(speed, 1e-9)[:, None]
-        wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)[near]
-        v0 = wants[:, 0] if self.intent in ("v0", "intent") else np.maximum(speed, self.s.route_prior.preferred_speed)
-        to = wants[:, 1:3] if self.intent in ("dir", "intent") else heading
+        v0 = np.maximum(speed, self.s.route_prior.preferred_speed)
+        to = p[:, 2:4] / np.maximum(speed, 1e-9)[:, None]       # the heading
+        if self.intent in PRIVILEGED_INTENTS:                   # the World's own intents
+            wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)[near]
+            v0 = wants[:, 0] if self.intent in ("v0", "intent") else v0
+            to = wants[:, 1:3] if self.intent in ("dir", "intent") else to
         return np.hstack([p, to * v0[:, None]])
 
     def filter(self, obs, subgoal, v_cmd: float, w_cmd: float) -> Tuple[float, float, str]:
