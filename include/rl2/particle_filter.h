@@ -27,6 +27,11 @@ struct ParticleFilterSettings {
   int resample_interval = 2;         ///< amcl resample_interval
   double recovery_alpha_slow = 0.001;  ///< amcl recovery_alpha_slow (amcl's default 0 disables it)
   double recovery_alpha_fast = 0.1;    ///< amcl recovery_alpha_fast (amcl's default 0 disables it)
+  /// What the injection's averages w_slow / w_fast track: true = the cloud's mean likelihood
+  /// per beam used (how well it explains the beams it weighs); false = amcl's, the mean of
+  /// 1 + the sum over the beams, which falls when fewer beams count (people hiding the walls,
+  /// beams skipped) and then injects random particles into a filter that tracks well.
+  bool recovery_per_beam = true;
   MotionNoise odom;                  ///< amcl odom_alpha1..4 (0.2 each)
   LaserModelSettings laser;          ///< amcl laser_z_hit, laser_z_rand, laser_sigma_hit, laser_likelihood_max_dist
   int laser_max_beams = 30;          ///< amcl laser_max_beams

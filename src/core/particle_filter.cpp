@@ -292,8 +292,9 @@ void ParticleFilter::sensorUpdate(const ScanData& scan) {
   if (global_pending_) globalProposal();
   if (s_.do_beamskip) skipBeams();
   field_.score(particles_.data(), 4, n, bx_.data(), by_.data(), beams_, lik_.data());
-  double total = 0.0;
+  double total = 0.0, excess = 0.0;  // excess: the prior-weighted sum of (likelihood - 1)
   for (int i = 0; i < n; ++i) {
+    excess += particles_[4 * i + 3] * (lik_[i] - 1.0);
     particles_[4 * i + 3] *= lik_[i];
     total += particles_[4 * i + 3];
   }
@@ -302,7 +303,8 @@ void ParticleFilter::sensorUpdate(const ScanData& scan) {
     return;
   }
   // Weighted mean likelihood (prior weights sum to 1), independent of the particle count.
-  const double w_avg = total;
+  // amcl: w_avg = total. Per beam: the mean of the beams' sum of cubes over the beams used.
+  const double w_avg = s_.recovery_per_beam ? std::max(excess / beams_, 1e-300) : total;
   w_slow_ = w_slow_ == 0.0 ? w_avg : w_slow_ + s_.recovery_alpha_slow * (w_avg - w_slow_);
   w_fast_ = w_fast_ == 0.0 ? w_avg : w_fast_ + s_.recovery_alpha_fast * (w_avg - w_fast_);
   for (int i = 0; i < n; ++i) particles_[4 * i + 3] /= total;

@@ -45,7 +45,7 @@ void bindLocalization(py::module_& m) {
       .def(py::init<>())
 #define RL2_PF(name) .def_readwrite(#name, &rl2::ParticleFilterSettings::name)
       RL2_PF(min_particles) RL2_PF(max_particles) RL2_PF(kld_err) RL2_PF(kld_z) RL2_PF(update_min_d)
-      RL2_PF(update_min_a) RL2_PF(resample_interval) RL2_PF(recovery_alpha_slow) RL2_PF(recovery_alpha_fast)
+      RL2_PF(update_min_a) RL2_PF(resample_interval) RL2_PF(recovery_alpha_slow) RL2_PF(recovery_alpha_fast) RL2_PF(recovery_per_beam)
       RL2_PF(odom) RL2_PF(laser) RL2_PF(laser_max_beams) RL2_PF(match_distance) RL2_PF(bin_xy) RL2_PF(bin_yaw)
       RL2_PF(global_candidates) RL2_PF(initial_pose_snap) RL2_PF(seed)
       RL2_PF(do_beamskip) RL2_PF(beam_skip_distance) RL2_PF(beam_skip_threshold) RL2_PF(beam_skip_error_threshold)

@@ -27,6 +27,7 @@ _FIELDS = {
     "update_min_d": ("update_min_d", float), "update_min_a": ("update_min_a", float),
     "resample_interval": ("resample_interval", int),
     "recovery_alpha_slow": ("recovery_alpha_slow", float), "recovery_alpha_fast": ("recovery_alpha_fast", float),
+    "recovery_per_beam": ("recovery_per_beam", _bool),
     "odom_alpha1": ("odom.alpha1", float), "odom_alpha2": ("odom.alpha2", float),
     "odom_alpha3": ("odom.alpha3", float), "odom_alpha4": ("odom.alpha4", float),
     "laser_z_hit": ("laser.z_hit", float), "laser_z_rand": ("laser.z_rand", float),

@@ -41,6 +41,7 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   s.resample_interval = pnh.param("resample_interval", s.resample_interval);
   s.recovery_alpha_slow = pnh.param("recovery_alpha_slow", s.recovery_alpha_slow);
   s.recovery_alpha_fast = pnh.param("recovery_alpha_fast", s.recovery_alpha_fast);
+  s.recovery_per_beam = pnh.param("recovery_per_beam", s.recovery_per_beam);
   s.odom.alpha1 = pnh.param("odom_alpha1", s.odom.alpha1);
   s.odom.alpha2 = pnh.param("odom_alpha2", s.odom.alpha2);
   s.odom.alpha3 = pnh.param("odom_alpha3", s.odom.alpha3);
