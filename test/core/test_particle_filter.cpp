@@ -183,6 +183,49 @@ TEST(ParticleFilter, BeamSkippingLeavesOutWhatTheMapDoesNotExplain) {
   EXPECT_EQ(pf.beamsUsed(), all);
 }
 
+/// People step around a well-localized robot and hide 70 % of the beams at once (below the
+/// all-beams fallback); beam skipping leaves them out. The
+/// injection's averages per beam used (recovery_per_beam) see a cloud that still explains
+/// what it weighs and inject nothing; amcl's sum over the beams falls with the beam count and
+/// injects random particles into a filter that tracks (git dbb9cd9: in the airport benchmark
+/// this jumped the estimate 30 m from a 0.1 m error).
+TEST(ParticleFilter, PeopleHidingWallsDoNotTriggerInjection) {
+  auto run = [](bool per_beam, double* max_injection, double* max_error) {
+    auto g = scene("supermarket");
+    Drive d(g, Pose2D{20.0, 17.2, 0.3}, 6.1, 28.0, 5);
+    ParticleFilterSettings st = tuned();
+    st.do_beamskip = true;
+    st.recovery_per_beam = per_beam;
+    ParticleFilter pf(g, st);
+    const double cov[9] = {0.01, 0, 0, 0, 0.01, 0, 0, 0, 0.001};
+    pf.setPose(d.world.robot(0).pose, cov);
+    *max_injection = *max_error = 0.0;
+    int updates = 0;
+    for (int k = 0; k < 400 && updates < 50; ++k) {
+      d.step();
+      const int hidden = updates >= 15 ? 252 : 0;  // of 360 beams, all at once, the arc moving
+      const std::vector<float> r = occlude(d.scan(), 7 * updates, hidden, 0.6f);
+      ScanData scan = d.scan();
+      scan.ranges = r.data();
+      if (!pf.update(d.world.odometry(0).pose(), scan)) continue;
+      ++updates;
+      *max_injection = std::max(*max_injection, pf.injectionProbability());
+      *max_error = std::max(*max_error, d.error(pf));
+    }
+    ASSERT_EQ(updates, 50);
+  };
+  double inj = 0, err = 0, amcl_inj = 0, amcl_err = 0;
+  run(true, &inj, &err);
+  run(false, &amcl_inj, &amcl_err);
+  std::printf("max injection probability per beam %.3f (error %.2f m), amcl %.3f (error %.2f m)\n", inj, err,
+              amcl_inj, amcl_err);
+  // amcl's probability is bounded by ~alpha_fast x the drop per resampling (it restarts the
+  // averages after each injection), so 0.04 is a clear injection there.
+  EXPECT_LT(inj, 0.025);
+  EXPECT_LT(err, 0.3);
+  EXPECT_GT(amcl_inj, 0.04) << "the reference (amcl's averages) should inject here";
+}
+
 TEST(ParticleFilter, KidnappedRobotRecoversThroughRandomInjection) {
   auto g = scene("supermarket");
   Drive d(g, Pose2D{33.0, 3.5, M_PI / 2}, 6.1, 28.0, 3);
