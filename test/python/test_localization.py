@@ -17,6 +17,7 @@ def test_config_loads_and_maps_amcl_names():
     assert d.odom.alpha3 == pytest.approx(0.3) and d.laser.z_hit == pytest.approx(0.9)
     b = settings_from_dict({"do_beamskip": True, "beam_skip_distance": 0.4})
     assert b.do_beamskip and b.beam_skip_distance == pytest.approx(0.4) and not d.do_beamskip
+    assert d.recovery_per_beam and not settings_from_dict({"recovery_per_beam": False}).recovery_per_beam
     defaults = _core.ParticleFilterSettings()  # amcl's defaults
     assert (defaults.min_particles, defaults.max_particles, defaults.laser_max_beams) == (100, 5000, 30)
     assert defaults.update_min_a == pytest.approx(math.pi / 6) and defaults.odom.alpha1 == pytest.approx(0.2)
@@ -27,6 +28,7 @@ def test_config_loads_and_maps_amcl_names():
                                      ({"kld_err": 0}, "kld_err"),
                                      ({"laser_sigma_hit": -1}, "sigma_hit"),
                                      ({"do_beamskip": "yes"}, "do_beamskip"),
+                                     ({"recovery_per_beam": "maybe"}, "recovery_per_beam"),
                                      ({"beam_skip_threshold": 2.0}, "beam_skip_threshold")])
 def test_bad_settings(bad, msg):
     with pytest.raises(ValueError, match=msg):
