@@ -3,7 +3,7 @@
 # (NavigatorSettings) and the C++ settings structs; this file only lists what rl2 sets.
 planner_frequency: 1.0        # [Hz] global re-plans
 controller_frequency: 10.0    # [Hz] local planner cycles (the simulator steps at 10 Hz)
-xy_goal_tolerance: 0.5        # [m] the paper's r_arrive
+xy_goal_tolerance: 0.3        # [m] inside the paper's r_arrive 0.5 m (the success radius), 0.2 m for localization error
 planner_tolerance: 0.5        # [m] move a goal in an obstacle this far at most
 subgoal_lookahead: 3.0        # [m] sub-goal distance along the path (inside the 6 m lidar range)
 local_window: 6.0             # [m] rolling local costmap

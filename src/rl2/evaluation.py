@@ -5,8 +5,9 @@ rl2.navigator.Navigator (global plan, sub-goals, recovery) with the chosen local
 and ground-truth localization, at the simulator's 10 Hz. Both planners see the same
 initial world (same seed); the worlds then differ as the pedestrians react to the robot.
 
-Outcomes, first that applies: success (within the navigator's xy_goal_tolerance, the
-paper's r_arrive 0.5 m), collision (any contact with a wall, pedestrian or robot; the
+Outcomes, first that applies: success (the navigator believes it arrived, within its
+xy_goal_tolerance 0.3 m, and the true position is within the paper's r_arrive 0.5 m of the
+goal), collision (any contact with a wall, pedestrian or robot; the
 episode ends there), lost (with the particle filter in the loop: estimate more than 3 m
 from the truth for all of 10 s, the paper's definition), wrong_place (the navigator
 believed it arrived but the robot is elsewhere), frozen (the paper's definition: forward
@@ -28,7 +29,7 @@ import numpy as np
 
 from rl2 import _core
 from rl2.crowd_env import make_arena
-from rl2.metrics import HeldFor
+from rl2.metrics import R_ARRIVE, HeldFor
 from rl2.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inverse
 from rl2.navigator import DwaLocalPlanner, Navigator, NavigatorSettings, Observation, Status
 from rl2.sampling import sample_points
@@ -44,6 +45,7 @@ class Task:
     max_time: float         # [s] then the episode is a timeout
     v_frozen: float = 0.2   # [m/s] the paper's frozen speed
     dt_frozen: float = 10.0  # [s] the paper's frozen window
+    r_arrive: float = R_ARRIVE  # [m] the paper's success radius: the true position this close to the goal
 
 
 def default_tasks(pedestrians: int = 100) -> List[Task]:
@@ -234,7 +236,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
         v, w = nav.step(obs)
         if nav.status == Status.SUCCEEDED:
             # the navigator believes it arrived: judged against the true position
-            outcome = "success" if math.hypot(truth[0] - goal[0], truth[1] - goal[1]) <= ns.xy_goal_tolerance + 0.1 \
+            outcome = "success" if math.hypot(truth[0] - goal[0], truth[1] - goal[1]) <= task.r_arrive \
                 else "wrong_place"
             break
         if nav.status == Status.ABORTED:

@@ -2,6 +2,7 @@
 
 - lost: the localization error is above 3.0 m for all of 10 s;
 - frozen: the forward speed is below 0.2 m/s for all of 10 s;
+- success: the navigator believes it arrived and the true position is within R_ARRIVE 0.5 m;
 both are "a condition held for a whole window", judged at the simulator's samples
 (HeldFor). Wilson score intervals for the rates; the circumstances of a contact with a
 person (scripts/collision_report).
@@ -11,6 +12,9 @@ from __future__ import annotations
 
 import math
 from typing import Dict, Iterable, Optional, Sequence, Tuple
+
+
+R_ARRIVE = 0.5  # [m] success: the true position this close to the goal (the paper's r_arrive)
 
 
 class HeldFor:

@@ -36,7 +36,8 @@ class Status(Enum):
 class NavigatorSettings:
     planner_frequency: float = 1.0      # [Hz] global re-plans (0 = plan once per goal)
     controller_frequency: float = 10.0  # [Hz] local planner cycles
-    xy_goal_tolerance: float = 0.5      # [m] goal reached within this distance
+    xy_goal_tolerance: float = 0.3      # [m] goal reached (by the estimate) within this distance: inside the
+                                        # paper's 0.5 m success radius, leaving 0.2 m for localization error
     planner_tolerance: float = 0.5      # [m] a goal in an obstacle may move this far
     subgoal_lookahead: float = 3.0      # [m] sub-goal distance along the path
     local_window: float = 6.0           # [m] rolling local costmap size
