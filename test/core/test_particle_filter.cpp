@@ -184,11 +184,11 @@ TEST(ParticleFilter, BeamSkippingLeavesOutWhatTheMapDoesNotExplain) {
 }
 
 /// People step around a well-localized robot and hide 70 % of the beams at once (below the
-/// all-beams fallback); beam skipping leaves them out. The
-/// injection's averages per beam used (recovery_per_beam) see a cloud that still explains
-/// what it weighs and inject nothing; amcl's sum over the beams falls with the beam count and
-/// injects random particles into a filter that tracks (git dbb9cd9: in the airport benchmark
-/// this jumped the estimate 30 m from a 0.1 m error).
+/// all-beams fallback); beam skipping leaves them out. The injection's averages per beam used
+/// (recovery_per_beam) see a cloud that still explains what it weighs and inject nothing;
+/// amcl's sum over the beams falls with the beam count and injects random particles into a
+/// filter that tracks (in the airport benchmark at git 729343f this jumped the estimate 32 m
+/// from a 0.1 m error).
 TEST(ParticleFilter, PeopleHidingWallsDoNotTriggerInjection) {
   auto run = [](bool per_beam, double* max_injection, double* max_error) {
     auto g = scene("supermarket");
