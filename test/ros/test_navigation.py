@@ -166,7 +166,7 @@ class NavigationTest(unittest.TestCase):
         self.assertGreaterEqual(len(near), 50, "the crowd shield tracked too few people")
         # The share depends on how well the graph's localizer holds the robot's pose in these
         # seconds (after the fault tests above; the tracker aligns each scan to the map only
-        # within +-0.3 m / 0.1 rad): 80-100 % in 10 local runs on 2026-12-17, once 52 % in CI
+        # within +-0.3 m / 0.1 rad): 80-100 % in 7 local runs on 2026-12-17, once 52 % in CI
         # (git a02237d). A tracker that does not align (the first version: 36 %) or does not
         # track fails this.
         self.assertGreater(close, 0.5 * len(near), f"tracked people far from the simulated ones: {sorted(near)[-10:]}")
