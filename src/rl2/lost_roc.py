@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -67,6 +67,11 @@ def lost_time(trace: np.ndarray, distance: float = 3.0, duration: float = 10.0) 
 def alarms(trace: np.ndarray, settings: SwitcherSettings, tick: float = 0.1) -> List[float]:
     """The times a ModeSwitcher with these settings enters recovery on this trace (its rows are
     localizer updates; between them it is ticked every `tick` seconds, the control period)."""
+    return [t for t, _ in replay(trace, settings, tick)]
+
+
+def replay(trace: np.ndarray, settings: SwitcherSettings, tick: float = 0.1) -> List[Tuple[float, str]]:
+    """(time, the switcher's reason) of every entry into recovery; see alarms()."""
     sw = ModeSwitcher(replace(settings))
     if len(trace):  # the localizer started at the truth, a trusted fix (the trace has no true yaw: the estimate's)
         r = trace[0]
@@ -77,9 +82,9 @@ def alarms(trace: np.ndarray, settings: SwitcherSettings, tick: float = 0.1) -> 
         if prev is not None:  # between updates the switcher is ticked on the clock, as in run_episode
             for tt in np.arange(prev[0] + tick, r[0] - 1e-9, tick):
                 if sw.tick(float(tt), (prev[1], prev[2], prev[3])):
-                    out.append(float(tt))
+                    out.append((float(tt), sw.reason))
         if sw.update(r[0], (r[1], r[2], r[3]), (r[4], r[5], r[6]), r[7], r[8], r[9]) and sw.mode == sw.RECOVERY:
-            out.append(float(r[0]))
+            out.append((float(r[0]), sw.reason))
         prev = r
     return out
 
@@ -107,29 +112,60 @@ class Point:
         return self.false_alarms / self.not_lost if self.not_lost else float("nan")
 
 
+def judge(trace: np.ndarray, alarm_times: Sequence[float], distance: float = 3.0, duration: float = 10.0,
+          early: float = 10.0) -> Tuple[str, Optional[float], List[float]]:
+    """(kind, t_lost, alarms that count) of one episode: kind "lost" (t_lost set; the alarms in
+    its detection window [t_onset - early, t_lost]), "clean" (every alarm is a false one) or
+    "brief" (every alarm is reported apart)."""
+    t_lost = lost_time(trace, distance, duration)
+    if t_lost is None:
+        return ("brief" if max_error(trace) > distance else "clean"), None, list(alarm_times)
+    onset = t_lost - duration
+    return "lost", t_lost, [t for t in alarm_times if onset - early <= t <= t_lost]
+
+
 def operating_point(traces: List[np.ndarray], settings: SwitcherSettings, label: str = "",
                     distance: float = 3.0, duration: float = 10.0, early: float = 10.0) -> Point:
     lost = detected = not_lost = false_alarms = brief = brief_alarms = 0
     lat = []
     for tr in traces:
-        t_lost = lost_time(tr, distance, duration)
-        ts = alarms(tr, settings)
-        if t_lost is None:
-            if max_error(tr) > distance:
-                brief += 1
-                brief_alarms += bool(ts)
-            else:
-                not_lost += 1
-                false_alarms += bool(ts)
-            continue
-        lost += 1
-        onset = t_lost - duration
-        hits = [t for t in ts if onset - early <= t <= t_lost]
-        if hits:
-            detected += 1
-            lat.append(hits[0] - onset)
+        kind, t_lost, hits = judge(tr, alarms(tr, settings), distance, duration, early)
+        if kind == "brief":
+            brief += 1
+            brief_alarms += bool(hits)
+        elif kind == "clean":
+            not_lost += 1
+            false_alarms += bool(hits)
+        else:
+            lost += 1
+            if hits:
+                detected += 1
+                lat.append(hits[0] - (t_lost - duration))
     return Point(label, settings.eta, settings.eta_c, lost, detected, not_lost, false_alarms,
                  float(np.median(lat)) if lat else float("nan"), brief, brief_alarms)
+
+
+def explain(traces: List[np.ndarray], settings: SwitcherSettings, distance: float = 3.0, duration: float = 10.0,
+            early: float = 10.0) -> List[dict]:
+    """The episodes these settings get wrong, with what the switcher saw: every clean episode
+    with an alarm ("false alarm") and every lost one without an alarm in its window
+    ("missed"). Per episode: index, kind, max_error [m], t_lost [s] (None if clean), and its
+    alarms as (t [s], reason, error [m], covariance trace [m^2], match) at the last update
+    at or before each alarm."""
+    out = []
+    for i, tr in enumerate(traces):
+        entries = replay(tr, settings)
+        kind, t_lost, hits = judge(tr, [t for t, _ in entries], distance, duration, early)
+        if not ((kind == "clean" and hits) or (kind == "lost" and not hits)):
+            continue
+        err = np.hypot(tr[:, 4] - tr[:, 10], tr[:, 5] - tr[:, 11])
+        rows = []
+        for t, why in entries:
+            k = max(int(np.searchsorted(tr[:, 0], t, side="right")) - 1, 0)
+            rows.append((t, why, float(err[k]), float(tr[k, 7] + tr[k, 8]), float(tr[k, 9])))
+        out.append({"episode": i, "kind": "false alarm" if kind == "clean" else "missed",
+                    "max_error": float(err.max()), "t_lost": t_lost, "alarms": rows})
+    return out
 
 
 OFF = 1e9  # a threshold that never fires

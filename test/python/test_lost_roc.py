@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rl2.lost_roc import alarms, as_array, auc, lost_time, operating_point, roc
+from rl2.lost_roc import alarms, as_array, auc, explain, lost_time, operating_point, roc
 from rl2.mode_switcher import SwitcherSettings
 
 
@@ -80,6 +80,20 @@ def test_late_alarm_is_a_miss():
     late = operating_point([tr], SwitcherSettings(eta=1e9, eta_c=0.4))
     assert alarms(tr, SwitcherSettings(eta=1e9, eta_c=0.4))  # it does fire, at ~40 s
     assert late.lost == 1 and late.detected == 0
+
+
+def test_explain_lists_false_alarms_and_misses_with_what_the_switcher_saw():
+    traces = [make_trace(jump_at=20.0), make_trace(), make_trace(cov_rise_at=30.0)]
+    wrong = explain(traces, SwitcherSettings())
+    assert [(e["episode"], e["kind"]) for e in wrong] == [(2, "false alarm")]
+    (t, why, err, cov, match), = wrong[0]["alarms"]
+    assert 30.0 <= t <= 31.0 and "covariance" in why
+    assert err == pytest.approx(0.0) and cov == pytest.approx(0.5) and match == pytest.approx(0.8)
+    assert wrong[0]["t_lost"] is None and wrong[0]["max_error"] == pytest.approx(0.0)
+    # deviation off: the jump is missed; the covariance rise is then no false alarm either
+    missed = explain(traces, SwitcherSettings(eta=1e9, eta_c=1.0, eta_rc=0.08))
+    assert [(e["episode"], e["kind"], e["alarms"]) for e in missed] == [(0, "missed", [])]
+    assert missed[0]["t_lost"] == pytest.approx(30.0) and missed[0]["max_error"] == pytest.approx(5.0)
 
 
 def test_bad_traces_are_rejected():
