@@ -87,12 +87,13 @@ class Spec:
     kidnap: Optional[Tuple[float, float]] = None  # (time [s], distance [m]): the localizer is told the robot is elsewhere
     eta_c: Optional[float] = None  # [m^2] the mode switcher's covariance threshold (None: its default, the paper's)
     localizer: Tuple[Tuple[str, object], ...] = ()  # localizer parameters over config/localizer.yaml (amcl names)
+    switcher: Tuple[Tuple[str, float], ...] = ()  # mode switcher settings over SwitcherSettings' defaults
 
 
 def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequence[int], episodes: int,
           first_episode: int = 0, max_time: float = 240.0,
           kidnap: Optional[Tuple[float, float]] = None, eta_c: Optional[float] = None,
-          localizer: Optional[dict] = None) -> List[Spec]:
+          localizer: Optional[dict] = None, switcher: Optional[dict] = None) -> List[Spec]:
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ValueError(f"unknown methods {bad} (known: {', '.join(METHODS)})")
@@ -109,8 +110,34 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
     if overrides:
         from rl2.localization import load_settings
         load_settings(overrides=dict(overrides))  # unknown names and bad values fail here, not in a worker
-    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap, eta_c, overrides) for p in pedestrians for s in scenarios
-            for i in range(first_episode, first_episode + episodes) for m in methods]
+    sw = tuple(sorted((switcher or {}).items()))
+    if sw:
+        switcher_settings(eta_c, sw)  # unknown names and bad values fail here, not in a worker
+    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap, eta_c, overrides, sw) for p in pedestrians
+            for s in scenarios for i in range(first_episode, first_episode + episodes) for m in methods]
+
+
+def switcher_settings(eta_c: Optional[float], overrides: Sequence[Tuple[str, float]] = ()):
+    """The mode switcher's settings of an episode: SwitcherSettings' defaults (the paper's
+    Table I) with `overrides` (name, value) and eta_c; None when there is nothing to change.
+    Raises ValueError for an unknown name or a bad value."""
+    from dataclasses import fields
+    from rl2.mode_switcher import SwitcherSettings
+    if eta_c is None and not overrides:
+        return None
+    known = {f.name for f in fields(SwitcherSettings)}
+    values = dict(overrides)
+    bad = sorted(set(values) - known)
+    if bad:
+        raise ValueError(f"unknown mode switcher settings {bad} (known: {', '.join(sorted(known))})")
+    if eta_c is not None:
+        values["eta_c"] = eta_c
+    try:
+        s = SwitcherSettings(**{k: float(v) for k, v in values.items()})
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"mode switcher settings {values}: {e}") from None
+    s.validate()
+    return s
 
 
 _FACTORIES: Dict[str, object] = {}
@@ -128,7 +155,6 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     """One episode: its row (outcome and measures) and its trajectory (every
     `trajectory_every`-th control cycle: t, true x, y, estimated x, y, in recovery)."""
     from rl2.evaluation import Task, kidnap_for, run_episode
-    from rl2.mode_switcher import SwitcherSettings
     planner, recovery = METHODS[spec.method]
     if planner not in _FACTORIES:
         raise RuntimeError(f"method {spec.method} needs the RL model (--model)")
@@ -137,7 +163,7 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time), spec.seed, planner, _FACTORIES[planner],
                     localization="pf", recovery=recovery, trajectory=traj,
                     kidnap=None if spec.kidnap is None else kidnap_for(spec.seed, *spec.kidnap),
-                    switcher_settings=None if spec.eta_c is None else SwitcherSettings(eta_c=spec.eta_c),
+                    switcher_settings=switcher_settings(spec.eta_c, spec.switcher),
                     localizer_overrides=dict(spec.localizer) or None)
     row = {"method": spec.method, "scenario": spec.scenario, "pedestrians": spec.pedestrians, "seed": spec.seed,
            "outcome": r.outcome, "time": r.time, "path_length": r.path_length,
@@ -409,13 +435,16 @@ def parse_assignments(text: str) -> dict:
             continue
         name, eq, value = item.partition("=")
         if not eq or not name.strip():
-            raise ValueError(f"--localizer-set wants NAME=VALUE pairs, got {item!r}")
+            raise ValueError(f"--localizer-set and --switcher-set want NAME=VALUE pairs, got {item!r}")
         out[name.strip()] = yaml.safe_load(value)
     return out
 
 
 def spec_key(spec: Spec) -> str:
-    return json.dumps(asdict(spec), sort_keys=True)
+    d = asdict(spec)
+    if not d["switcher"]:  # the key of an episode with default switcher settings, as before the field existed
+        del d["switcher"]
+    return json.dumps(d, sort_keys=True)
 
 
 def file_sha256(path: Optional[str]) -> str:
@@ -501,6 +530,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                     "is D m away (direction from the seed); the table adds the re-localized rate")
     ap.add_argument("--eta-c", type=float, default=None,
                     help="[m^2] the mode switcher's covariance threshold (default: its own, the paper's 0.2)")
+    ap.add_argument("--switcher-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
+                    help="mode switcher settings over its defaults (rl2.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
     ap.add_argument("--localizer-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="localizer parameters over config/localizer.yaml, amcl names (e.g. do_beamskip=false)")
     ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")
@@ -520,8 +551,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         kidnap = tuple(float(v) for v in a.kidnap.split(",")) if a.kidnap else None
         localizer = parse_assignments(a.localizer_set)
+        switcher = parse_assignments(a.switcher_set)
         jobs = specs(methods, [s for s in a.scenarios.split(",") if s], peds, a.episodes, a.first_episode, a.max_time,
-                     kidnap, a.eta_c, localizer)
+                     kidnap, a.eta_c, localizer, switcher)
     except ValueError as e:
         ap.error(str(e))
     if a.workers < 1:

@@ -185,6 +185,33 @@ def test_eta_c_override_reaches_the_switcher_and_is_part_of_the_episode_key(monk
     assert seen[-1] is not None and seen[-1].eta_c == 0.4
 
 
+def test_switcher_overrides_reach_the_switcher_and_are_part_of_the_episode_key(monkeypatch):
+    with pytest.raises(ValueError, match="unknown mode switcher"):
+        bench.specs(["baseline"], ["corridor"], [10], 1, switcher={"etta": 1.5})
+    with pytest.raises(ValueError, match="eta"):
+        bench.specs(["baseline"], ["corridor"], [10], 1, switcher={"eta": -1.0})
+    with pytest.raises(ValueError, match="eta_rc"):  # eta_rc must stay below eta_c
+        bench.specs(["baseline"], ["corridor"], [10], 1, switcher={"eta_rc": 0.3})
+    plain = bench.specs(["baseline"], ["corridor"], [10], 1)[0]
+    (low,) = bench.specs(["baseline"], ["corridor"], [10], 1, switcher={"eta": 1.5})
+    assert bench.spec_key(plain) != bench.spec_key(low)
+    assert "switcher" not in json.loads(bench.spec_key(plain))  # default episodes keep their earlier keys
+    assert bench.switcher_settings(None) is None
+    both = bench.switcher_settings(0.4, low.switcher)
+    assert (both.eta, both.eta_c, both.eta_rc) == (1.5, 0.4, 0.08)
+    seen = []
+    from rl2 import evaluation
+    real = evaluation.run_episode
+
+    def spy(*args, **kw):
+        seen.append(kw.get("switcher_settings"))
+        return real(*args, **kw)
+    monkeypatch.setattr(evaluation, "run_episode", spy)
+    bench.init_worker(None)
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 3.0, switcher=(("eta", 1.5),)))
+    assert seen[-1] is not None and seen[-1].eta == 1.5 and seen[-1].eta_c == 0.2
+
+
 def test_localizer_overrides_reach_the_filter_and_are_part_of_the_episode_key(monkeypatch):
     assert bench.parse_assignments("do_beamskip=false, beam_skip_distance=0.4") == \
         {"do_beamskip": False, "beam_skip_distance": 0.4}
