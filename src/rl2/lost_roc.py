@@ -31,7 +31,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from rl2.metrics import HeldFor
-from rl2.mode_switcher import ModeSwitcher, SwitcherSettings
+from rl2.mode_switcher import PAPER_ETA, ModeSwitcher, SwitcherSettings
 
 COLUMNS = ("t", "odom_x", "odom_y", "odom_yaw", "x", "y", "yaw", "cov_xx", "cov_yy", "match", "true_x", "true_y")
 
@@ -174,10 +174,11 @@ OFF = 1e9  # a threshold that never fires
 def roc(traces: List[np.ndarray], base: Optional[SwitcherSettings] = None,
         etas: Sequence[float] = (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 10.0),
         eta_cs: Sequence[float] = (0.01, 0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2),
-        combined_eta_cs: Sequence[float] = (0.3, 0.4), **kw) -> Dict[str, List[Point]]:
+        combined_eta_cs: Sequence[float] = (0.3, 0.4), paper: Optional[Tuple[float, float]] = (PAPER_ETA, 0.2),
+        **kw) -> Dict[str, List[Point]]:
     """{"deviation": points sweeping eta (covariance off), "covariance": sweeping eta_c
-    (deviation off), "combined": [the base settings, then base with each combined_eta_cs]}.
-    eta_rc stays below eta_c."""
+    (deviation off), "combined": [the base settings, then base with each combined_eta_cs,
+    then the paper's Table I (eta, eta_c) unless base is it]}. eta_rc stays below eta_c."""
     base = base or SwitcherSettings()
     out: Dict[str, List[Point]] = {"deviation": [], "covariance": [], "combined": []}
     for eta in etas:
@@ -190,6 +191,9 @@ def roc(traces: List[np.ndarray], base: Optional[SwitcherSettings] = None,
         if eta_c != base.eta_c:
             s = replace(base, eta_c=eta_c, eta_rc=min(base.eta_rc, 0.4 * eta_c))
             out["combined"].append(operating_point(traces, s, f"eta={base.eta:g}, eta_c={eta_c:g}", **kw))
+    if paper is not None and (base.eta, base.eta_c) != tuple(paper):
+        s = replace(base, eta=paper[0], eta_c=paper[1], eta_rc=min(base.eta_rc, 0.4 * paper[1]))
+        out["combined"].append(operating_point(traces, s, f"eta={paper[0]:g}, eta_c={paper[1]:g} (paper)", **kw))
     return out
 
 

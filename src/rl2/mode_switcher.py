@@ -20,8 +20,14 @@ the anchor of the odometry prediction) in normal mode when covariance < eta_rc a
 match score agrees; a fix given from outside (the robot's initial pose, a user's "2D Pose
 Estimate") is trusted at once (trust()), so the deviation test works from the first
 update even when a crowd keeps the match score low at the start. Holds and the gap
-between the enter and leave thresholds keep the mode from flapping at a threshold. Defaults eta 3.0, eta_c 0.2, eta_rc 0.08: the paper's
-Table I.
+between the enter and leave thresholds keep the mode from flapping at a threshold.
+
+Defaults: eta_c 0.2 and eta_rc 0.08 are the paper's Table I; eta is 1.5 m, not the paper's
+3.0 (PAPER_ETA): a localizer put 2 m off (a kidnap under 3 m) mostly stays 1.5-3 m off
+without help, and with eta 3.0 nothing tells it so (python -m rl2.bench --methods rl2
+--kidnap 10,2 --episodes 34: re-localized 71 of 102 with 3.0, 101 of 102 with 1.5), while
+in the benchmark's episodes without a kidnap 1.5 m changes next to nothing (README, "Mode
+switcher").
 """
 
 from __future__ import annotations
@@ -32,10 +38,12 @@ from typing import Optional, Tuple
 
 Pose = Tuple[float, float, float]
 
+PAPER_ETA = 3.0  # [m] the paper's Table I deviation threshold (rl2's default is lower: see above)
+
 
 @dataclass
 class SwitcherSettings:
-    eta: float = 3.0          # [m] deviation between localizer and odometry prediction -> recovery
+    eta: float = 1.5          # [m] deviation between localizer and odometry prediction -> recovery (paper: 3.0)
     eta_c: float = 0.2        # [m^2] x/y covariance trace -> recovery
     eta_rc: float = 0.08      # [m^2] x/y covariance trace below which recovery ends
     min_match: float = 0.4    # localizer match score needed to trust a fix / end recovery (0.5 is met

@@ -36,7 +36,7 @@ def test_lost_time_is_end_of_first_stretch_beyond_distance():
 def test_replay_detects_a_jump_and_a_covariance_rise():
     s = SwitcherSettings()
     a = alarms(make_trace(jump_at=20.0), s)
-    assert a and 20.0 <= a[0] <= 21.0  # deviation 5 m > eta 3, after the 0.5 s hold
+    assert a and 20.0 <= a[0] <= 21.0  # deviation 5 m > eta, after the 0.5 s hold
     assert alarms(make_trace(), s) == []
     a2 = alarms(make_trace(cov_rise_at=10.0), s)
     assert a2 and 10.0 <= a2[0] <= 11.0
@@ -57,6 +57,9 @@ def test_operating_point_counts_detections_false_alarms_and_latency():
     cov = {q.eta_c: q for q in curves["covariance"]}
     assert cov[0.2].fpr == 0.5 and cov[0.2].tpr == 0.0 and cov[1.0].fpr == 0.0
     assert auc(curves["deviation"]) == pytest.approx(1.0)
+    labels = [q.label for q in curves["combined"]]
+    assert labels[0] == "eta=1.5, eta_c=0.2" and labels[-1] == "eta=3, eta_c=0.2 (paper)"
+    assert [q.label for q in roc(traces, SwitcherSettings(eta=3.0))["combined"]][-1] == "eta=3, eta_c=0.4"
     # a 5 m jump that lasts 5 s is neither lost nor clean: reported apart
     brief = make_trace(jump_at=20.0)
     k = int(np.searchsorted(brief[:, 0], 25.0))

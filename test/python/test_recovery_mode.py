@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from rl2.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inverse
+from rl2.mode_switcher import PAPER_ETA, ModeSwitcher, SwitcherSettings, compose, inverse
 from rl2.recovery_selector import SelectorSettings, distance_term, normalize_critic, select
 
 POINTS = np.array([[0.0, 0.0], [10.0, 0.0], [20.0, 0.0]])
@@ -101,6 +101,27 @@ def test_jump_enters_recovery_and_restarts_from_odometry():
     assert stream(sw, 6, 8, odom, good, lambda t: 0.3) == []
     ch = stream(sw, 8, 10, odom, good, lambda t: 0.01)
     assert [m for _, m in ch] == ["normal"]
+
+
+def test_a_two_metre_jump_enters_recovery_with_the_default_but_not_with_the_papers_eta():
+    # a localizer put 2 m off (a kidnap under the paper's 3 m) stays there without help
+    odom = lambda t: (0.5 * t + 100.0, 50.0, 0.0)   # noqa: E731
+    good = lambda t: (0.5 * t, 0.0, 0.0)             # noqa: E731
+    off = lambda t: (0.5 * t + 1.6, 1.2, 0.0)        # noqa: E731  (2.0 m from the truth)
+    paper = ModeSwitcher(SwitcherSettings(eta=PAPER_ETA))
+    sw = ModeSwitcher()
+    assert sw.s.eta == 1.5 and PAPER_ETA == 3.0
+    for s in (paper, sw):
+        assert stream(s, 0, 5, odom, good, lambda t: 0.01) == []
+    assert stream(paper, 5, 20, odom, off, lambda t: 0.01) == [] and paper.mode == "normal"
+    assert stream(sw, 5, 6, odom, off, lambda t: 0.01) == [(5.5, "recovery")]
+    assert "odometry prediction" in sw.reason
+    np.testing.assert_allclose(sw.restart_pose[:2], good(5.5)[:2], atol=1e-9)
+    # odometry drift of a metre since the last trusted fix is no alarm
+    drift = lambda t: (0.5 * t + 0.9, 0.0, 0.0)      # noqa: E731
+    quiet = ModeSwitcher()
+    assert stream(quiet, 0, 5, odom, good, lambda t: 0.01) == []
+    assert stream(quiet, 5, 20, odom, drift, lambda t: 0.01, match=0.2) == [] and quiet.mode == "normal"
 
 
 def test_covariance_hysteresis_does_not_flap():

@@ -2,8 +2,10 @@
 robot is 4 m from where it is, 10 s into the episode), rl2 re-localizes through recovery in
 >= 80 % of 102 seeded episodes (34 per scenario map, 100 pedestrians, the committed model).
 The same episodes as `python -m rl2.bench --methods rl2 --episodes 34 --kidnap 10,4
---max-time 120` (README: 90 of 102, rotate in place 73 of 102 on the same seeds). ~90 s on
-two cores."""
+--max-time 120` (README: 101 of 102, rotate in place 92 of 102 on the same seeds). ~90 s on
+two cores. And a kidnap under the paper's 3 m deviation threshold: 2 m in the supermarket,
+where a filter left 2 m off sits in the wrong aisle (README: 33 of 34 with rl2's eta 1.5 m,
+17 of 34 with the paper's 3 m). ~40 s."""
 
 import os
 
@@ -21,3 +23,10 @@ def test_rl2_relocalizes_after_a_kidnap_in_at_least_80_percent_of_102_episodes()
     lo, hi = wilson(back, len(rows))
     by_map = {s: sum(float(r["relocalized_after"]) >= 0 for r in rows if r["scenario"] == s) for s in bench.SCENARIOS}
     assert back >= 0.8 * len(rows), f"re-localized {back} of {len(rows)} (Wilson {lo:.2f}-{hi:.2f}); per map {by_map}"
+
+
+def test_rl2_relocalizes_after_a_two_metre_kidnap_in_the_supermarket():
+    jobs = bench.specs(["rl2"], ["supermarket"], [100], 34, max_time=120.0, kidnap=(10.0, 2.0))
+    rows = [row for _, row, _ in bench.run_process(jobs, 2, DEFAULT_MODEL, progress=False)]
+    back = sum(float(r["relocalized_after"]) >= 0 for r in rows)
+    assert back >= 0.8 * len(rows), f"re-localized {back} of {len(rows)} after a 2 m kidnap"

@@ -126,7 +126,7 @@ class RecoveryNodesTest(unittest.TestCase):
 
     def test_5_initial_pose_is_a_trusted_fix(self):
         client = dynamic_reconfigure.client.Client("/mode_switcher", timeout=10)
-        client.update_configuration({"eta": 3.0})
+        client.update_configuration({"eta": 1.5})  # back to the default
         self.feed(2.0)  # confident, good match: normal, anchored on these updates
         wait_until(lambda: self.mode == "normal", 5, "normal mode")
         # a user's pose estimate 4 m north of where the updates were: the new anchor
