@@ -122,11 +122,15 @@ class ParticleFilter {
   /// selected beams of `scan`. Public for measurement; update() calls it.
   void sensorUpdate(const ScanData& scan);
   /// Likelihood of n arbitrary poses (x, y, yaw interleaved) for the beams of `scan`
-  /// that a sensor update would use (for tests and diagnostics).
-  void likelihoods(const double* poses, int n, const ScanData& scan, double* out);
+  /// that a sensor update would use, before beam skipping (for the mode switcher's veto,
+  /// tests and diagnostics). Leaves the filter's state untouched.
+  void likelihoods(const double* poses, int n, const ScanData& scan, double* out) const;
 
  private:
   void selectBeams(const ScanData& scan);
+  /// Up to laser_max_beams valid beams of `scan`, evenly spread, as endpoints in the base
+  /// frame written to bx, by (room for laser_max_beams each); returns how many.
+  int selectBeams(const ScanData& scan, float* bx, float* by) const;
   void skipBeams();
   void motionUpdate(const Pose2D& from, const Pose2D& to);
   void globalProposal();

@@ -225,32 +225,35 @@ void ParticleFilter::motionUpdate(const Pose2D& from, const Pose2D& to) {
   }
 }
 
-void ParticleFilter::selectBeams(const ScanData& scan) {
+void ParticleFilter::selectBeams(const ScanData& scan) { beams_ = selectBeams(scan, bx_.data(), by_.data()); }
+
+int ParticleFilter::selectBeams(const ScanData& scan, float* bx, float* by) const {
   // Up to laser_max_beams valid beams, evenly spread, as endpoints in the base frame.
   int valid = 0;
   for (int i = 0; i < scan.count; ++i) {
     const float r = scan.ranges[i];
     valid += std::isfinite(r) && r >= scan.range_min && r < scan.range_max;
   }
-  beams_ = 0;
+  int beams = 0;
   if (valid >= 1) {
     const int want = std::min(valid, s_.laser_max_beams);
     const double stride = static_cast<double>(valid) / want;
     double next = 0.0;
     int k = 0;
     const double lc = std::cos(scan.laser_in_base.yaw), ls = std::sin(scan.laser_in_base.yaw);
-    for (int i = 0; i < scan.count && beams_ < want; ++i) {
+    for (int i = 0; i < scan.count && beams < want; ++i) {
       const float r = scan.ranges[i];
       if (!(std::isfinite(r) && r >= scan.range_min && r < scan.range_max)) continue;
       if (k++ < static_cast<int>(next)) continue;
       next += stride;
       const double a = scan.angle_min + i * scan.angle_increment;
       const double lx = r * std::cos(a), ly = r * std::sin(a);
-      bx_[beams_] = static_cast<float>(scan.laser_in_base.x + lc * lx - ls * ly);
-      by_[beams_] = static_cast<float>(scan.laser_in_base.y + ls * lx + lc * ly);
-      ++beams_;
+      bx[beams] = static_cast<float>(scan.laser_in_base.x + lc * lx - ls * ly);
+      by[beams] = static_cast<float>(scan.laser_in_base.y + ls * lx + lc * ly);
+      ++beams;
     }
   }
+  return beams;
 }
 
 void ParticleFilter::skipBeams() {
@@ -279,9 +282,11 @@ void ParticleFilter::skipBeams() {
   beams_ = k;
 }
 
-void ParticleFilter::likelihoods(const double* poses, int n, const ScanData& scan, double* out) {
-  selectBeams(scan);
-  field_.score(poses, 3, n, bx_.data(), by_.data(), beams_, out);
+void ParticleFilter::likelihoods(const double* poses, int n, const ScanData& scan, double* out) const {
+  const size_t cap = (static_cast<size_t>(s_.laser_max_beams) + 15) / 16 * 16;  // as bx_, by_
+  std::vector<float> bx(cap, 0.0f), by(cap, 0.0f);
+  const int beams = selectBeams(scan, bx.data(), by.data());
+  field_.score(poses, 3, n, bx.data(), by.data(), beams, out);
 }
 
 void ParticleFilter::sensorUpdate(const ScanData& scan) {

@@ -170,7 +170,7 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
            "speed": r.speed, "time_to_goal": r.time if r.outcome == "success" else None,
            "collision_with": r.hit, "collision_by_robot": r.by_robot,
            "recoveries": r.recoveries, "recovery_time": r.recovery_time,
-           "relocalized_after": r.relocalized_after, "wall_s": round(time.time() - t0, 3)}
+           "relocalized_after": r.relocalized_after, "vetoes": r.vetoes, "wall_s": round(time.time() - t0, 3)}
     tr = np.asarray(traj, dtype=np.float32).reshape(-1, 6)
     if len(tr):
         tr = np.concatenate([tr[::trajectory_every], tr[-1:]])
@@ -323,9 +323,9 @@ def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
 
 def write_outputs(out_dir: str, rows: List[dict], trajectories: List[np.ndarray], meta: dict) -> Dict[str, dict]:
     os.makedirs(out_dir, exist_ok=True)
-    keys = list(rows[0])
+    keys = list(dict.fromkeys(k for r in rows for k in r))  # every column, in first-seen order
     with open(os.path.join(out_dir, "episodes.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys)
+        w = csv.DictWriter(f, fieldnames=keys, restval="")
         w.writeheader()
         w.writerows(rows)
     with open(os.path.join(out_dir, "episodes.json"), "w") as f:

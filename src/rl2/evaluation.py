@@ -66,6 +66,7 @@ class EpisodeResult:
     recoveries: int = 0     # times the mode switcher entered recovery (localization pf)
     recovery_time: float = 0.0  # [s] spent in recovery
     relocalized_after: float = -1.0  # [s] from the kidnap to error < 0.5 m in normal mode (-1: never / none)
+    vetoes: int = 0         # deviation alarms the mode switcher vetoed (the scan fit the localizer better)
 
 
 def _open_crossing(seed: int, pedestrians: int):
@@ -115,13 +116,22 @@ class PfLocalization:
         self.lidar = lidar
         self.pf.set_pose(tuple(true_pose), np.diag(initial_cov))
         self.anchor = (tuple(self.pf.mean), tuple(odom_pose))
+        self.scan = None  # the last scan given to update()
 
     def update(self, odom_pose, scan) -> bool:
         lid = self.lidar
+        self.scan = scan
         ok = self.pf.update(tuple(odom_pose), scan, -lid.fov / 2, lid.fov / lid.beams, lid.range_min, lid.range_max)
         if ok:
             self.anchor = (tuple(self.pf.mean), tuple(odom_pose))
         return ok
+
+    def score(self, poses: np.ndarray) -> np.ndarray:
+        """The last scan's likelihood at [N, 3] poses, by the filter's beam model (the mode
+        switcher's veto); the filter itself is left as it was."""
+        lid = self.lidar
+        return self.pf.likelihoods(np.ascontiguousarray(poses, dtype=np.float64), self.scan, -lid.fov / 2,
+                                   lid.fov / lid.beams, lid.range_min, lid.range_max)
 
     def pose(self, odom_pose):
         est, odom_at = self.anchor
@@ -211,9 +221,9 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                     trace.append((t, *odom[:3], m[0], m[1], m[2], cov[0, 0], cov[1, 1], loc.pf.match_score,
                                   truth[0], truth[1]))
                 changed = switcher.update(t, tuple(odom), tuple(loc.pf.mean), cov[0, 0], cov[1, 1],
-                                          loc.pf.match_score)
+                                          loc.pf.match_score, score=loc.score)
             else:  # no update this cycle: the last estimate stands, its enter hold runs on the clock
-                changed = switcher.tick(t, tuple(odom))
+                changed = switcher.tick(t, tuple(odom), score=loc.score)
             if changed and switcher.mode == ModeSwitcher.RECOVERY:
                 recoveries += 1
                 if recovery != "none" and switcher.restart_pose is not None:
@@ -264,7 +274,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
             break
     return EpisodeResult(task.name, planner_name, seed, outcome, round(t, 2), round(length, 3),
                          round(length / t, 4) if t > 0 else 0.0, hit, by_robot, recoveries, round(recovery_time, 2),
-                         -1.0 if relocalized_at is None else round(relocalized_at - kidnap[0], 2))
+                         -1.0 if relocalized_at is None else round(relocalized_at - kidnap[0], 2),
+                         switcher.vetoes if switcher is not None else 0)
 
 
 def _known_free(grid, data: np.ndarray, cx: int, cy: int) -> bool:

@@ -71,7 +71,8 @@ def alarms(trace: np.ndarray, settings: SwitcherSettings, tick: float = 0.1) -> 
 
 
 def replay(trace: np.ndarray, settings: SwitcherSettings, tick: float = 0.1) -> List[Tuple[float, str]]:
-    """(time, the switcher's reason) of every entry into recovery; see alarms()."""
+    """(time, the switcher's reason) of every entry into recovery; see alarms(). The traces
+    hold no scans, so the replay has no scorer: the switcher without its veto."""
     sw = ModeSwitcher(replace(settings))
     if len(trace):  # the localizer started at the truth, a trusted fix (the trace has no true yaw: the estimate's)
         r = trace[0]

@@ -22,6 +22,15 @@ Estimate") is trusted at once (trust()), so the deviation test works from the fi
 update even when a crowd keeps the match score low at the start. Holds and the gap
 between the enter and leave thresholds keep the mode from flapping at a threshold.
 
+Veto (veto_ratio > 0, given a scan scorer): a deviation can also be the odometry's
+fault. After ~30 m in a crowd that keeps the match score low there is no trusted fix and
+the prediction drifts 1.5-2 m while the filter tracks well; restarting the filter at the
+prediction then puts it in the wrong place. So before a deviation enters recovery, the
+scan's likelihood (the localizer's beam model) is searched near both poses (VETO_SEARCH);
+when the localizer's pose explains the scan at least veto_ratio times better than the
+prediction, the alarm is a drift alarm: the localizer's pose becomes the trusted fix and the
+mode stays normal. An alarm that also has a covariance reason is never vetoed.
+
 Defaults: eta_c 0.2 and eta_rc 0.08 are the paper's Table I; eta is 1.5 m, not the paper's
 3.0 (PAPER_ETA): a localizer put 2 m off (a kidnap under 3 m) mostly stays 1.5-3 m off
 without help, and with eta 3.0 nothing tells it so (python -m rl2.bench --methods rl2
@@ -34,11 +43,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Callable, Optional, Tuple
+
+import numpy as np
 
 Pose = Tuple[float, float, float]
+Scorer = Callable[[np.ndarray], np.ndarray]  # [N, 3] poses -> [N] scan likelihoods (higher: better fit)
 
 PAPER_ETA = 3.0  # [m] the paper's Table I deviation threshold (rl2's default is lower: see above)
+
+# The veto's search around each pose: x, y offsets [m] and yaw offsets [rad] (5 x 5 x 5 poses),
+# wide enough for the heading and position error of a drifted prediction to be searched out.
+VETO_SEARCH = np.array([(dx, dy, dw) for dx in (-0.4, -0.2, 0.0, 0.2, 0.4) for dy in (-0.4, -0.2, 0.0, 0.2, 0.4)
+                        for dw in (-0.1, -0.05, 0.0, 0.05, 0.1)])
 
 
 @dataclass
@@ -50,6 +67,8 @@ class SwitcherSettings:
                               # only 53-70 % of the time in well-localized 150-pedestrian runs: docs/lost_roc)
     enter_hold: float = 0.5   # [s] an enter condition must hold this long
     leave_hold: float = 1.0   # [s] the leave condition must hold this long
+    veto_ratio: float = 0.0   # a deviation alarm is vetoed when the scan fits the localizer's pose this many
+                              # times better than the odometry prediction (0: never, as the paper; >= 1)
 
     def validate(self) -> None:
         for name in ("eta", "eta_c", "eta_rc"):
@@ -60,6 +79,9 @@ class SwitcherSettings:
             raise ValueError(f"mode switcher: eta_rc ({self.eta_rc}) must be below eta_c ({self.eta_c})")
         if not (0 <= self.min_match <= 1 and self.enter_hold >= 0 and self.leave_hold >= 0):
             raise ValueError("mode switcher: min_match must be in [0, 1] and the holds >= 0")
+        v = self.veto_ratio
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and (v == 0 or v >= 1)):
+            raise ValueError(f"mode switcher: veto_ratio must be 0 (off) or >= 1, got {v!r}")
 
 
 def compose(a: Pose, b: Pose) -> Pose:
@@ -90,7 +112,10 @@ class ModeSwitcher:
         self.covariance = 0.0
         self._enter_since: Optional[float] = None
         self._leave_since: Optional[float] = None
-        self._pending = None  # (reason, odometry prediction, localizer pose, jumped) of the update that began the enter hold
+        self._pending = None  # (reason, odometry prediction, localizer pose, jumped, odometry, covariance alarm too)
+        self.vetoes = 0  # deviation alarms vetoed (see the module doc)
+        self.last_veto: Optional[Tuple[float, float]] = None  # (likelihood near the localizer, near the prediction)
+        self.veto_reason = ""  # what the last veto vetoed (the mode and .reason stay as they were)
 
     def trust(self, pose: Pose, odom: Pose) -> None:
         """An externally given fix (initial pose, a user's pose estimate) at odometry pose
@@ -108,8 +133,10 @@ class ModeSwitcher:
         fix, odom_fix = self.anchor
         return compose(fix, compose(inverse(odom_fix), odom))
 
-    def update(self, t: float, odom: Pose, pose: Pose, cov_xx: float, cov_yy: float, match: float = 1.0) -> bool:
-        """Feeds one localizer update; returns True when the mode changed (see .mode, .reason)."""
+    def update(self, t: float, odom: Pose, pose: Pose, cov_xx: float, cov_yy: float, match: float = 1.0,
+               score: Optional[Scorer] = None) -> bool:
+        """Feeds one localizer update; returns True when the mode changed (see .mode, .reason).
+        score: the scan likelihood of poses (for the veto; None: no veto)."""
         vals = (t, *odom, *pose, cov_xx, cov_yy, match)
         if not all(math.isfinite(v) for v in vals):
             raise ValueError(f"mode switcher: non-finite input {vals}")
@@ -125,9 +152,9 @@ class ModeSwitcher:
                 why.append(f"covariance {self.covariance:.3f} m^2 (> {s.eta_c})")
             if why:
                 self._enter_since = t if self._enter_since is None else self._enter_since
-                self._pending = ("; ".join(why), pred, pose, self.deviation > s.eta)
+                self._pending = ("; ".join(why), pred, pose, self.deviation > s.eta, odom, self.covariance > s.eta_c)
                 if t - self._enter_since >= s.enter_hold - 1e-9:
-                    return self._enter(pred)
+                    return self._enter(pred, score)
             else:
                 self._enter_since = self._pending = None
                 if self.covariance < s.eta_rc and match >= s.min_match:
@@ -147,13 +174,14 @@ class ModeSwitcher:
             self._leave_since = None
         return False
 
-    def tick(self, t: float, odom: Optional[Pose] = None) -> bool:
+    def tick(self, t: float, odom: Optional[Pose] = None, score: Optional[Scorer] = None) -> bool:
         """Judges the enter hold on the clock between localizer updates: the last update's
         estimate stands until the next one, so when its enter condition has held for
         enter_hold seconds by time t the switcher enters recovery now, even if the filter has
         not updated since (it updates on motion only, and a robot that froze right after a
         jump never moves to trigger one). `odom` (now) refreshes the restart pose's odometry
-        prediction. Leaving recovery still needs updates. Returns True when the mode changed."""
+        prediction. Leaving recovery still needs updates. score: as update's. Returns True when
+        the mode changed."""
         if not math.isfinite(t) or (odom is not None and (len(odom) != 3 or not all(math.isfinite(v) for v in odom))):
             raise ValueError(f"mode switcher: non-finite tick input t={t!r}, odom={odom!r}")
         if self.mode != self.NORMAL or self._enter_since is None or self._pending is None:
@@ -161,10 +189,35 @@ class ModeSwitcher:
         if t - self._enter_since < self.s.enter_hold - 1e-9:
             return False
         pred = self.predicted(odom) if odom is not None else self._pending[1]
-        return self._enter(pred)
+        return self._enter(pred, score, odom)
 
-    def _enter(self, pred: Optional[Pose]) -> bool:
-        reason, _, pose, jumped = self._pending
+    def _vetoed(self, pred: Pose, pose: Pose, score: Scorer) -> bool:
+        """True when the scan fits the localizer's `pose` veto_ratio times better than the
+        odometry prediction `pred` (each searched over VETO_SEARCH)."""
+        jumped, cov_alarm = self._pending[3], self._pending[5]
+        if not (jumped and not cov_alarm and self.s.veto_ratio > 0 and pred is not None):
+            return False
+        near = np.concatenate([np.asarray(pose, float)[None, :] + VETO_SEARCH,
+                               np.asarray(pred, float)[None, :] + VETO_SEARCH])
+        values = np.asarray(score(near), dtype=float).reshape(-1)
+        if values.shape != (len(near),) or not np.all(np.isfinite(values)):
+            raise ValueError(f"mode switcher: the scorer must give {len(near)} finite likelihoods, got {values.shape}")
+        at_pose, at_pred = float(values[:len(VETO_SEARCH)].max()), float(values[len(VETO_SEARCH):].max())
+        self.last_veto = (at_pose, at_pred)
+        return at_pose >= self.s.veto_ratio * at_pred
+
+    def _enter(self, pred: Optional[Pose], score: Optional[Scorer] = None, odom_now: Optional[Pose] = None) -> bool:
+        reason, _, pose, jumped, odom, _ = self._pending
+        if odom_now is not None:  # a tick: the last update's estimate, moved by the odometry since
+            pose, odom = compose(pose, compose(inverse(odom), odom_now)), tuple(odom_now)
+        if score is not None and self._vetoed(pred, pose, score):
+            # a drift alarm: the localizer is right, the odometry prediction is not
+            self.anchor = (tuple(pose), tuple(odom))
+            self.vetoes += 1
+            self.veto_reason = (f"{reason}: vetoed, the scan fits the localizer {self.last_veto[0]:.1f} against "
+                                f"{self.last_veto[1]:.1f} at the prediction")
+            self._enter_since = self._pending = None
+            return False
         self.mode, self.reason = self.RECOVERY, reason
         self.restart_pose = (pred if pred is not None else pose) if jumped else None
         self._enter_since = self._leave_since = self._pending = None

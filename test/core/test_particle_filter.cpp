@@ -277,6 +277,35 @@ TEST(ParticleFilter, TruePoseIsMostLikelyAndKernelsAgree) {
   setSimdLevel(SimdLevel::kAuto);
 }
 
+TEST(ParticleFilter, LikelihoodsLeaveTheFilterUntouched) {
+  // The mode switcher's veto scores poses between updates: the filter must run as if it had not.
+  auto g = scene("supermarket");
+  ParticleFilterSettings st = tuned();
+  st.do_beamskip = true;  // the state likelihoods() must not disturb: the skipped beams
+  Drive d(g, Pose2D{20.0, 17.2, 0.3}, 6.1, 28.0, 5);
+  ParticleFilter a(g, st), b(g, st);
+  const double cov[9] = {0.04, 0, 0, 0, 0.04, 0, 0, 0, 0.01};
+  a.setPose(d.world.robot(0).pose, cov);
+  b.setPose(d.world.robot(0).pose, cov);
+  int updates = 0;
+  for (int k = 0; k < 300 && updates < 30; ++k) {
+    d.step();
+    const bool ua = a.update(d.world.odometry(0).pose(), d.scan());
+    const Pose2D t = d.world.robot(0).pose;
+    const double poses[6] = {t.x, t.y, t.yaw, t.x + 1.0, t.y, t.yaw};
+    double lik[2];
+    b.likelihoods(poses, 2, d.scan(), lik);  // before and after b's update: a never scores
+    const bool ub = b.update(d.world.odometry(0).pose(), d.scan());
+    b.likelihoods(poses, 2, d.scan(), lik);
+    ASSERT_EQ(ua, ub) << k;
+    updates += ua;
+    EXPECT_GT(lik[0], lik[1]);
+  }
+  ASSERT_EQ(updates, 30);
+  ASSERT_EQ(a.particles(), b.particles());
+  EXPECT_EQ(a.beamsUsed(), b.beamsUsed());
+}
+
 TEST(LikelihoodField, BeamSkipCountsMatchDistanceLookupsAndKernelsAgree) {
   auto g = scene("supermarket");
   LaserModelSettings laser;

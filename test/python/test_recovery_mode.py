@@ -76,11 +76,12 @@ def test_pose_algebra():
     np.testing.assert_allclose(compose(inverse(a), compose(a, b)), b, atol=1e-12)
 
 
-def stream(sw, t0, t1, odom_fn, pose_fn, cov_fn, match=0.9, dt=0.1):
+def stream(sw, t0, t1, odom_fn, pose_fn, cov_fn, match=0.9, dt=0.1, score_fn=None):
     changes = []
     for i in range(round((t1 - t0) / dt)):
         t = t0 + i * dt
-        if sw.update(t, odom_fn(t), pose_fn(t), cov_fn(t), cov_fn(t), match):
+        score = None if score_fn is None else score_fn(t)
+        if sw.update(t, odom_fn(t), pose_fn(t), cov_fn(t), cov_fn(t), match, score=score):
             changes.append((round(t, 2), sw.mode))
     return changes
 
@@ -214,3 +215,80 @@ def test_tick_without_a_pending_condition_or_after_a_new_fix_does_nothing():
         sw.tick(math.nan)
     with pytest.raises(ValueError, match="non-finite"):
         sw.tick(1.0, (0.0, math.inf, 0.0))
+
+
+def scan_fit(truth):
+    """A scorer for time t: the scan's likelihood peaks at the true pose (1 + 30 at it,
+    falling off over ~0.3 m and ~0.2 rad), as a beam model's does."""
+    def at(t):
+        def score(poses):
+            p = np.asarray(poses, dtype=float)
+            x, y, yaw = truth(t)
+            d2 = (p[:, 0] - x) ** 2 + (p[:, 1] - y) ** 2
+            dw = np.arctan2(np.sin(p[:, 2] - yaw), np.cos(p[:, 2] - yaw))
+            return 1.0 + 30.0 * np.exp(-d2 / 0.1 - dw ** 2 / 0.04)
+        return score
+    return at
+
+
+def test_veto_keeps_a_localizer_the_scan_agrees_with_against_drifted_odometry():
+    # the airport's false alarms: no trusted fix for ~30 m in a crowd (match < min_match), the
+    # odometry prediction drifts 2 m while the filter tracks the truth
+    odom = lambda t: (0.5 * t + 100.0, 50.0 + 0.08 * t, 0.0)  # noqa: E731  (drifts 0.08 m/s sideways)
+    good = lambda t: (0.5 * t, 0.0, 0.0)                        # noqa: E731
+    fit = scan_fit(good)
+    plain, veto = ModeSwitcher(SwitcherSettings(veto_ratio=0.0)), ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
+    for sw in (plain, veto):
+        sw.trust(good(0.0), odom(0.0))
+    assert stream(plain, 0, 30, odom, good, lambda t: 0.01, match=0.2, score_fn=fit) == [(19.3, "recovery")]
+    assert plain.vetoes == 0 and plain.restart_pose is not None  # the paper's rule restarts at the prediction
+    assert stream(veto, 0, 30, odom, good, lambda t: 0.01, match=0.2, score_fn=fit) == []
+    assert veto.mode == "normal" and veto.vetoes == 1 and "vetoed" in veto.veto_reason
+    at_pose, at_pred = veto.last_veto
+    assert at_pose > 25 and at_pred < 2                          # the prediction was ~1.5 m off
+    assert veto.deviation < 0.9                                  # re-anchored at the localizer's pose
+    # without a scorer there is nothing to veto with: the paper's rule
+    blind = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
+    blind.trust(good(0.0), odom(0.0))
+    assert stream(blind, 0, 30, odom, good, lambda t: 0.01, match=0.2) == [(19.3, "recovery")]
+
+
+def test_veto_lets_a_kidnap_and_a_covariance_alarm_through():
+    odom = lambda t: (0.5 * t + 100.0, 50.0, 0.0)   # noqa: E731
+    good = lambda t: (0.5 * t, 0.0, 0.0)             # noqa: E731
+    off = lambda t: (0.5 * t + 1.6, 1.2, 0.0)        # noqa: E731  (put 2.0 m off: the scan fits the prediction)
+    sw = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
+    assert stream(sw, 0, 5, odom, good, lambda t: 0.01, score_fn=scan_fit(good)) == []
+    assert stream(sw, 5, 6, odom, off, lambda t: 0.01, score_fn=scan_fit(good)) == [(5.5, "recovery")]
+    assert sw.vetoes == 0 and sw.last_veto[1] > 25 * sw.last_veto[0]
+    np.testing.assert_allclose(sw.restart_pose[:2], good(5.5)[:2], atol=1e-9)
+    # a deviation that comes with an uncertain filter is not vetoed, even where the scan agrees
+    cov = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
+    assert stream(cov, 0, 5, odom, good, lambda t: 0.01, score_fn=scan_fit(off)) == []
+    assert stream(cov, 5, 6, odom, off, lambda t: 0.5, score_fn=scan_fit(off)) == [(5.5, "recovery")]
+    assert cov.vetoes == 0 and cov.last_veto is None
+
+
+def test_veto_on_the_clock_moves_the_estimate_by_odometry():
+    # the hold runs out on a tick: the last update's estimate is carried to now by odometry
+    odom = lambda t: (0.5 * t + 10.0, 5.0, 0.0)     # noqa: E731
+    good = lambda t: (0.5 * t, 0.0, 0.0)             # noqa: E731
+    sw = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
+    sw.trust((0.0, 2.0, 0.0), odom(0.0))             # a wrong fix: the prediction is 2 m off the truth
+    assert sw.update(1.0, odom(1.0), good(1.0), 0.01, 0.01, 0.2) is False
+    assert sw.tick(1.5, odom(1.5), score=scan_fit(good)(1.5)) is False and sw.mode == "normal"
+    assert sw.vetoes == 1
+    np.testing.assert_allclose(sw.anchor[0][:2], good(1.5)[:2], atol=1e-9)
+    np.testing.assert_allclose(sw.predicted(odom(2.0))[:2], good(2.0)[:2], atol=1e-9)
+
+
+def test_veto_rejects_bad_settings_and_scores():
+    with pytest.raises(ValueError, match="veto_ratio"):
+        SwitcherSettings(veto_ratio=0.5).validate()
+    with pytest.raises(ValueError, match="veto_ratio"):
+        SwitcherSettings(veto_ratio=math.nan).validate()
+    odom = lambda t: (0.5 * t, 0.0, 0.0)             # noqa: E731
+    sw = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
+    sw.trust((0.0, 0.0, 0.0), odom(0.0))
+    with pytest.raises(ValueError, match="finite likelihoods"):
+        stream(sw, 0, 2, odom, lambda t: (0.5 * t, 3.0, 0.0), lambda t: 0.01, score_fn=lambda t: (lambda p: [1.0]))

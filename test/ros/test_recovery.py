@@ -2,7 +2,9 @@
 """rostest: the mode switcher enters recovery on a localizer jump (and restarts the
 localizer from the odometry prediction), its thresholds follow dynamic_reconfigure, and
 the recovery selector publishes markers and chooses the point the critic favours. The
-switcher's enter hold runs on its clock when the localizer stops updating."""
+switcher's enter hold runs on its clock when the localizer stops updating; with the map
+and scans, its veto keeps a localizer the scan agrees with (the odometry drifted) and lets
+a jump the scan disagrees with through."""
 
 import math
 import sys
@@ -14,10 +16,12 @@ import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid, Odometry
+from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float32, Float32MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
+from rl2 import _core
 from rl2.recovery_points import load_settings, recovery_points_for_map
 from rl2.recovery_selector import SelectorSettings, select
 from rl2.srv import ScoreGoals, ScoreGoalsResponse
@@ -45,6 +49,10 @@ class RecoveryNodesTest(unittest.TestCase):
         cls.match_pub = rospy.Publisher("/match_score", Float32, queue_size=5)
         cls.goal_pub = rospy.Publisher("/move_base/current_goal", PoseStamped, queue_size=1, latch=True)
         cls.init_pub = rospy.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1)
+        cls.map_pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
+        cls.scan_pub = rospy.Publisher("/scan", LaserScan, queue_size=5)
+        cls.grid = _core.load_map(path)
+        cls.caster = _core.RayCaster(cls.grid, 6.0)
         cls.critic_calls = 0
         rospy.Service("/local_planner/score_goals", ScoreGoals, cls.fake_critic)
         wait_until(lambda: cls.mode is not None, 30, "the switcher's mode")
@@ -57,11 +65,19 @@ class RecoveryNodesTest(unittest.TestCase):
         v[FAVOURED] = 100.0
         return ScoreGoalsResponse(values=v)
 
-    def feed(self, seconds, offset=(0.0, 0.0), cov=0.01, match=0.9):
-        """Robot driving along x at 0.5 m/s; the localizer reports truth + offset."""
+    def feed(self, seconds, offset=(0.0, 0.0), cov=0.01, match=0.9, scan_offset=None):
+        """Robot driving along x at 0.5 m/s; the localizer reports truth + offset; with
+        scan_offset, a scan of the map cast at truth + scan_offset comes before each pose."""
         for _ in range(int(seconds * 10)):
             self.__class__.t += 0.1
             t = self.t
+            if scan_offset is not None:
+                pose = np.array([[10.0 + 0.5 * t + scan_offset[0], 6.0 + scan_offset[1], 0.0]])
+                scan = LaserScan(angle_min=-math.pi, angle_increment=2 * math.pi / 360, range_min=0.1, range_max=6.0)
+                scan.header.stamp, scan.header.frame_id = rospy.Time.from_sec(1000 + t), "base_footprint"
+                scan.angle_max = scan.angle_min + 359 * scan.angle_increment
+                scan.ranges = np.asarray(self.caster.cast_scans(pose), dtype=np.float32)[0].tolist()
+                self.scan_pub.publish(scan)
             o = Odometry()
             o.header.stamp = rospy.Time.from_sec(1000 + t)
             o.pose.pose.position.x, o.pose.pose.position.y = 0.5 * t + 7.0, 1.0  # the odom frame is shifted
@@ -155,6 +171,41 @@ class RecoveryNodesTest(unittest.TestCase):
         rospy.sleep(0.2)
         self.assertEqual(self.mode, "normal")  # the 0.5 s hold has not run out
         wait_until(lambda: self.mode == "recovery", 5, "recovery with no further localizer update")
+
+
+    def test_7_veto_keeps_the_localizer_the_scan_agrees_with(self):
+        self.publish_map()
+        client = dynamic_reconfigure.client.Client("/mode_switcher", timeout=10)
+        client.update_configuration({"eta": 1.5, "veto_ratio": 1.25})
+        self.feed(2.0, scan_offset=(0.0, 0.0))  # confident, good match, the scans agree
+        wait_until(lambda: self.mode == "normal", 5, "normal mode")
+        restarts = self.initialpose
+        # the localizer 1.6 m to the side of the odometry prediction, a crowd keeping the match
+        # low, and the scans agree with the localizer: the odometry drifted; no recovery, no
+        # restart (sideways: a shift along the corridor's featureless middle fits both poses
+        # alike, ratio ~1, and is never vetoed)
+        self.feed(2.0, offset=(0.0, -1.6), match=0.2, scan_offset=(0.0, -1.6))
+        self.assertEqual(self.mode, "normal")
+        self.assertIs(self.initialpose, restarts)
+        # from there (the localizer's pose is the new fix) it jumps back 1.6 m, the scans disagree
+        t0 = self.t
+        self.feed(2.0, offset=(0.0, 0.0), match=0.2, scan_offset=(0.0, -1.6))
+        wait_until(lambda: self.mode == "recovery", 5, "recovery after a jump the scans disagree with")
+        wait_until(lambda: self.initialpose is not restarts, 5, "the localizer restart")
+        # restarted at the prediction (where the scans were cast) after the 0.5 s hold
+        p = self.initialpose.pose.pose.position
+        self.assertAlmostEqual(p.x, 10.0 + 0.5 * (t0 + 0.6), delta=0.3)
+        self.assertAlmostEqual(p.y, 6.0 - 1.6, delta=0.05)
+
+    def publish_map(self):
+        g = self.grid
+        m = OccupancyGrid()
+        m.header.frame_id = "map"
+        m.info.resolution, m.info.width, m.info.height = g.resolution, g.width, g.height
+        m.info.origin.position.x, m.info.origin.position.y = g.origin[0], g.origin[1]
+        m.info.origin.orientation.w = 1.0
+        m.data = np.asarray(g.data, dtype=np.int8).reshape(-1).tolist()
+        self.map_pub.publish(m)
 
 
 if __name__ == "__main__":
