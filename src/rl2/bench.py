@@ -170,7 +170,7 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
            "speed": r.speed, "time_to_goal": r.time if r.outcome == "success" else None,
            "collision_with": r.hit, "collision_by_robot": r.by_robot,
            "recoveries": r.recoveries, "recovery_time": r.recovery_time,
-           "relocalized_after": r.relocalized_after, "vetoes": r.vetoes, "wall_s": round(time.time() - t0, 3)}
+           "relocalized_after": r.relocalized_after, "vetoes": r.vetoes, "alarms": r.alarms, "wall_s": round(time.time() - t0, 3)}
     tr = np.asarray(traj, dtype=np.float32).reshape(-1, 6)
     if len(tr):
         tr = np.concatenate([tr[::trajectory_every], tr[-1:]])
@@ -478,6 +478,19 @@ def code_sha256() -> str:
     return h.hexdigest()
 
 
+def cpu_model() -> str:
+    """The CPU's model name (outcomes of chaotic episodes differ between CPUs whose ray-cast
+    kernels differ, e.g. AVX-512 against AVX2), or platform.processor() where /proc has none."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
 def partial_line(key: str, row: dict, trajectory: np.ndarray) -> str:
     """One finished episode as a line of the resume log."""
     return json.dumps({"key": key, "row": row, "trajectory": np.asarray(trajectory).tolist()}) + "\n"
@@ -598,7 +611,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             "episodes": len(jobs), "resumed_episodes": len(jobs) - len(todo), "wall_s": round(wall, 1),
             "episodes_per_s": round(len(todo) / wall, 3) if wall > 0 else None,
             "executor": a.executor, "workers": a.workers, "cpus": os.cpu_count(),
-            "machine": platform.machine(), "python": platform.python_version()}
+            "machine": platform.machine(), "cpu": cpu_model(), "python": platform.python_version()}
     write_outputs(a.out, rows, trajs, meta)
     with open(os.path.join(a.out, "table.md")) as f:
         print(f.read())

@@ -67,6 +67,9 @@ class EpisodeResult:
     recovery_time: float = 0.0  # [s] spent in recovery
     relocalized_after: float = -1.0  # [s] from the kidnap to error < 0.5 m in normal mode (-1: never / none)
     vetoes: int = 0         # deviation alarms the mode switcher vetoed (the scan fit the localizer better)
+    alarms: str = ""        # every deviation alarm the veto judged, ";"-separated: fit ratio (localizer's /
+                            # prediction's likelihood) / localizer error / prediction error [m] (by the
+                            # truth), "v" appended where vetoed (rl2.lost_roc.alarm_fits reads it)
 
 
 def _open_crossing(seed: int, pedestrians: int):
@@ -206,6 +209,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     if switcher is not None:  # the start pose the localizer is given is a trusted fix (as /initialpose in ROS)
         switcher.trust(tuple(world.true_poses[0]), tuple(world.odom_poses[0]))
     recoveries, recovery_time, relocalized_at = 0, 0.0, None
+    alarms: List[str] = []
     kidnapped = False
     while t < task.max_time:
         truth = world.true_poses[0]
@@ -224,6 +228,11 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                                           loc.pf.match_score, score=loc.score)
             else:  # no update this cycle: the last estimate stands, its enter hold runs on the clock
                 changed = switcher.tick(t, tuple(odom), score=loc.score)
+            while len(alarms) < len(switcher.alarm_fits):  # judged by the veto this cycle: the truth beside it
+                f = switcher.alarm_fits[len(alarms)]
+                alarms.append(f"{f.at_pose / f.at_predicted:.2f}/{math.hypot(f.pose[0] - truth[0], f.pose[1] - truth[1]):.2f}"
+                              f"/{math.hypot(f.predicted[0] - truth[0], f.predicted[1] - truth[1]):.2f}"
+                              + ("v" if f.vetoed else ""))
             if changed and switcher.mode == ModeSwitcher.RECOVERY:
                 recoveries += 1
                 if recovery != "none" and switcher.restart_pose is not None:
@@ -275,7 +284,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     return EpisodeResult(task.name, planner_name, seed, outcome, round(t, 2), round(length, 3),
                          round(length / t, 4) if t > 0 else 0.0, hit, by_robot, recoveries, round(recovery_time, 2),
                          -1.0 if relocalized_at is None else round(relocalized_at - kidnap[0], 2),
-                         switcher.vetoes if switcher is not None else 0)
+                         switcher.vetoes if switcher is not None else 0, ";".join(alarms))
 
 
 def _known_free(grid, data: np.ndarray, cx: int, cy: int) -> bool:

@@ -36,14 +36,17 @@ Defaults: eta_c 0.2 and eta_rc 0.08 are the paper's Table I; eta is 1.5 m, not t
 without help, and with eta 3.0 nothing tells it so (python -m rl2.bench --methods rl2
 --kidnap 10,2 --episodes 34: re-localized 71 of 102 with 3.0, 101 of 102 with 1.5), while
 in the benchmark's episodes without a kidnap 1.5 m changes next to nothing (README, "Mode
-switcher").
+switcher"). veto_ratio 1.25 (rl2's; the paper has no veto): at the deviation alarms of the
+benchmark's seeds the ratio was 0.04-1.12 after 36 real 2 m kidnaps (the corridor's
+featureless middle fits poses 2 m apart along it alike: ~1) and 1.41-8.1 at the 11 alarms
+from odometry drift (README, "Mode switcher").
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Optional, Tuple
+from typing import Callable, List, NamedTuple, Optional, Tuple
 
 import numpy as np
 
@@ -58,6 +61,17 @@ VETO_SEARCH = np.array([(dx, dy, dw) for dx in (-0.4, -0.2, 0.0, 0.2, 0.4) for d
                         for dw in (-0.1, -0.05, 0.0, 0.05, 0.1)])
 
 
+class AlarmFit(NamedTuple):
+    """A deviation alarm as the veto judged it: the scan's best likelihood near the
+    localizer's pose and near the odometry prediction."""
+    t: float
+    pose: Pose          # the localizer's
+    predicted: Pose     # the odometry prediction's
+    at_pose: float
+    at_predicted: float
+    vetoed: bool
+
+
 @dataclass
 class SwitcherSettings:
     eta: float = 1.5          # [m] deviation between localizer and odometry prediction -> recovery (paper: 3.0)
@@ -67,7 +81,7 @@ class SwitcherSettings:
                               # only 53-70 % of the time in well-localized 150-pedestrian runs: docs/lost_roc)
     enter_hold: float = 0.5   # [s] an enter condition must hold this long
     leave_hold: float = 1.0   # [s] the leave condition must hold this long
-    veto_ratio: float = 0.0   # a deviation alarm is vetoed when the scan fits the localizer's pose this many
+    veto_ratio: float = 1.25  # a deviation alarm is vetoed when the scan fits the localizer's pose this many
                               # times better than the odometry prediction (0: never, as the paper; >= 1)
 
     def validate(self) -> None:
@@ -116,6 +130,7 @@ class ModeSwitcher:
         self.vetoes = 0  # deviation alarms vetoed (see the module doc)
         self.last_veto: Optional[Tuple[float, float]] = None  # (likelihood near the localizer, near the prediction)
         self.veto_reason = ""  # what the last veto vetoed (the mode and .reason stay as they were)
+        self.alarm_fits: List[AlarmFit] = []  # every deviation alarm the scorer judged, vetoed or not
 
     def trust(self, pose: Pose, odom: Pose) -> None:
         """An externally given fix (initial pose, a user's pose estimate) at odometry pose
@@ -154,7 +169,7 @@ class ModeSwitcher:
                 self._enter_since = t if self._enter_since is None else self._enter_since
                 self._pending = ("; ".join(why), pred, pose, self.deviation > s.eta, odom, self.covariance > s.eta_c)
                 if t - self._enter_since >= s.enter_hold - 1e-9:
-                    return self._enter(pred, score)
+                    return self._enter(t, pred, score)
             else:
                 self._enter_since = self._pending = None
                 if self.covariance < s.eta_rc and match >= s.min_match:
@@ -189,13 +204,14 @@ class ModeSwitcher:
         if t - self._enter_since < self.s.enter_hold - 1e-9:
             return False
         pred = self.predicted(odom) if odom is not None else self._pending[1]
-        return self._enter(pred, score, odom)
+        return self._enter(t, pred, score, odom)
 
-    def _vetoed(self, pred: Pose, pose: Pose, score: Scorer) -> bool:
+    def _vetoed(self, pred: Pose, pose: Pose, t: float, score: Scorer) -> bool:
         """True when the scan fits the localizer's `pose` veto_ratio times better than the
-        odometry prediction `pred` (each searched over VETO_SEARCH)."""
+        odometry prediction `pred` (each searched over VETO_SEARCH). Every deviation alarm
+        scored goes to alarm_fits, with the veto off too."""
         jumped, cov_alarm = self._pending[3], self._pending[5]
-        if not (jumped and not cov_alarm and self.s.veto_ratio > 0 and pred is not None):
+        if not (jumped and not cov_alarm and pred is not None):
             return False
         near = np.concatenate([np.asarray(pose, float)[None, :] + VETO_SEARCH,
                                np.asarray(pred, float)[None, :] + VETO_SEARCH])
@@ -204,13 +220,16 @@ class ModeSwitcher:
             raise ValueError(f"mode switcher: the scorer must give {len(near)} finite likelihoods, got {values.shape}")
         at_pose, at_pred = float(values[:len(VETO_SEARCH)].max()), float(values[len(VETO_SEARCH):].max())
         self.last_veto = (at_pose, at_pred)
-        return at_pose >= self.s.veto_ratio * at_pred
+        vetoed = self.s.veto_ratio > 0 and at_pose >= self.s.veto_ratio * at_pred
+        self.alarm_fits.append(AlarmFit(t, tuple(pose), tuple(pred), at_pose, at_pred, vetoed))
+        return vetoed
 
-    def _enter(self, pred: Optional[Pose], score: Optional[Scorer] = None, odom_now: Optional[Pose] = None) -> bool:
+    def _enter(self, t: float, pred: Optional[Pose], score: Optional[Scorer] = None,
+               odom_now: Optional[Pose] = None) -> bool:
         reason, _, pose, jumped, odom, _ = self._pending
         if odom_now is not None:  # a tick: the last update's estimate, moved by the odometry since
             pose, odom = compose(pose, compose(inverse(odom), odom_now)), tuple(odom_now)
-        if score is not None and self._vetoed(pred, pose, score):
+        if score is not None and self._vetoed(pred, pose, t, score):
             # a drift alarm: the localizer is right, the odometry prediction is not
             self.anchor = (tuple(pose), tuple(odom))
             self.vetoes += 1

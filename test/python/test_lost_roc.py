@@ -108,3 +108,16 @@ def test_bad_traces_are_rejected():
         as_array(tr)
     with pytest.raises(ValueError, match="decrease"):
         as_array(make_trace()[::-1])
+
+
+def test_alarm_fits_sort_alarms_by_the_truth_and_the_report_counts_vetoes():
+    from rl2.lost_roc import alarm_fits, veto_report
+    rows = [{"alarms": "1.41/0.05/1.57v;0.37/2.10/0.09"}, {"alarms": ""}, {"alarms": "1.12/1.90/0.16;0.9/0.2/0.3"},
+            {"other": 1}]
+    fits = alarm_fits(rows)
+    assert fits == {"drift": [1.41], "jump": [0.37, 1.12], "other": [0.9]}
+    text = veto_report(rows, ratios=(1.1, 1.25))
+    assert "veto_ratio 1.1: vetoes 1 of 1 drift alarms, 1 of 2 jumps, 0 of 1 others" in text
+    assert "veto_ratio 1.25: vetoes 1 of 1 drift alarms, 0 of 2 jumps" in text
+    with pytest.raises(ValueError, match="cannot read"):
+        alarm_fits([{"alarms": "1.2/0.3"}])

@@ -242,6 +242,9 @@ def test_veto_keeps_a_localizer_the_scan_agrees_with_against_drifted_odometry():
         sw.trust(good(0.0), odom(0.0))
     assert stream(plain, 0, 30, odom, good, lambda t: 0.01, match=0.2, score_fn=fit) == [(19.3, "recovery")]
     assert plain.vetoes == 0 and plain.restart_pose is not None  # the paper's rule restarts at the prediction
+    # judged with the veto off too (for rl2.lost_roc.veto_report): the scan fit the localizer
+    assert len(plain.alarm_fits) == 1 and not plain.alarm_fits[0].vetoed
+    assert plain.alarm_fits[0].at_pose > 10 * plain.alarm_fits[0].at_predicted
     assert stream(veto, 0, 30, odom, good, lambda t: 0.01, match=0.2, score_fn=fit) == []
     assert veto.mode == "normal" and veto.vetoes == 1 and "vetoed" in veto.veto_reason
     at_pose, at_pred = veto.last_veto
@@ -292,3 +295,36 @@ def test_veto_rejects_bad_settings_and_scores():
     sw.trust((0.0, 0.0, 0.0), odom(0.0))
     with pytest.raises(ValueError, match="finite likelihoods"):
         stream(sw, 0, 2, odom, lambda t: (0.5 * t, 3.0, 0.0), lambda t: 0.01, score_fn=lambda t: (lambda p: [1.0]))
+
+
+def test_dynamic_reconfigure_defaults_are_the_settings_defaults():
+    # cfg/ModeSwitcher.cfg repeats SwitcherSettings for the node: the two must not drift apart
+    import os
+    import sys
+    import types
+    from dataclasses import asdict
+    added = {}
+
+    class Gen:
+        def add(self, name, _type, _level, _doc, default, lo, hi):
+            assert lo <= default <= hi, name
+            added[name] = default
+
+        def generate(self, *_):
+            return 0
+
+    stub = types.ModuleType("dynamic_reconfigure.parameter_generator_catkin")
+    stub.ParameterGenerator, stub.double_t = Gen, "double"
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "cfg", "ModeSwitcher.cfg")
+    saved = sys.modules.get(stub.__name__)
+    sys.modules[stub.__name__] = stub
+    try:
+        with pytest.raises(SystemExit):
+            exec(compile(open(path).read(), path, "exec"), {"__name__": "__main__"})
+    finally:
+        if saved is None:
+            del sys.modules[stub.__name__]
+        else:
+            sys.modules[stub.__name__] = saved
+    assert added == pytest.approx(asdict(SwitcherSettings()))
+    assert SwitcherSettings().veto_ratio == 1.25 and SwitcherSettings().eta == 1.5

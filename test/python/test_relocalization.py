@@ -82,3 +82,5 @@ def test_veto_keeps_a_tracking_localizer_through_odometry_drift():
         assert worst < 0.5, f"seed {seed}: the filter itself was {worst:.2f} m off"
         assert entered[id(plain)] == 1, f"seed {seed}: the drift should raise the paper's deviation alarm"
         assert entered[id(veto)] == 0 and veto.vetoes >= 1, f"seed {seed}: {veto.reason}"
+        fit = plain.alarm_fits[0]  # judged with the veto off too: the scan fit the localizer, not the prediction
+        assert not fit.vetoed and fit.at_pose > 1.25 * fit.at_predicted
