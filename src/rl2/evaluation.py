@@ -69,7 +69,8 @@ class EpisodeResult:
     vetoes: int = 0         # deviation alarms the mode switcher vetoed (the scan fit the localizer better)
     alarms: str = ""        # every deviation alarm the veto judged, ";"-separated: fit ratio (localizer's /
                             # prediction's likelihood) / localizer error / prediction error [m] (by the
-                            # truth), "v" appended where vetoed (rl2.lost_roc.alarm_fits reads it)
+                            # truth) / largest one-update step since the fix [m], "v" appended where
+                            # vetoed (rl2.lost_roc.alarm_fits reads it)
 
 
 def _open_crossing(seed: int, pedestrians: int):
@@ -232,7 +233,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
                 f = switcher.alarm_fits[len(alarms)]
                 alarms.append(f"{f.at_pose / f.at_predicted:.2f}/{math.hypot(f.pose[0] - truth[0], f.pose[1] - truth[1]):.2f}"
                               f"/{math.hypot(f.predicted[0] - truth[0], f.predicted[1] - truth[1]):.2f}"
-                              + ("v" if f.vetoed else ""))
+                              f"/{f.max_step:.2f}" + ("v" if f.vetoed else ""))
             if changed and switcher.mode == ModeSwitcher.RECOVERY:
                 recoveries += 1
                 if recovery != "none" and switcher.restart_pose is not None:

@@ -208,40 +208,40 @@ def auc(points: List[Point]) -> float:
 
 # ---------------------------------------------------------------- the veto's alarms
 
-def alarm_fits(rows: Iterable[dict], right: float = 0.5, wrong: float = 1.0) -> Dict[str, List[float]]:
-    """The fit ratios (localizer's / prediction's scan likelihood) of the deviation alarms in
-    benchmark rows (their `alarms` column, rl2.evaluation.EpisodeResult.alarms), by what the
-    truth says: "drift" where the localizer was right (error < `right` m) and the odometry
-    prediction wrong (> `wrong` m), "jump" the other way round, "other" for the rest (both
-    right or both wrong)."""
-    out: Dict[str, List[float]] = {"drift": [], "jump": [], "other": []}
+def alarm_fits(rows: Iterable[dict], right: float = 0.5, wrong: float = 1.0) -> Dict[str, List[Tuple[float, float]]]:
+    """(fit ratio, largest one-update step [m]) of the deviation alarms in benchmark rows
+    (their `alarms` column, rl2.evaluation.EpisodeResult.alarms; the fit ratio is the
+    localizer's / the odometry prediction's scan likelihood), by what the truth says: "drift"
+    where the localizer was right (error < `right` m) and the prediction wrong (> `wrong` m),
+    "jump" the other way round, "other" for the rest (both right or both wrong)."""
+    out: Dict[str, List[Tuple[float, float]]] = {"drift": [], "jump": [], "other": []}
     for r in rows:
         for item in filter(None, str(r.get("alarms") or "").split(";")):
             parts = item.rstrip("v").split("/")
-            if len(parts) != 3:
-                raise ValueError(f"alarms: cannot read {item!r} (ratio/localizer error/prediction error[v])")
-            ratio, e_loc, e_pred = (float(p) for p in parts)
+            if len(parts) != 4:
+                raise ValueError(f"alarms: cannot read {item!r} (ratio/localizer error/prediction error/step[v])")
+            ratio, e_loc, e_pred, step = (float(p) for p in parts)
             kind = "drift" if e_loc < right and e_pred > wrong else "jump" if e_pred < right and e_loc > wrong else "other"
-            out[kind].append(ratio)
+            out[kind].append((ratio, step))
     return out
 
 
-def veto_report(rows: Iterable[dict], ratios: Sequence[float] = (1.1, 1.25, 1.5, 2.0)) -> str:
-    """Text: the fit ratios of each kind of alarm, and how many of each a veto at each ratio
-    would veto (drift alarms should be, jumps should not)."""
+def veto_report(rows: Iterable[dict], ratios: Sequence[float] = (1.1, 1.25, 1.5, 2.0), jump_step: float = 0.5) -> str:
+    """Text: the fit ratios and steps of each kind of alarm, and how many of each the veto
+    (fit ratio >= r and step < jump_step) would veto: drift alarms should be, jumps should not."""
     fits = alarm_fits(rows)
     lines = []
     for kind, label in (("drift", "odometry drifted (localizer right)"), ("jump", "localizer jumped (prediction right)"),
                         ("other", "neither or both right")):
-        v = sorted(fits[kind])
-        if v:
-            q = np.quantile(v, [0.1, 0.5, 0.9])
-            lines.append(f"{label}: {len(v)} alarms, fit ratio min {v[0]:.2f}, 10/50/90 % {q[0]:.2f} / {q[1]:.2f} / "
-                         f"{q[2]:.2f}, max {v[-1]:.2f}")
-        else:
+        if not fits[kind]:
             lines.append(f"{label}: no alarms")
+            continue
+        for name, v in (("fit ratio", sorted(f for f, _ in fits[kind])), ("step [m]", sorted(s for _, s in fits[kind]))):
+            q = np.quantile(v, [0.1, 0.5, 0.9])
+            lines.append(f"{label}: {len(v)} alarms, {name} min {v[0]:.2f}, 10/50/90 % {q[0]:.2f} / {q[1]:.2f} / "
+                         f"{q[2]:.2f}, max {v[-1]:.2f}")
     for r in ratios:
-        lines.append(f"veto_ratio {r:g}: vetoes {sum(x >= r for x in fits['drift'])} of {len(fits['drift'])} drift alarms, "
-                     f"{sum(x >= r for x in fits['jump'])} of {len(fits['jump'])} jumps, "
-                     f"{sum(x >= r for x in fits['other'])} of {len(fits['other'])} others")
+        n = {k: sum(f >= r and s < jump_step for f, s in v) for k, v in fits.items()}
+        lines.append(f"veto_ratio {r:g}, jump_step {jump_step:g} m: vetoes {n['drift']} of {len(fits['drift'])} drift "
+                     f"alarms, {n['jump']} of {len(fits['jump'])} jumps, {n['other']} of {len(fits['other'])} others")
     return "\n".join(lines)

@@ -28,8 +28,13 @@ the prediction drifts 1.5-2 m while the filter tracks well; restarting the filte
 prediction then puts it in the wrong place. So before a deviation enters recovery, the
 scan's likelihood (the localizer's beam model) is searched near both poses (VETO_SEARCH);
 when the localizer's pose explains the scan at least veto_ratio times better than the
-prediction, the alarm is a drift alarm: the localizer's pose becomes the trusted fix and the
-mode stays normal. An alarm that also has a covariance reason is never vetoed.
+prediction, and the deviation grew gradually (since the last fix the localizer never moved
+more than jump_step against the prediction in one update: drift creeps, a filter that locks
+onto another place or is kidnapped jumps), the alarm is a drift alarm: the localizer's pose
+becomes the trusted fix and the mode stays normal. An alarm that also has a covariance
+reason is never vetoed. (Along the corridor's featureless middle a localizer put 4 m off fit
+the scan 1.5 times better than the right prediction once: the jump rule keeps such a kidnap
+from being vetoed.)
 
 Defaults: eta_c 0.2 and eta_rc 0.08 are the paper's Table I; eta is 1.5 m, not the paper's
 3.0 (PAPER_ETA): a localizer put 2 m off (a kidnap under 3 m) mostly stays 1.5-3 m off
@@ -69,6 +74,7 @@ class AlarmFit(NamedTuple):
     predicted: Pose     # the odometry prediction's
     at_pose: float
     at_predicted: float
+    max_step: float     # [m] the largest one-update move of the localizer against the prediction since the fix
     vetoed: bool
 
 
@@ -83,6 +89,8 @@ class SwitcherSettings:
     leave_hold: float = 1.0   # [s] the leave condition must hold this long
     veto_ratio: float = 1.25  # a deviation alarm is vetoed when the scan fits the localizer's pose this many
                               # times better than the odometry prediction (0: never, as the paper; >= 1)
+    jump_step: float = 0.5    # [m] ... and the localizer never moved this far against the prediction in one
+                              # update since the last fix (a jump, not a drift, is never vetoed)
 
     def validate(self) -> None:
         for name in ("eta", "eta_c", "eta_rc"):
@@ -96,6 +104,8 @@ class SwitcherSettings:
         v = self.veto_ratio
         if not (isinstance(v, (int, float)) and math.isfinite(v) and (v == 0 or v >= 1)):
             raise ValueError(f"mode switcher: veto_ratio must be 0 (off) or >= 1, got {v!r}")
+        if not (isinstance(self.jump_step, (int, float)) and math.isfinite(self.jump_step) and self.jump_step > 0):
+            raise ValueError(f"mode switcher: jump_step must be positive, got {self.jump_step!r}")
 
 
 def compose(a: Pose, b: Pose) -> Pose:
@@ -131,6 +141,8 @@ class ModeSwitcher:
         self.last_veto: Optional[Tuple[float, float]] = None  # (likelihood near the localizer, near the prediction)
         self.veto_reason = ""  # what the last veto vetoed (the mode and .reason stay as they were)
         self.alarm_fits: List[AlarmFit] = []  # every deviation alarm the scorer judged, vetoed or not
+        self.max_step = 0.0  # [m] the largest change of (localizer - prediction) between updates since the fix
+        self._offset: Optional[Tuple[float, float]] = None  # (localizer - prediction) at the last update
 
     def trust(self, pose: Pose, odom: Pose) -> None:
         """An externally given fix (initial pose, a user's pose estimate) at odometry pose
@@ -138,8 +150,12 @@ class ModeSwitcher:
         vals = (*pose, *odom)
         if len(pose) != 3 or len(odom) != 3 or not all(math.isfinite(v) for v in vals):
             raise ValueError(f"mode switcher: trusted fix needs finite (x, y, yaw) poses, got {pose}, {odom}")
-        self.anchor = (tuple(pose), tuple(odom))
+        self._set_anchor(tuple(pose), tuple(odom))
         self._enter_since = self._pending = None  # a hold judged against the old anchor is void
+
+    def _set_anchor(self, pose: Pose, odom: Pose) -> None:
+        self.anchor = (pose, odom)
+        self.max_step, self._offset = 0.0, (0.0, 0.0)
 
     def predicted(self, odom: Pose) -> Optional[Pose]:
         """The pose odometry predicts from the last trusted fix (None before the first)."""
@@ -159,6 +175,11 @@ class ModeSwitcher:
         self.covariance = max(cov_xx, 0.0) + max(cov_yy, 0.0)
         pred = self.predicted(odom)
         self.deviation = math.hypot(pose[0] - pred[0], pose[1] - pred[1]) if pred is not None else 0.0
+        if pred is not None:
+            off = (pose[0] - pred[0], pose[1] - pred[1])
+            if self._offset is not None:
+                self.max_step = max(self.max_step, math.hypot(off[0] - self._offset[0], off[1] - self._offset[1]))
+            self._offset = off
         if self.mode == self.NORMAL:
             why = []
             if self.deviation > s.eta:
@@ -173,7 +194,7 @@ class ModeSwitcher:
             else:
                 self._enter_since = self._pending = None
                 if self.covariance < s.eta_rc and match >= s.min_match:
-                    self.anchor = (pose, odom)
+                    self._set_anchor(pose, odom)
             return False
         # recovery
         if self.covariance < s.eta_rc and match >= s.min_match:
@@ -181,7 +202,7 @@ class ModeSwitcher:
             if t - self._leave_since >= s.leave_hold - 1e-9:
                 self.mode = self.NORMAL
                 self.reason = f"re-localized: covariance {self.covariance:.3f} m^2 (< {s.eta_rc}), match {match:.2f}"
-                self.anchor = (pose, odom)
+                self._set_anchor(pose, odom)
                 self.restart_pose = None
                 self._leave_since = None
                 return True
@@ -220,8 +241,8 @@ class ModeSwitcher:
             raise ValueError(f"mode switcher: the scorer must give {len(near)} finite likelihoods, got {values.shape}")
         at_pose, at_pred = float(values[:len(VETO_SEARCH)].max()), float(values[len(VETO_SEARCH):].max())
         self.last_veto = (at_pose, at_pred)
-        vetoed = self.s.veto_ratio > 0 and at_pose >= self.s.veto_ratio * at_pred
-        self.alarm_fits.append(AlarmFit(t, tuple(pose), tuple(pred), at_pose, at_pred, vetoed))
+        vetoed = self.s.veto_ratio > 0 and at_pose >= self.s.veto_ratio * at_pred and self.max_step < self.s.jump_step
+        self.alarm_fits.append(AlarmFit(t, tuple(pose), tuple(pred), at_pose, at_pred, self.max_step, vetoed))
         return vetoed
 
     def _enter(self, t: float, pred: Optional[Pose], score: Optional[Scorer] = None,
@@ -231,7 +252,7 @@ class ModeSwitcher:
             pose, odom = compose(pose, compose(inverse(odom), odom_now)), tuple(odom_now)
         if score is not None and self._vetoed(pred, pose, t, score):
             # a drift alarm: the localizer is right, the odometry prediction is not
-            self.anchor = (tuple(pose), tuple(odom))
+            self._set_anchor(tuple(pose), tuple(odom))
             self.vetoes += 1
             self.veto_reason = (f"{reason}: vetoed, the scan fits the localizer {self.last_veto[0]:.1f} against "
                                 f"{self.last_veto[1]:.1f} at the prediction")

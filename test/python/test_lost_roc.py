@@ -112,12 +112,13 @@ def test_bad_traces_are_rejected():
 
 def test_alarm_fits_sort_alarms_by_the_truth_and_the_report_counts_vetoes():
     from rl2.lost_roc import alarm_fits, veto_report
-    rows = [{"alarms": "1.41/0.05/1.57v;0.37/2.10/0.09"}, {"alarms": ""}, {"alarms": "1.12/1.90/0.16;0.9/0.2/0.3"},
-            {"other": 1}]
+    rows = [{"alarms": "1.41/0.05/1.57/0.08v;0.37/2.10/0.09/2.05"}, {"alarms": ""},
+            {"alarms": "1.51/4.00/0.11/3.98;1.12/1.90/0.16/1.90;0.9/0.2/0.3/0.1"}, {"other": 1}]
     fits = alarm_fits(rows)
-    assert fits == {"drift": [1.41], "jump": [0.37, 1.12], "other": [0.9]}
+    assert fits == {"drift": [(1.41, 0.08)], "jump": [(0.37, 2.05), (1.51, 3.98), (1.12, 1.90)], "other": [(0.9, 0.1)]}
     text = veto_report(rows, ratios=(1.1, 1.25))
-    assert "veto_ratio 1.1: vetoes 1 of 1 drift alarms, 1 of 2 jumps, 0 of 1 others" in text
-    assert "veto_ratio 1.25: vetoes 1 of 1 drift alarms, 0 of 2 jumps" in text
+    # the corridor's 4 m kidnap that fit 1.5 times better is a jump: never vetoed
+    assert "veto_ratio 1.1, jump_step 0.5 m: vetoes 1 of 1 drift alarms, 0 of 3 jumps, 0 of 1 others" in text
+    assert "vetoes 1 of 1 drift alarms, 1 of 3 jumps" in veto_report(rows, ratios=(1.25,), jump_step=5.0)
     with pytest.raises(ValueError, match="cannot read"):
-        alarm_fits([{"alarms": "1.2/0.3"}])
+        alarm_fits([{"alarms": "1.2/0.3/0.1"}])

@@ -245,6 +245,7 @@ def test_veto_keeps_a_localizer_the_scan_agrees_with_against_drifted_odometry():
     # judged with the veto off too (for rl2.lost_roc.veto_report): the scan fit the localizer
     assert len(plain.alarm_fits) == 1 and not plain.alarm_fits[0].vetoed
     assert plain.alarm_fits[0].at_pose > 10 * plain.alarm_fits[0].at_predicted
+    assert plain.alarm_fits[0].max_step < 0.05  # drift creeps (0.008 m per update here)
     assert stream(veto, 0, 30, odom, good, lambda t: 0.01, match=0.2, score_fn=fit) == []
     assert veto.mode == "normal" and veto.vetoes == 1 and "vetoed" in veto.veto_reason
     at_pose, at_pred = veto.last_veto
@@ -265,6 +266,13 @@ def test_veto_lets_a_kidnap_and_a_covariance_alarm_through():
     assert stream(sw, 5, 6, odom, off, lambda t: 0.01, score_fn=scan_fit(good)) == [(5.5, "recovery")]
     assert sw.vetoes == 0 and sw.last_veto[1] > 25 * sw.last_veto[0]
     np.testing.assert_allclose(sw.restart_pose[:2], good(5.5)[:2], atol=1e-9)
+    # a jump the scan agrees with (an aliased place, the corridor's featureless middle) is
+    # still a jump: the one-update step of 2 m rules the veto out
+    alias = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
+    assert stream(alias, 0, 5, odom, good, lambda t: 0.01, score_fn=scan_fit(good)) == []
+    assert stream(alias, 5, 6, odom, off, lambda t: 0.01, score_fn=scan_fit(off)) == [(5.5, "recovery")]
+    fit = alias.alarm_fits[0]
+    assert fit.at_pose > 25 * fit.at_predicted and fit.max_step > 1.9 and not fit.vetoed and alias.vetoes == 0
     # a deviation that comes with an uncertain filter is not vetoed, even where the scan agrees
     cov = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
     assert stream(cov, 0, 5, odom, good, lambda t: 0.01, score_fn=scan_fit(off)) == []
@@ -274,15 +282,18 @@ def test_veto_lets_a_kidnap_and_a_covariance_alarm_through():
 
 def test_veto_on_the_clock_moves_the_estimate_by_odometry():
     # the hold runs out on a tick: the last update's estimate is carried to now by odometry
-    odom = lambda t: (0.5 * t + 10.0, 5.0, 0.0)     # noqa: E731
-    good = lambda t: (0.5 * t, 0.0, 0.0)             # noqa: E731
+    odom = lambda t: (0.5 * t + 10.0, 5.0 + 0.3 * t, 0.0)  # noqa: E731  (drifts 0.3 m/s sideways)
+    good = lambda t: (0.5 * t, 0.0, 0.0)                    # noqa: E731
     sw = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
-    sw.trust((0.0, 2.0, 0.0), odom(0.0))             # a wrong fix: the prediction is 2 m off the truth
-    assert sw.update(1.0, odom(1.0), good(1.0), 0.01, 0.01, 0.2) is False
-    assert sw.tick(1.5, odom(1.5), score=scan_fit(good)(1.5)) is False and sw.mode == "normal"
+    sw.trust(good(0.0), odom(0.0))
+    assert stream(sw, 0, 5.2, odom, good, lambda t: 0.01, match=0.2) == []  # the alarm's hold begins at 5.1
+    assert sw.deviation > 1.5 and sw.mode == "normal"
+    assert sw.tick(5.3, odom(5.3), score=scan_fit(good)(5.3)) is False and sw.vetoes == 0  # hold not run out
+    assert sw.tick(5.6, odom(5.6), score=scan_fit(good)(5.6)) is False and sw.mode == "normal"
     assert sw.vetoes == 1
-    np.testing.assert_allclose(sw.anchor[0][:2], good(1.5)[:2], atol=1e-9)
-    np.testing.assert_allclose(sw.predicted(odom(2.0))[:2], good(2.0)[:2], atol=1e-9)
+    # the new fix: the estimate of 5.1 moved by the odometry of 5.1 -> 5.6 (0.25, 0.15)
+    np.testing.assert_allclose(sw.anchor[0][:2], (0.5 * 5.1 + 0.25, 0.15), atol=1e-9)
+    np.testing.assert_allclose(sw.predicted(odom(6.0))[:2], (3.0, 0.27), atol=1e-9)
 
 
 def test_veto_rejects_bad_settings_and_scores():
@@ -290,6 +301,8 @@ def test_veto_rejects_bad_settings_and_scores():
         SwitcherSettings(veto_ratio=0.5).validate()
     with pytest.raises(ValueError, match="veto_ratio"):
         SwitcherSettings(veto_ratio=math.nan).validate()
+    with pytest.raises(ValueError, match="jump_step"):
+        SwitcherSettings(jump_step=0.0).validate()
     odom = lambda t: (0.5 * t, 0.0, 0.0)             # noqa: E731
     sw = ModeSwitcher(SwitcherSettings(veto_ratio=1.25))
     sw.trust((0.0, 0.0, 0.0), odom(0.0))

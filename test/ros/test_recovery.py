@@ -65,14 +65,18 @@ class RecoveryNodesTest(unittest.TestCase):
         v[FAVOURED] = 100.0
         return ScoreGoalsResponse(values=v)
 
-    def feed(self, seconds, offset=(0.0, 0.0), cov=0.01, match=0.9, scan_offset=None):
-        """Robot driving along x at 0.5 m/s; the localizer reports truth + offset; with
-        scan_offset, a scan of the map cast at truth + scan_offset comes before each pose."""
-        for _ in range(int(seconds * 10)):
+    def feed(self, seconds, offset=(0.0, 0.0), cov=0.01, match=0.9, scan_offset=None, drift=(0.0, 0.0)):
+        """Robot driving along x at 0.5 m/s; the localizer reports truth + offset (+ drift [m/s]
+        x the time since this feed began); with scan_offset, a scan of the map cast at truth +
+        scan_offset ("localizer": where the localizer is) comes before each pose. Returns the
+        last offset."""
+        for k in range(int(seconds * 10)):
             self.__class__.t += 0.1
             t = self.t
+            offset_now = (offset[0] + drift[0] * 0.1 * (k + 1), offset[1] + drift[1] * 0.1 * (k + 1))
             if scan_offset is not None:
-                pose = np.array([[10.0 + 0.5 * t + scan_offset[0], 6.0 + scan_offset[1], 0.0]])
+                scan_at = offset_now if scan_offset == "localizer" else scan_offset
+                pose = np.array([[10.0 + 0.5 * t + scan_at[0], 6.0 + scan_at[1], 0.0]])
                 scan = LaserScan(angle_min=-math.pi, angle_increment=2 * math.pi / 360, range_min=0.1, range_max=6.0)
                 scan.header.stamp, scan.header.frame_id = rospy.Time.from_sec(1000 + t), "base_footprint"
                 scan.angle_max = scan.angle_min + 359 * scan.angle_increment
@@ -85,13 +89,14 @@ class RecoveryNodesTest(unittest.TestCase):
             self.odom_pub.publish(o)
             p = PoseWithCovarianceStamped()
             p.header.stamp, p.header.frame_id = rospy.Time.from_sec(1000 + t), "map"
-            p.pose.pose.position.x, p.pose.pose.position.y = 10.0 + 0.5 * t + offset[0], 6.0 + offset[1]
+            p.pose.pose.position.x, p.pose.pose.position.y = 10.0 + 0.5 * t + offset_now[0], 6.0 + offset_now[1]
             p.pose.pose.orientation.w = 1.0
             p.pose.covariance[0] = p.pose.covariance[7] = cov / 2
             self.match_pub.publish(Float32(match))
             rospy.sleep(0.02)
             self.pose_pub.publish(p)
             rospy.sleep(0.03)
+        return offset_now
 
     def test_1_markers_for_every_point(self):
         wait_until(lambda: self.markers is not None, 30, "recovery point markers")
@@ -180,22 +185,23 @@ class RecoveryNodesTest(unittest.TestCase):
         self.feed(2.0, scan_offset=(0.0, 0.0))  # confident, good match, the scans agree
         wait_until(lambda: self.mode == "normal", 5, "normal mode")
         restarts = self.initialpose
-        # the localizer 1.6 m to the side of the odometry prediction, a crowd keeping the match
-        # low, and the scans agree with the localizer: the odometry drifted; no recovery, no
-        # restart (sideways: a shift along the corridor's featureless middle fits both poses
-        # alike, ratio ~1, and is never vetoed)
-        self.feed(2.0, offset=(0.0, -1.6), match=0.2, scan_offset=(0.0, -1.6))
+        # the odometry drifts 0.3 m/s sideways (the localizer, reporting the truth, moves off
+        # the prediction that fast), a crowd keeps the match low, and the scans agree with the
+        # localizer: once 1.5 m off, no recovery, no restart (sideways: a shift along the
+        # corridor's featureless middle fits both poses alike, ratio ~1, and is never vetoed)
+        last = self.feed(6.0, match=0.2, scan_offset="localizer", drift=(0.0, -0.3))
         self.assertEqual(self.mode, "normal")
         self.assertIs(self.initialpose, restarts)
-        # from there (the localizer's pose is the new fix) it jumps back 1.6 m, the scans disagree
+        # from there (the localizer's pose of the veto is the new fix), the localizer jumps 2 m
+        # back north, the scans disagree: a jump is never vetoed
         t0 = self.t
-        self.feed(2.0, offset=(0.0, 0.0), match=0.2, scan_offset=(0.0, -1.6))
+        self.feed(2.0, offset=(0.0, last[1] + 2.0), match=0.2, scan_offset=last)
         wait_until(lambda: self.mode == "recovery", 5, "recovery after a jump the scans disagree with")
         wait_until(lambda: self.initialpose is not restarts, 5, "the localizer restart")
-        # restarted at the prediction (where the scans were cast) after the 0.5 s hold
+        # restarted at the prediction (the fix of the veto, ~0.15 m short of where the scans were cast)
         p = self.initialpose.pose.pose.position
         self.assertAlmostEqual(p.x, 10.0 + 0.5 * (t0 + 0.6), delta=0.3)
-        self.assertAlmostEqual(p.y, 6.0 - 1.6, delta=0.05)
+        self.assertAlmostEqual(p.y, 6.0 + last[1], delta=0.3)
 
     def publish_map(self):
         g = self.grid
