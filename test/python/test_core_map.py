@@ -75,3 +75,22 @@ def test_grid_rejects_bad_arrays():
         _core.OccupancyGrid(np.zeros((2, 2), dtype=np.int8), 0.0)
     with pytest.raises(ValueError, match="outside"):
         _core.OccupancyGrid(np.full((2, 2), 120, dtype=np.int8), 0.1)
+
+
+def test_grid_from_an_occupancy_grid_message():
+    # the nodes' one conversion of nav_msgs/OccupancyGrid (read by its fields: plain objects here)
+    import math
+    from types import SimpleNamespace as NS
+
+    from rl2.map_message import grid_from_message, yaw_of
+    q = NS(x=0.0, y=0.0, z=math.sin(0.25), w=math.cos(0.25))  # yaw 0.5 rad
+    assert yaw_of(q) == pytest.approx(0.5)
+    info = NS(width=4, height=3, resolution=0.1, origin=NS(position=NS(x=1.0, y=-2.0), orientation=q))
+    cells = [0] * 12
+    cells[4 * 2 + 1] = 100  # row 2 (the top), column 1
+    g = grid_from_message(NS(info=info, data=cells))
+    assert (g.width, g.height) == (4, 3) and g.resolution == pytest.approx(0.1)
+    assert g.origin == pytest.approx((1.0, -2.0, 0.5))
+    assert np.asarray(g.data).reshape(3, 4)[2, 1] == 100
+    with pytest.raises(ValueError, match="11 cells for 4 x 3"):
+        grid_from_message(NS(info=info, data=cells[:11]))
