@@ -41,10 +41,11 @@ Defaults: eta_c 0.2 and eta_rc 0.08 are the paper's Table I; eta is 1.5 m, not t
 without help, and with eta 3.0 nothing tells it so (python -m rl2.bench --methods rl2
 --kidnap 10,2 --episodes 34: re-localized 71 of 102 with 3.0, 101 of 102 with 1.5), while
 in the benchmark's episodes without a kidnap 1.5 m changes next to nothing (README, "Mode
-switcher"). veto_ratio 1.25 (rl2's; the paper has no veto): at the deviation alarms of the
-benchmark's seeds the ratio was 0.04-1.12 after 36 real 2 m kidnaps (the corridor's
-featureless middle fits poses 2 m apart along it alike: ~1) and 1.41-8.1 at the 11 alarms
-from odometry drift (README, "Mode switcher").
+switcher"). veto_ratio 1.25 and jump_step 0.5 m (rl2's; the paper has no veto): at the
+deviation alarms of the benchmark's 4 m and 2 m kidnap runs (scripts/veto_report) the 305
+jumps had fit ratios 0.02-1.51 and one-update steps of 1.7-38 m, the 39 drift alarms of
+those runs and of the 100-pedestrian table ratios 1.41-15.4 and steps <= 0.08 m (README,
+"Veto measured").
 """
 
 from __future__ import annotations
@@ -76,6 +77,16 @@ class AlarmFit(NamedTuple):
     at_predicted: float
     max_step: float     # [m] the largest one-update move of the localizer against the prediction since the fix
     vetoed: bool
+
+
+class _Pending(NamedTuple):
+    """The update whose enter condition the hold is judging (the latest one that had it)."""
+    reason: str
+    predicted: Optional[Pose]  # the odometry prediction
+    pose: Pose                 # the localizer's
+    jumped: bool               # deviation > eta
+    odom: Pose
+    uncertain: bool            # covariance > eta_c too
 
 
 @dataclass
@@ -136,9 +147,8 @@ class ModeSwitcher:
         self.covariance = 0.0
         self._enter_since: Optional[float] = None
         self._leave_since: Optional[float] = None
-        self._pending = None  # (reason, odometry prediction, localizer pose, jumped, odometry, covariance alarm too)
+        self._pending: Optional[_Pending] = None
         self.vetoes = 0  # deviation alarms vetoed (see the module doc)
-        self.last_veto: Optional[Tuple[float, float]] = None  # (likelihood near the localizer, near the prediction)
         self.veto_reason = ""  # what the last veto vetoed (the mode and .reason stay as they were)
         self.alarm_fits: List[AlarmFit] = []  # every deviation alarm the scorer judged, vetoed or not
         self.max_step = 0.0  # [m] the largest change of (localizer - prediction) between updates since the fix
@@ -152,6 +162,11 @@ class ModeSwitcher:
             raise ValueError(f"mode switcher: trusted fix needs finite (x, y, yaw) poses, got {pose}, {odom}")
         self._set_anchor(tuple(pose), tuple(odom))
         self._enter_since = self._pending = None  # a hold judged against the old anchor is void
+
+    @property
+    def last_veto(self) -> Optional[Tuple[float, float]]:
+        """(likelihood near the localizer, near the prediction) of the last alarm judged."""
+        return None if not self.alarm_fits else (self.alarm_fits[-1].at_pose, self.alarm_fits[-1].at_predicted)
 
     def _set_anchor(self, pose: Pose, odom: Pose) -> None:
         self.anchor = (pose, odom)
@@ -188,7 +203,8 @@ class ModeSwitcher:
                 why.append(f"covariance {self.covariance:.3f} m^2 (> {s.eta_c})")
             if why:
                 self._enter_since = t if self._enter_since is None else self._enter_since
-                self._pending = ("; ".join(why), pred, pose, self.deviation > s.eta, odom, self.covariance > s.eta_c)
+                self._pending = _Pending("; ".join(why), pred, pose, self.deviation > s.eta, odom,
+                                         self.covariance > s.eta_c)
                 if t - self._enter_since >= s.enter_hold - 1e-9:
                     return self._enter(t, pred, score)
             else:
@@ -224,15 +240,14 @@ class ModeSwitcher:
             return False
         if t - self._enter_since < self.s.enter_hold - 1e-9:
             return False
-        pred = self.predicted(odom) if odom is not None else self._pending[1]
+        pred = self.predicted(odom) if odom is not None else self._pending.predicted
         return self._enter(t, pred, score, odom)
 
     def _vetoed(self, pred: Pose, pose: Pose, t: float, score: Scorer) -> bool:
         """True when the scan fits the localizer's `pose` veto_ratio times better than the
         odometry prediction `pred` (each searched over VETO_SEARCH). Every deviation alarm
         scored goes to alarm_fits, with the veto off too."""
-        jumped, cov_alarm = self._pending[3], self._pending[5]
-        if not (jumped and not cov_alarm and pred is not None):
+        if not (self._pending.jumped and not self._pending.uncertain and pred is not None):
             return False
         near = np.concatenate([np.asarray(pose, float)[None, :] + VETO_SEARCH,
                                np.asarray(pred, float)[None, :] + VETO_SEARCH])
@@ -240,14 +255,13 @@ class ModeSwitcher:
         if values.shape != (len(near),) or not np.all(np.isfinite(values)):
             raise ValueError(f"mode switcher: the scorer must give {len(near)} finite likelihoods, got {values.shape}")
         at_pose, at_pred = float(values[:len(VETO_SEARCH)].max()), float(values[len(VETO_SEARCH):].max())
-        self.last_veto = (at_pose, at_pred)
         vetoed = self.s.veto_ratio > 0 and at_pose >= self.s.veto_ratio * at_pred and self.max_step < self.s.jump_step
         self.alarm_fits.append(AlarmFit(t, tuple(pose), tuple(pred), at_pose, at_pred, self.max_step, vetoed))
         return vetoed
 
     def _enter(self, t: float, pred: Optional[Pose], score: Optional[Scorer] = None,
                odom_now: Optional[Pose] = None) -> bool:
-        reason, _, pose, jumped, odom, _ = self._pending
+        reason, pose, jumped, odom = self._pending.reason, self._pending.pose, self._pending.jumped, self._pending.odom
         if odom_now is not None:  # a tick: the last update's estimate, moved by the odometry since
             pose, odom = compose(pose, compose(inverse(odom), odom_now)), tuple(odom_now)
         if score is not None and self._vetoed(pred, pose, t, score):
