@@ -94,6 +94,14 @@ def map_digest(grid: "_core.OccupancyGrid") -> str:
     return h.hexdigest()
 
 
+def _to_map(origin, p: np.ndarray) -> np.ndarray:
+    """[N, 2] grid-frame points [m] placed in the map by the grid's origin (x, y, yaw)."""
+    ox, oy, yaw = origin
+    c, sn = np.cos(yaw), np.sin(yaw)
+    p = np.asarray(p, dtype=float).reshape(-1, 2)
+    return np.stack([ox + c * p[:, 0] - sn * p[:, 1], oy + sn * p[:, 0] + c * p[:, 1]], axis=1)
+
+
 def harris_corners(grid: "_core.OccupancyGrid", s: RecoveryPointSettings) -> np.ndarray:
     """[M, 2] map coordinates of the Harris corners (one per local maximum)."""
     occ = (np.asarray(grid.data) != 0).astype(np.float32)  # unknown counts as obstacle (no free space there)
@@ -103,9 +111,8 @@ def harris_corners(grid: "_core.OccupancyGrid", s: RecoveryPointSettings) -> np.
         return np.zeros((0, 2))
     peaks = (resp >= s.harris_quality * top) & (resp == cv2.dilate(resp, np.ones((5, 5), np.uint8)))
     rows, cols = np.nonzero(peaks)
-    ox, oy, _ = grid.origin
     r = grid.resolution
-    return np.stack([ox + (cols + 0.5) * r, oy + (rows + 0.5) * r], axis=1)
+    return _to_map(grid.origin, np.stack([(cols + 0.5) * r, (rows + 0.5) * r], axis=1))
 
 
 def _cluster(corners: np.ndarray, s: RecoveryPointSettings):
@@ -123,18 +130,24 @@ def _cluster(corners: np.ndarray, s: RecoveryPointSettings):
 
 
 def compute_recovery_points(grid: "_core.OccupancyGrid", s: Optional[RecoveryPointSettings] = None) -> RecoveryPoints:
+    """Recovery points of a grid, computed in the grid's own frame and placed in the map
+    through its origin (a turned origin turns the points with it, exactly)."""
     s = s or RecoveryPointSettings()
     s.validate()
+    origin = tuple(grid.origin)
+    if origin != (0.0, 0.0, 0.0):
+        rp = compute_recovery_points(_core.OccupancyGrid(np.asarray(grid.data), grid.resolution, (0.0, 0.0, 0.0)), s)
+        return RecoveryPoints(_to_map(origin, rp.points), rp.weights, rp.counts, _to_map(origin, rp.centroids),
+                              _to_map(origin, rp.corners))
     corners = harris_corners(grid, s)
     if len(corners) == 0:
         raise ValueError("recovery points: the map has no corners (no obstacles?)")
     centroids, labels = _cluster(corners, s)
     # Passage-ways: cells with the clearance, in the largest connected region of them.
     df = _core.DistanceField(grid)
-    ox, oy, _ = grid.origin
-    r = grid.resolution
+    r = grid.resolution  # the grid's origin is (0, 0, 0) here
     cols, rows = np.meshgrid(np.arange(grid.width), np.arange(grid.height))
-    centres = np.stack([ox + (cols.ravel() + 0.5) * r, oy + (rows.ravel() + 0.5) * r], axis=1)
+    centres = np.stack([(cols.ravel() + 0.5) * r, (rows.ravel() + 0.5) * r], axis=1)
     clear = (df.at(centres) >= s.clearance).reshape(grid.height, grid.width)
     lab, n = ndimage.label(clear)
     if n == 0:

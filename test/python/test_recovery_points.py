@@ -46,6 +46,24 @@ def test_points_near_corner_clusters_in_free_space():
         assert np.linalg.norm(rp.centroids - c, axis=1).min() <= s.split_distance + 1e-9
 
 
+def test_rotated_origin_rotates_the_points():
+    """A map whose origin is turned (nav_msgs allows a yaw) gives the same points, turned:
+    corners and passage-way cells are placed through the origin's pose, not just shifted."""
+    flat = room_with_boxes(BOXES)
+    yaw, ox, oy = 0.7, 3.0, -2.0
+    turned = _core.OccupancyGrid(np.asarray(flat.data), flat.resolution, (ox, oy, yaw))
+    s = RecoveryPointSettings(clusters=4, split_distance=3.0)
+    a, b = compute_recovery_points(flat, s), compute_recovery_points(turned, s)
+    c, sn = np.cos(yaw), np.sin(yaw)
+    moved = lambda p: np.stack([ox + c * p[:, 0] - sn * p[:, 1], oy + sn * p[:, 0] + c * p[:, 1]], axis=1)
+    np.testing.assert_allclose(np.sort(np.linalg.norm(b.corners - [ox, oy], axis=1)),
+                               np.sort(np.linalg.norm(a.corners, axis=1)), atol=1e-9)
+    assert len(a.points) == len(b.points)
+    d = np.linalg.norm(moved(a.points)[:, None] - b.points[None], axis=2).min(axis=1)
+    assert np.all(d < 1e-6), d
+    assert np.all(_core.DistanceField(turned).at(b.points) >= s.clearance - 1e-9)
+
+
 def test_deterministic_and_more_corners_weigh_more():
     grid = room_with_boxes(BOXES + [(15.2, 9.0, 0.6), (16.2, 9.0, 0.6)])  # extra corners near the middle box
     a = compute_recovery_points(grid, RecoveryPointSettings(clusters=4, split_distance=3.0))

@@ -4,7 +4,8 @@ localizer from the odometry prediction), its thresholds follow dynamic_reconfigu
 the recovery selector publishes markers and chooses the point the critic favours. The
 switcher's enter hold runs on its clock when the localizer stops updating; with the map
 and scans, its veto keeps a localizer the scan agrees with (the odometry drifted) and lets
-a jump the scan disagrees with through."""
+a jump the scan disagrees with through. A selector given a map message with a turned
+origin places its points with the origin's yaw."""
 
 import math
 import sys
@@ -22,7 +23,7 @@ from std_msgs.msg import Float32, Float32MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from rl2 import _core
-from rl2.recovery_points import load_settings, recovery_points_for_map
+from rl2.recovery_points import compute_recovery_points, load_settings, recovery_points_for_map
 from rl2.recovery_selector import SelectorSettings, select
 from rl2.srv import ScoreGoals, ScoreGoalsResponse
 from wait_util import wait_until
@@ -203,15 +204,36 @@ class RecoveryNodesTest(unittest.TestCase):
         self.assertAlmostEqual(p.x, 10.0 + 0.5 * (t0 + 0.6), delta=0.3)
         self.assertAlmostEqual(p.y, 6.0 + last[1], delta=0.3)
 
-    def publish_map(self):
+    def test_8_points_of_a_map_message_with_a_turned_origin(self):
+        # the map's cells placed by an origin at (2, -1) turned by 0.5 rad: the selector's
+        # points are the grid's points turned and shifted with it
+        origin = (2.0, -1.0, 0.5)
+        pub = rospy.Publisher("/map_turned", OccupancyGrid, queue_size=1, latch=True)
+        got = {}
+        rospy.Subscriber("/recovery_selector_map/markers", MarkerArray,
+                         lambda m: got.setdefault("points", [(p.x, p.y) for p in m.markers[0].points]))
+        wait_until(lambda: pub.get_num_connections() > 0, 10, "the second selector on /map_turned")
+        pub.publish(self.map_message(origin))
+        wait_until(lambda: "points" in got, 60, "markers of the turned map's points")
+        flat = _core.OccupancyGrid(np.asarray(self.grid.data), self.grid.resolution, (0.0, 0.0, 0.0))
+        p = compute_recovery_points(flat, load_settings()).points
+        c, s = math.cos(origin[2]), math.sin(origin[2])
+        expected = np.stack([origin[0] + c * p[:, 0] - s * p[:, 1], origin[1] + s * p[:, 0] + c * p[:, 1]], axis=1)
+        np.testing.assert_allclose(np.array(got["points"]), expected, atol=1e-6)
+
+    def map_message(self, origin=None):
         g = self.grid
+        x, y, yaw = g.origin if origin is None else origin
         m = OccupancyGrid()
         m.header.frame_id = "map"
         m.info.resolution, m.info.width, m.info.height = g.resolution, g.width, g.height
-        m.info.origin.position.x, m.info.origin.position.y = g.origin[0], g.origin[1]
-        m.info.origin.orientation.w = 1.0
+        m.info.origin.position.x, m.info.origin.position.y = x, y
+        m.info.origin.orientation.z, m.info.origin.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
         m.data = np.asarray(g.data, dtype=np.int8).reshape(-1).tolist()
-        self.map_pub.publish(m)
+        return m
+
+    def publish_map(self):
+        self.map_pub.publish(self.map_message())
 
 
 if __name__ == "__main__":
