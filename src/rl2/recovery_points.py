@@ -111,8 +111,7 @@ def harris_corners(grid: "_core.OccupancyGrid", s: RecoveryPointSettings) -> np.
         return np.zeros((0, 2))
     peaks = (resp >= s.harris_quality * top) & (resp == cv2.dilate(resp, np.ones((5, 5), np.uint8)))
     rows, cols = np.nonzero(peaks)
-    r = grid.resolution
-    return _to_map(grid.origin, np.stack([(cols + 0.5) * r, (rows + 0.5) * r], axis=1))
+    return np.asarray(grid.cell_to_world(np.stack([cols, rows], axis=1).astype(np.int32)), dtype=float).reshape(-1, 2)
 
 
 def _cluster(corners: np.ndarray, s: RecoveryPointSettings):
@@ -145,9 +144,8 @@ def compute_recovery_points(grid: "_core.OccupancyGrid", s: Optional[RecoveryPoi
     centroids, labels = _cluster(corners, s)
     # Passage-ways: cells with the clearance, in the largest connected region of them.
     df = _core.DistanceField(grid)
-    r = grid.resolution  # the grid's origin is (0, 0, 0) here
     cols, rows = np.meshgrid(np.arange(grid.width), np.arange(grid.height))
-    centres = np.stack([(cols.ravel() + 0.5) * r, (rows.ravel() + 0.5) * r], axis=1)
+    centres = np.asarray(grid.cell_to_world(np.stack([cols.ravel(), rows.ravel()], axis=1).astype(np.int32)), dtype=float)
     clear = (df.at(centres) >= s.clearance).reshape(grid.height, grid.width)
     lab, n = ndimage.label(clear)
     if n == 0:
