@@ -134,6 +134,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_ray_caster.cpp
     test/core/test_particle_filter.cpp
     test/core/test_navigation.cpp
+    test/core/test_navigation_field.cpp
     test/core/test_policy_network.cpp
     test/core/test_rl_planner.cpp
     test/core/test_static_guard.cpp

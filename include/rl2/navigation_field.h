@@ -17,8 +17,10 @@ namespace rl2 {
 class NavigationField {
  public:
   /// `cell_size` [m] of the coarse grid (a multiple of the map resolution works best).
+  /// `directions` false: distances only (a robot's progress measure); direction() then
+  /// always answers false.
   NavigationField(const DistanceField& df, double goal_x, double goal_y, double goal_radius,
-                  double clearance, double cell_size = 0.2);
+                  double clearance, double cell_size = 0.2, bool directions = true);
 
   /// Geodesic distance [m] to the goal region; +inf when unreachable or off the map.
   float distance(double x, double y) const;
@@ -29,6 +31,7 @@ class NavigationField {
   double goalX() const { return gx_; }
   double goalY() const { return gy_; }
   double goalRadius() const { return radius_; }
+  bool hasDirections() const { return !dir_.empty(); }
   size_t memoryBytes() const { return dist_.size() * sizeof(float) + dir_.size() * sizeof(float); }
 
  private:
@@ -39,7 +42,7 @@ class NavigationField {
   int w_ = 0, h_ = 0;
   double gx_, gy_, radius_;
   std::vector<float> dist_;
-  std::vector<float> dir_;  // 2 per cell
+  std::vector<float> dir_;  // 2 per cell (empty: distances only)
 };
 
 }  // namespace rl2

@@ -8,7 +8,7 @@
 namespace rl2 {
 
 NavigationField::NavigationField(const DistanceField& df, double goal_x, double goal_y, double goal_radius,
-                                 double clearance, double cell_size)
+                                 double clearance, double cell_size, bool directions)
     : grid_(&df.grid()), cell_(cell_size), gx_(goal_x), gy_(goal_y), radius_(goal_radius) {
   if (!(cell_size > 0.0)) throw std::invalid_argument("NavigationField: cell_size must be positive");
   const OccupancyGrid& g = *grid_;
@@ -17,7 +17,6 @@ NavigationField::NavigationField(const DistanceField& df, double goal_x, double 
   const size_t n = static_cast<size_t>(w_) * h_;
   const float inf = std::numeric_limits<float>::infinity();
   dist_.assign(n, inf);
-  dir_.assign(2 * n, 0.0f);
 
   // Free coarse cells: clearance measured at the coarse cell centre.
   std::vector<uint8_t> free(n, 0);
@@ -68,26 +67,39 @@ NavigationField::NavigationField(const DistanceField& df, double goal_x, double 
       }
     }
   }
-  // Directions: steepest descent over the 5x5 window (16 distinct headings).
+  if (!directions) return;
+  dir_.assign(2 * n, 0.0f);
+  // Directions: steepest descent over the 5x5 window (16 distinct headings). The window's
+  // offsets, their lengths and the origin's rotation are computed once, not per cell.
+  struct Offset {
+    int ox, oy;
+    double ux, uy, run;  // unit vector and length [m]
+  };
+  std::vector<Offset> window;
+  for (int oy = -2; oy <= 2; ++oy)
+    for (int ox = -2; ox <= 2; ++ox) {
+      if (ox == 0 && oy == 0) continue;
+      const double l = std::hypot(ox, oy);
+      window.push_back({ox, oy, ox / l, oy / l, l * cell_});
+    }
+  const double c = std::cos(g.origin().yaw), s = std::sin(g.origin().yaw);
   for (int cy = 0; cy < h_; ++cy)
     for (int cx = 0; cx < w_; ++cx) {
       const int i = cy * w_ + cx;
       if (!std::isfinite(dist_[i])) continue;
       double best = 0.0, bx = 0.0, by = 0.0;
-      for (int oy = -2; oy <= 2; ++oy)
-        for (int ox = -2; ox <= 2; ++ox) {
-          const int nx = cx + ox, ny = cy + oy;
-          if ((ox == 0 && oy == 0) || nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
-          const float dn = dist_[ny * w_ + nx];
-          if (!std::isfinite(dn)) continue;
-          const double l = std::hypot(ox, oy);
-          const double slope = (dist_[i] - dn) / (l * cell_);
-          if (slope > best + 1e-9) {
-            best = slope;
-            bx = ox / l;
-            by = oy / l;
-          }
+      for (const Offset& o : window) {
+        const int nx = cx + o.ox, ny = cy + o.oy;
+        if (nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
+        const float dn = dist_[ny * w_ + nx];
+        if (!std::isfinite(dn)) continue;
+        const double slope = (dist_[i] - dn) / o.run;
+        if (slope > best + 1e-9) {
+          best = slope;
+          bx = o.ux;
+          by = o.uy;
         }
+      }
       if (dist_[i] == 0.0f) {  // inside the goal region: head for the goal point itself
         double x, y;
         centre(cx, cy, &x, &y);
@@ -98,7 +110,6 @@ NavigationField::NavigationField(const DistanceField& df, double goal_x, double 
         }
       }
       // Grid frame -> world frame.
-      const double c = std::cos(g.origin().yaw), s = std::sin(g.origin().yaw);
       dir_[2 * i] = static_cast<float>(c * bx - s * by);
       dir_[2 * i + 1] = static_cast<float>(s * bx + c * by);
     }
@@ -121,7 +132,7 @@ bool NavigationField::reachable(double x, double y) const { return std::isfinite
 
 bool NavigationField::direction(double x, double y, double* ux, double* uy) const {
   const int i = index(x, y);
-  if (i < 0 || !std::isfinite(dist_[i])) return false;
+  if (i < 0 || dir_.empty() || !std::isfinite(dist_[i])) return false;
   const float dx = dir_[2 * i], dy = dir_[2 * i + 1];
   if (dx == 0.0f && dy == 0.0f) return false;
   *ux = dx;

@@ -256,13 +256,18 @@ void bindWorld(py::module_& m) {
          "(False when a pedestrian walked into the robot)");
 
   py::class_<rl2::NavigationField>(m, "NavigationField", "Geodesic distance / direction to a goal region")
-      .def(py::init([](const rl2::DistanceField& df, double x, double y, double radius, double clearance, double cell) {
+      .def(py::init([](const rl2::DistanceField& df, double x, double y, double radius, double clearance, double cell,
+                       bool directions) {
              std::unique_ptr<rl2::NavigationField> f;
-             valueErrors([&] { f = std::make_unique<rl2::NavigationField>(df, x, y, radius, clearance, cell); });
+             py::gil_scoped_release release;
+             valueErrors([&] {
+               f = std::make_unique<rl2::NavigationField>(df, x, y, radius, clearance, cell, directions);
+             });
              return f;
            }),
            py::arg("distance_field"), py::arg("x"), py::arg("y"), py::arg("radius"), py::arg("clearance"),
-           py::arg("cell") = 0.2, py::keep_alive<1, 2>())
+           py::arg("cell") = 0.2, py::arg("directions") = true, py::keep_alive<1, 2>(),
+           "directions=False: distances only (the pedestrians' walking directions are not computed; ~40 % less time)")
       .def("distance", &rl2::NavigationField::distance, py::arg("x"), py::arg("y"));
 
   m.def("step_worlds",

@@ -137,7 +137,7 @@ class CrowdNavEnv:
             r = self.planner.plan(self.costmap, pose[:2], goal, 0.3)
             if not r["ok"]:
                 continue
-            nav = _core.NavigationField(self.df, goal[0], goal[1], 0.3, 0.2)
+            nav = _core.NavigationField(self.df, goal[0], goal[1], 0.3, 0.2, directions=False)
             d = nav.distance(pose[0], pose[1])
             if not (math.isfinite(d) and lo <= d <= hi * 1.5):
                 continue
