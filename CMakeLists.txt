@@ -60,6 +60,7 @@ add_library(rl2_core
   src/core/global_planner.cpp
   src/core/dwa.cpp
   src/core/policy_network.cpp
+  src/core/policy_batch.cpp
   src/core/scan_input.cpp
   src/core/final_approach.cpp
   src/core/static_guard.cpp

@@ -44,6 +44,14 @@ struct WeightTensor {
 /// Weights by their torch state-dict names ("actor.conv1.weight", "critic.fc2.bias", ...).
 using WeightMap = std::map<std::string, WeightTensor>;
 
+/// The tensor `name` of `weights` with exactly `shape` and finite values; throws
+/// std::invalid_argument naming it when it is missing, misshapen or not finite.
+const WeightTensor& requireTensor(const WeightMap& weights, const std::string& name, const std::vector<int>& shape);
+
+/// Lengths after the towers' two strided convolutions (k5 s2, then k3 s2) of `beams` readings.
+int convolvedLength1(int beams);
+int convolvedLength2(int beams);
+
 class PolicyNetwork {
  public:
   using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;

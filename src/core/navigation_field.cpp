@@ -28,6 +28,7 @@ NavigationField::NavigationField(const DistanceField& df, double goal_x, double 
       free[static_cast<size_t>(cy) * w_ + cx] = df.at(x, y) >= clearance;
     }
 
+  const double seed_radius = std::max(goal_radius, 0.75 * cell_);
   using Item = std::pair<float, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   for (int cy = 0; cy < h_; ++cy)
@@ -36,7 +37,9 @@ NavigationField::NavigationField(const DistanceField& df, double goal_x, double 
       if (!free[i]) continue;
       double x, y;
       centre(cx, cy, &x, &y);
-      if (std::hypot(x - goal_x, y - goal_y) <= std::max(goal_radius, 0.75 * cell_)) {
+      // (the box test only skips hypot where it cannot pass: |dx|, |dy| <= hypot)
+      if (std::abs(x - goal_x) <= seed_radius && std::abs(y - goal_y) <= seed_radius &&
+          std::hypot(x - goal_x, y - goal_y) <= seed_radius) {
         dist_[i] = 0.0f;
         open.emplace(0.0f, i);
       }

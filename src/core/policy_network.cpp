@@ -29,7 +29,9 @@ std::string shapeText(const std::vector<int>& s) {
   return o.str();
 }
 
-const WeightTensor& tensor(const WeightMap& w, const std::string& name, const std::vector<int>& shape) {
+}  // namespace
+
+const WeightTensor& requireTensor(const WeightMap& w, const std::string& name, const std::vector<int>& shape) {
   const auto it = w.find(name);
   if (it == w.end()) throw std::invalid_argument("policy weights: '" + name + "' is missing");
   const WeightTensor& t = it->second;
@@ -48,6 +50,11 @@ const WeightTensor& tensor(const WeightMap& w, const std::string& name, const st
   }
   return t;
 }
+
+int convolvedLength1(int beams) { return (beams - 5) / 2 + 1; }
+int convolvedLength2(int beams) { return (convolvedLength1(beams) - 3) / 2 + 1; }
+
+namespace {
 
 PolicyNetwork::RowMatrix matrixOf(const WeightTensor& t, int rows, int cols) {
   return Eigen::Map<const PolicyNetwork::RowMatrix>(t.values.data(), rows, cols);
@@ -82,8 +89,8 @@ void requireFiniteScans(const float* scans, size_t n) {
 
 PolicyNetwork::PolicyNetwork(const PolicyNetworkSettings& settings, const WeightMap& weights) : settings_(settings) {
   settings_.validate();
-  n1_ = (settings_.beams - 5) / 2 + 1;
-  n2_ = (n1_ - 3) / 2 + 1;
+  n1_ = convolvedLength1(settings_.beams);
+  n2_ = convolvedLength2(settings_.beams);
   actor_ = loadTower("actor.", weights, 2);
   critic_ = loadTower("critic.", weights, 1);
 }
@@ -91,15 +98,15 @@ PolicyNetwork::PolicyNetwork(const PolicyNetworkSettings& settings, const Weight
 PolicyNetwork::Tower PolicyNetwork::loadTower(const std::string& p, const WeightMap& w, int out) const {
   Tower t;
   const int f = settings_.frames;
-  t.conv1 = Conv{f, 32, 5, 2, matrixOf(tensor(w, p + "conv1.weight", {32, f, 5}), 32, f * 5),
-                 vectorOf(tensor(w, p + "conv1.bias", {32}))};
-  t.conv2 = Conv{32, 32, 3, 2, matrixOf(tensor(w, p + "conv2.weight", {32, 32, 3}), 32, 32 * 3),
-                 vectorOf(tensor(w, p + "conv2.bias", {32}))};
-  t.fc1 = Dense{matrixOf(tensor(w, p + "fc1.weight", {256, 32 * n2_}), 256, 32 * n2_),
-                vectorOf(tensor(w, p + "fc1.bias", {256}))};
-  t.fc2 = Dense{matrixOf(tensor(w, p + "fc2.weight", {128, 256 + 4}), 128, 256 + 4),
-                vectorOf(tensor(w, p + "fc2.bias", {128}))};
-  t.head = Dense{matrixOf(tensor(w, p + "head.weight", {out, 128}), out, 128), vectorOf(tensor(w, p + "head.bias", {out}))};
+  t.conv1 = Conv{f, 32, 5, 2, matrixOf(requireTensor(w, p + "conv1.weight", {32, f, 5}), 32, f * 5),
+                 vectorOf(requireTensor(w, p + "conv1.bias", {32}))};
+  t.conv2 = Conv{32, 32, 3, 2, matrixOf(requireTensor(w, p + "conv2.weight", {32, 32, 3}), 32, 32 * 3),
+                 vectorOf(requireTensor(w, p + "conv2.bias", {32}))};
+  t.fc1 = Dense{matrixOf(requireTensor(w, p + "fc1.weight", {256, 32 * n2_}), 256, 32 * n2_),
+                vectorOf(requireTensor(w, p + "fc1.bias", {256}))};
+  t.fc2 = Dense{matrixOf(requireTensor(w, p + "fc2.weight", {128, 256 + 4}), 128, 256 + 4),
+                vectorOf(requireTensor(w, p + "fc2.bias", {128}))};
+  t.head = Dense{matrixOf(requireTensor(w, p + "head.weight", {out, 128}), out, 128), vectorOf(requireTensor(w, p + "head.bias", {out}))};
   t.cols1.resize(f * 5, n1_);
   t.act1.resize(32, n1_);
   t.cols2.resize(32 * 3, n2_);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "bindings.h"
+#include "rl2/policy_batch.h"
 #include "rl2/policy_network.h"
 #include "rl2/rl_planner.h"
 #include "rl2/safetensors.h"
@@ -119,6 +120,47 @@ void bindPolicy(py::module_& m) {
           },
           py::arg("scans"), py::arg("goals"), py::arg("velocity"),
           "scans [frames, beams], goals [K, 2] [m] robot frame, velocity (v, w) -> [K] critic values");
+
+  py::class_<rl2::PolicyBatch>(m, "PolicyBatch",
+                               "Actor-critic on a batch of observations (PPO's rollouts; rl2/policy_batch.h); weights = "
+                               "a torch state dict as numpy arrays")
+      .def(py::init([](const rl2::PolicyNetworkSettings& s, const py::dict& weights, bool simd) {
+             return valueErrors([&] { return new rl2::PolicyBatch(s, weightsFrom(weights), simd); });
+           }),
+           py::arg("settings"), py::arg("weights"), py::arg("simd") = true)
+      .def_property_readonly("vectorized", &rl2::PolicyBatch::vectorized,
+                             "whether it runs the AVX2/FMA kernels (asked for and the CPU has them)")
+      .def(
+          "evaluate",
+          [](const rl2::PolicyBatch& net, const FArray& scans, const FArray& goals, const FArray& vel) {
+            const auto& s = net.settings();
+            if (scans.ndim() != 3 || scans.shape(1) != s.frames || scans.shape(2) != s.beams) {
+              throw py::value_error("scans must be an [N, " + std::to_string(s.frames) + ", " + std::to_string(s.beams) +
+                                    "] array of preprocessed readings in [0, 1]");
+            }
+            const py::ssize_t n = scans.shape(0);
+            if (goals.ndim() != 2 || goals.shape(0) != n || goals.shape(1) != 2) {
+              throw py::value_error("goals must be an [N, 2] array (N = the scans' batch)");
+            }
+            if (vel.ndim() != 2 || vel.shape(0) != n || vel.shape(1) != 2) {
+              throw py::value_error("velocities must be an [N, 2] array (N = the scans' batch)");
+            }
+            py::array_t<float> means(std::vector<py::ssize_t>{n, 2});
+            auto values = vector1d<float>(n);
+            float* m_out = means.mutable_data();
+            float* v_out = values.mutable_data();
+            {
+              py::gil_scoped_release release;
+              valueErrors([&] {
+                net.evaluate(static_cast<int>(n), scans.data(), goals.data(), vel.data(), m_out, v_out);
+                return 0;
+              });
+            }
+            return py::make_tuple(means, values);
+          },
+          py::arg("scans"), py::arg("goals"), py::arg("velocities"),
+          "scans [N, frames, beams] in [0, 1], goals [N, 2] [m] robot frame, velocities [N, 2] -> (actor means [N, 2], "
+          "critic values [N]); releases the GIL (threads may share one instance)");
 
   m.def(
       "scan_problem",

@@ -25,23 +25,12 @@ import torch
 from rl2 import _core
 from rl2.observation import PolicyConfig, goal_in_robot_frame
 from rl2.policy import ActorCritic, load
+from rl2.rollout_policy import network_settings, network_weights
 from rl2.crowd_shield import CrowdShield, CrowdShieldSettings
 from rl2.safety_shield import SafetyShield
 
 _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEFAULT_MODEL = os.path.join(_PACKAGE_DIR, "models", "ppo", "model.pt")
-
-
-def _network_settings(cfg: PolicyConfig) -> "_core.PolicyNetworkSettings":
-    s = _core.PolicyNetworkSettings()
-    for name in ("beams", "frames", "v_max", "w_max", "goal_scale", "goal_clip"):
-        setattr(s, name, getattr(cfg, name))
-    return s
-
-
-def _weights(model: ActorCritic) -> dict:
-    return {k: v.detach().cpu().float().numpy() for k, v in model.state_dict().items()
-            if k.startswith(("actor.", "critic."))}
 
 
 class RlPolicy:
@@ -57,11 +46,11 @@ class RlPolicy:
         self.model = model.eval() if model is not None else None
         if planner is None:
             s = _core.RlPlannerSettings()
-            s.network = _network_settings(model.cfg)
+            s.network = network_settings(model.cfg)
             s.max_range = model.cfg.max_range
             s.frame_stride = model.cfg.frame_stride
             s.final_approach = final_approach
-            planner = _core.RlPlanner(s, _weights(model))  # a copy: later changes to model's weights are not seen
+            planner = _core.RlPlanner(s, network_weights(model))  # a copy: later changes to model's weights are not seen
         self.planner = planner
         ns = planner.settings.network
         self.cfg = model.cfg if model is not None else PolicyConfig(

@@ -24,6 +24,7 @@ import os
 import sys
 import time
 from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field, fields
 from typing import List, Optional
 
@@ -33,6 +34,7 @@ import torch
 from rl2.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
 from rl2.policy import ActorCritic, PolicyConfig, export_safetensors, save
 from rl2.ppo import PPOConfig, compute_gae, ppo_update
+from rl2.rollout_policy import RolloutPolicy
 
 DEFAULT_CURRICULUM = [
     # A trivial task for smoke tests: short hops in an empty room.
@@ -100,9 +102,24 @@ class TrainConfig:
     proximity_clearance: float = 0.3
     """[m] clearance (robot surface to the nearest scan point) below which the proximity penalty applies."""
     threads: int = 2
-    """torch intra-op threads for the PPO update (rollouts run one thread)."""
+    """torch intra-op threads for the PPO update."""
+    rollout_threads: int = 2
+    """Threads collecting the rollouts, each stepping its share of the worlds with the C++
+    network (rl2.rollout_policy; both it and the world release the GIL). The rollout is
+    the same for any number: each world samples with its own random generator."""
     progress: bool = True
     """Show a tqdm progress bar."""
+
+    def __post_init__(self):
+        for name in ("worlds", "horizon", "epochs", "minibatch", "advance_window", "checkpoint_every", "threads",
+                     "rollout_threads", "frame_stride"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"TrainConfig.{name} must be >= 1, got {getattr(self, name)}")
+        for name in ("gamma", "lam"):
+            if not 0.0 < float(getattr(self, name)) <= 1.0:
+                raise ValueError(f"TrainConfig.{name} must be in (0, 1], got {getattr(self, name)}")
+        if not (self.lr > 0.0 and self.clip > 0.0):
+            raise ValueError(f"TrainConfig.lr and .clip must be > 0, got {self.lr} and {self.clip}")
 
 
 def parse_config(cls, argv: List[str], description: str):
@@ -132,8 +149,55 @@ def bf16_is_fast() -> bool:
     return "amx_bf16" in flags or "avx512_bf16" in flags
 
 
-def to_tensors(obs: dict) -> tuple:
-    return torch.from_numpy(obs["scans"]), torch.from_numpy(obs["goal"]), torch.from_numpy(obs["vel"])
+def collect_rollout(envs: List[CrowdNavEnv], obs: List[dict], rngs: List[np.random.Generator],
+                    policy: RolloutPolicy, horizon: int, threads: int):
+    """`horizon` steps of every world with actions sampled from `policy`; obs[j] is world
+    j's current observation (replaced by its last). The worlds are split into `threads`
+    groups, one thread each: a group's observations go through the network as one batch,
+    then each of its worlds steps (the C++ network and world release the GIL; groups never
+    wait for each other). Each world samples with its own generator and the network treats
+    every row alike, so the result does not depend on `threads`. -> (buffers [horizon, N,
+    ...]: scans, goal, vel, raw, logp, val, rew, done; last values [N]; finished episodes'
+    infos, world by world)."""
+    T = horizon
+    offsets = np.cumsum([0] + [e.n for e in envs])
+    n = int(offsets[-1])
+    frames, beams = obs[0]["scans"].shape[1:]
+    buf = {"scans": np.zeros((T, n, frames, beams), np.float32), "goal": np.zeros((T, n, 2), np.float32),
+           "vel": np.zeros((T, n, 2), np.float32), "raw": np.zeros((T, n, 2), np.float32),
+           "logp": np.zeros((T, n), np.float32), "val": np.zeros((T, n), np.float32),
+           "rew": np.zeros((T, n), np.float32), "done": np.zeros((T, n), np.float32)}
+    last = np.zeros(n, np.float32)
+    outcomes = [[] for _ in envs]
+
+    def run_group(group: range) -> None:
+        lo, hi = offsets[group.start], offsets[group.stop]  # the group's rows: contiguous
+        for t in range(T):
+            for j in group:
+                sl = slice(offsets[j], offsets[j + 1])
+                for k in ("scans", "goal", "vel"):
+                    buf[k][t, sl] = obs[j][k]
+            mean, buf["val"][t, lo:hi] = policy.evaluate(buf["scans"][t, lo:hi], buf["goal"][t, lo:hi],
+                                                         buf["vel"][t, lo:hi])
+            for j in group:
+                sl, m = slice(offsets[j], offsets[j + 1]), slice(offsets[j] - lo, offsets[j + 1] - lo)
+                act, buf["logp"][t, sl], buf["raw"][t, sl] = policy.sample(mean[m], rngs[j])
+                obs[j], r, d, info = envs[j].step(act)
+                buf["rew"][t, sl], buf["done"][t, sl] = r, d
+                outcomes[j] += info
+        for j in group:
+            sl = slice(offsets[j], offsets[j + 1])
+            last[sl] = policy.value(obs[j]["scans"], obs[j]["goal"], obs[j]["vel"])
+
+    k = max(1, min(threads, len(envs)))
+    bounds = [round(i * len(envs) / k) for i in range(k + 1)]
+    groups = [range(bounds[i], bounds[i + 1]) for i in range(k)]
+    if k == 1:
+        run_group(groups[0])
+    else:
+        with ThreadPoolExecutor(k) as pool:
+            list(pool.map(run_group, groups))
+    return buf, last, [o for world in outcomes for o in world]
 
 
 class Trainer:
@@ -164,6 +228,7 @@ class Trainer:
             self._load(cfg.resume)
         self.commands.append({"command": " ".join(["python", "-m", "rl2.train"] + list(argv or [])),
                               "from_step": self.steps})
+        self.rollout = RolloutPolicy(self.model)  # synced with the model before every rollout
         self._build_envs()
 
     def _build_envs(self):
@@ -173,6 +238,9 @@ class Trainer:
                               proximity_clearance=self.cfg.proximity_clearance)
         self.envs = [CrowdNavEnv(mix[k % len(mix)], seed=seed0 + k, policy=self.policy_cfg, reward=reward)
                      for k in range(max(self.cfg.worlds, len(mix)))]
+        # each world's action noise (its own stream: the rollout does not depend on threading)
+        self.env_rngs = [np.random.default_rng([self.cfg.seed, self.stage_idx, self.updates, k])
+                         for k in range(len(self.envs))]
         self.obs = [e.reset() for e in self.envs]
 
     def wall(self) -> float:
@@ -204,33 +272,13 @@ class Trainer:
 
     # --- one update -----------------------------------------------------------------------
     def collect(self):
-        T, cfg = self.cfg.horizon, self.cfg
-        n = sum(e.n for e in self.envs)
-        beams, frames = self.policy_cfg.beams, self.policy_cfg.frames
-        buf = {"scans": np.zeros((T, n, frames, beams), np.float32), "goal": np.zeros((T, n, 2), np.float32),
-               "vel": np.zeros((T, n, 2), np.float32), "raw": np.zeros((T, n, 2), np.float32),
-               "logp": np.zeros((T, n), np.float32), "val": np.zeros((T, n), np.float32),
-               "rew": np.zeros((T, n), np.float32), "done": np.zeros((T, n), np.float32)}
-        outcomes = []
-        for t in range(T):
-            obs = {k: np.concatenate([o[k] for o in self.obs]) for k in ("scans", "goal", "vel")}
-            with torch.no_grad():
-                act, logp, raw, val = self.model.act(*to_tensors(obs))
-            for k in ("scans", "goal", "vel"):
-                buf[k][t] = obs[k]
-            buf["raw"][t], buf["logp"][t], buf["val"][t] = raw.numpy(), logp.numpy(), val.numpy()
-            a = act.numpy().astype(np.float64)
-            off = 0
-            for j, env in enumerate(self.envs):
-                o, r, d, info = env.step(a[off:off + env.n])
-                self.obs[j] = o
-                buf["rew"][t, off:off + env.n], buf["done"][t, off:off + env.n] = r, d
-                outcomes += info
-                off += env.n
-        obs = {k: np.concatenate([o[k] for o in self.obs]) for k in ("scans", "goal", "vel")}
-        with torch.no_grad():
-            last = self.model.value(*to_tensors(obs)).numpy()
-        adv, ret = compute_gae(buf["rew"], buf["val"], buf["done"], last, cfg.gamma, cfg.lam)
+        """One rollout of `horizon` steps in every world -> (PPO batch, finished episodes'
+        infos, env steps)."""
+        self.rollout.sync(self.model)
+        buf, last, outcomes = collect_rollout(self.envs, self.obs, self.env_rngs, self.rollout, self.cfg.horizon,
+                                              self.cfg.rollout_threads)
+        T, n = buf["rew"].shape
+        adv, ret = compute_gae(buf["rew"], buf["val"], buf["done"], last, self.cfg.gamma, self.cfg.lam)
         flat = {k: torch.from_numpy(buf[k].reshape((T * n,) + buf[k].shape[2:])) for k in ("scans", "goal", "vel", "raw", "logp")}
         flat["adv"] = torch.from_numpy(adv.reshape(-1).astype(np.float32))
         flat["ret"] = torch.from_numpy(ret.reshape(-1).astype(np.float32))

@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "rl2/policy_batch.h"
 #include "rl2/policy_network.h"
 
 namespace {
@@ -122,6 +123,63 @@ TEST(PolicyNetwork, MatchesTheLayerByLayerReference) {
       }
     }
   }
+}
+
+TEST(PolicyBatch, MatchesTheReferenceObservationByObservation) {
+  for (bool simd : {true, false}) {
+    for (int frames : {3, 2}) {
+      PolicyNetworkSettings s;
+      s.frames = frames;
+      s.beams = frames == 3 ? 360 : 101;  // an odd length exercises the strided tails
+      s.v_max = 0.9;
+      s.w_max = 1.2;
+      std::mt19937 rng(11 + frames);
+      const WeightMap w = randomWeights(s, rng);
+      const rl2::PolicyBatch batch(s, w, simd);
+      if (!simd) EXPECT_FALSE(batch.vectorized());
+      std::uniform_real_distribution<float> u(0.0f, 1.0f);
+      std::normal_distribution<float> g(0.0f, 6.0f);
+      const int n = 8;  // not a multiple of the kernel's 3-row blocks
+      const size_t obs = static_cast<size_t>(s.frames) * s.beams;
+      std::vector<float> scans(n * obs), goals(2 * n), vels(2 * n), means(2 * n, NAN), values(n, NAN);
+      for (float& r : scans) r = u(rng);
+      for (int i = 0; i < n; ++i) {
+        goals[2 * i] = g(rng);
+        goals[2 * i + 1] = g(rng);
+        vels[2 * i] = u(rng);
+        vels[2 * i + 1] = 2 * u(rng) - 1;
+      }
+      batch.evaluate(n, scans.data(), goals.data(), vels.data(), means.data(), values.data());
+      for (int i = 0; i < n; ++i) {
+        const std::vector<float> one(scans.begin() + i * obs, scans.begin() + (i + 1) * obs);
+        const double gx = goals[2 * i], gy = goals[2 * i + 1], v = vels[2 * i], om = vels[2 * i + 1];
+        const auto ra = referenceTower(w, "actor.", s, one, gx, gy, v, om);
+        const auto rc = referenceTower(w, "critic.", s, one, gx, gy, v, om);
+        EXPECT_NEAR(means[2 * i], s.v_max / (1 + std::exp(-ra[0])), 1e-5) << "simd " << simd << " row " << i;
+        EXPECT_NEAR(means[2 * i + 1], s.w_max * std::tanh(ra[1]), 1e-5) << "simd " << simd << " row " << i;
+        EXPECT_NEAR(values[i], rc[0], 1e-4 * std::max(1.0, std::abs(rc[0]))) << "simd " << simd << " row " << i;
+      }
+      // a non-finite input anywhere in the batch is refused; an empty batch is nothing to do
+      goals[2 * 5 + 1] = NAN;
+      EXPECT_THROW(batch.evaluate(n, scans.data(), goals.data(), vels.data(), means.data(), values.data()),
+                   std::invalid_argument);
+      goals[2 * 5 + 1] = 1.0f;
+      scans[3 * obs + 17] = INFINITY;
+      EXPECT_THROW(batch.evaluate(n, scans.data(), goals.data(), vels.data(), means.data(), values.data()),
+                   std::invalid_argument);
+      EXPECT_NO_THROW(batch.evaluate(0, nullptr, nullptr, nullptr, nullptr, nullptr));
+    }
+  }
+}
+
+TEST(PolicyBatch, RejectsMisshapenWeights) {
+  PolicyNetworkSettings s;
+  std::mt19937 rng(2);
+  WeightMap w = randomWeights(s, rng);
+  w["actor.conv2.weight"] = randomTensor({32, 16, 3}, rng, 0.1f);
+  EXPECT_THROW(rl2::PolicyBatch(s, w), std::invalid_argument);
+  w.erase("actor.conv2.weight");
+  EXPECT_THROW(rl2::PolicyBatch(s, w), std::invalid_argument);
 }
 
 TEST(PolicyNetwork, RejectsBadWeightsAndInputs) {

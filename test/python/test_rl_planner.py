@@ -221,11 +221,11 @@ def test_frame_stride_training_and_run_time_stack_the_same_scans(tmp_path):
         expect = preprocess_scans(np.stack([raw[max(0, len(raw) - 1 - j)] for j in (6, 3, 0)]), 6.0)
         assert np.allclose(obs["scans"][0], expect)
         assert np.allclose(pol.frames, expect) and np.allclose(exported.frames, expect)
-    from rl2.rl_planner import _weights
+    from rl2.rollout_policy import network_weights
     s = _core.RlPlannerSettings()
     s.frame_stride = 0
     with pytest.raises(ValueError, match="frame_stride must be >= 1"):
-        _core.RlPlanner(s, _weights(pol.model))
+        _core.RlPlanner(s, network_weights(pol.model))
 
 
 def test_policy_config_checks_its_fields_and_counts_the_history():
