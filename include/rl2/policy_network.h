@@ -48,6 +48,14 @@ using WeightMap = std::map<std::string, WeightTensor>;
 /// std::invalid_argument naming it when it is missing, misshapen or not finite.
 const WeightTensor& requireTensor(const WeightMap& weights, const std::string& name, const std::vector<int>& shape);
 
+/// The network's (goal, velocity) inputs as the towers take them (the torch model's
+/// normalize_goal / normalize_vel): goal / goal_scale clipped to +-goal_clip, and
+/// (v / v_max, w / w_max).
+Eigen::Vector2f normalizedGoal(const PolicyNetworkSettings& s, float gx, float gy);
+Eigen::Vector2f normalizedVelocity(const PolicyNetworkSettings& s, float v, float w);
+/// The actor head's two outputs -> its mean command (v_max * sigmoid(h0), w_max * tanh(h1)).
+Eigen::Vector2f actorCommand(const PolicyNetworkSettings& s, float h0, float h1);
+
 /// Lengths after the towers' two strided convolutions (k5 s2, then k3 s2) of `beams` readings.
 int convolvedLength1(int beams);
 int convolvedLength2(int beams);

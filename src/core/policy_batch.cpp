@@ -136,8 +136,6 @@ void denseRows(bool simd, const float* A, long a_stride, int rows, const float* 
   denseRowsPortable(A, a_stride, rows, panels, K, outs, bias, relu, C, c_stride);
 }
 
-float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
-
 }  // namespace
 
 PolicyBatch::PolicyBatch(const PolicyNetworkSettings& settings, const WeightMap& weights, bool simd)
@@ -227,7 +225,6 @@ void PolicyBatch::evaluate(int n, const float* scans, const float* goals, const 
                                   std::to_string(k / (count / n)));
     }
   }
-  const float scale = static_cast<float>(settings_.goal_scale), clip = static_cast<float>(settings_.goal_clip);
   std::vector<float> inputs(static_cast<size_t>(n) * 4);  // as PolicyNetwork normalizes them
   for (int i = 0; i < n; ++i) {
     const float gx = goals[2 * i], gy = goals[2 * i + 1], v = velocities[2 * i], w = velocities[2 * i + 1];
@@ -235,16 +232,17 @@ void PolicyBatch::evaluate(int n, const float* scans, const float* goals, const 
       throw std::invalid_argument("PolicyBatch: goals and velocities must be finite (observation " +
                                   std::to_string(i) + ")");
     }
-    inputs[4 * i] = std::clamp(gx / scale, -clip, clip);
-    inputs[4 * i + 1] = std::clamp(gy / scale, -clip, clip);
-    inputs[4 * i + 2] = static_cast<float>(v / settings_.v_max);
-    inputs[4 * i + 3] = static_cast<float>(w / settings_.w_max);
+    const Eigen::Vector2f g = normalizedGoal(settings_, gx, gy), u = normalizedVelocity(settings_, v, w);
+    inputs[4 * i] = g.x();
+    inputs[4 * i + 1] = g.y();
+    inputs[4 * i + 2] = u.x();
+    inputs[4 * i + 3] = u.y();
   }
   const std::vector<float> a = run(actor_, n, scans, inputs), c = run(critic_, n, scans, inputs);
-  const float v_max = static_cast<float>(settings_.v_max), w_max = static_cast<float>(settings_.w_max);
   for (int i = 0; i < n; ++i) {
-    means[2 * i] = v_max * sigmoid(a[2 * i]);
-    means[2 * i + 1] = w_max * std::tanh(a[2 * i + 1]);
+    const Eigen::Vector2f m = actorCommand(settings_, a[2 * i], a[2 * i + 1]);
+    means[2 * i] = m.x();
+    means[2 * i + 1] = m.y();
     values[i] = c[i];
   }
 }

@@ -51,6 +51,19 @@ const WeightTensor& requireTensor(const WeightMap& w, const std::string& name, c
   return t;
 }
 
+Eigen::Vector2f normalizedGoal(const PolicyNetworkSettings& s, float gx, float gy) {
+  const float scale = static_cast<float>(s.goal_scale), clip = static_cast<float>(s.goal_clip);
+  return {std::clamp(gx / scale, -clip, clip), std::clamp(gy / scale, -clip, clip)};
+}
+
+Eigen::Vector2f normalizedVelocity(const PolicyNetworkSettings& s, float v, float w) {
+  return {static_cast<float>(v / s.v_max), static_cast<float>(w / s.w_max)};
+}
+
+Eigen::Vector2f actorCommand(const PolicyNetworkSettings& s, float h0, float h1) {
+  return {static_cast<float>(s.v_max) * (1.0f / (1.0f + std::exp(-h0))), static_cast<float>(s.w_max) * std::tanh(h1)};
+}
+
 int convolvedLength1(int beams) { return (beams - 5) / 2 + 1; }
 int convolvedLength2(int beams) { return (convolvedLength1(beams) - 3) / 2 + 1; }
 
@@ -75,8 +88,6 @@ void im2col(const float* x, int channels, int length, int kernel, int stride, in
     }
   }
 }
-
-float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 
 void requireFiniteScans(const float* scans, size_t n) {
   if (scans == nullptr) throw std::invalid_argument("PolicyNetwork: no scans");
@@ -130,16 +141,12 @@ void PolicyNetwork::features(Tower& t, const float* scans) const {
 
 PolicyNetwork::RowMatrix PolicyNetwork::heads(const Tower& t, const RowMatrix& goals, const Eigen::Vector2f& velocity) const {
   const Eigen::Index k = goals.rows();
-  const float scale = static_cast<float>(settings_.goal_scale), clip = static_cast<float>(settings_.goal_clip);
   // fc2 splits into the feature part (the same for every goal) and the (goal, velocity) part
-  const Eigen::VectorXf base = t.fc2.weight.leftCols(256) * t.feat + t.fc2.bias +
-                               t.fc2.weight.col(258) * static_cast<float>(velocity.x() / settings_.v_max) +
-                               t.fc2.weight.col(259) * static_cast<float>(velocity.y() / settings_.w_max);
+  const Eigen::Vector2f vel = normalizedVelocity(settings_, velocity.x(), velocity.y());
+  const Eigen::VectorXf base = t.fc2.weight.leftCols(256) * t.feat + t.fc2.bias + t.fc2.weight.col(258) * vel.x() +
+                               t.fc2.weight.col(259) * vel.y();
   RowMatrix g(k, 2);
-  for (Eigen::Index i = 0; i < k; ++i) {
-    g(i, 0) = std::clamp(goals(i, 0) / scale, -clip, clip);
-    g(i, 1) = std::clamp(goals(i, 1) / scale, -clip, clip);
-  }
+  for (Eigen::Index i = 0; i < k; ++i) g.row(i) = normalizedGoal(settings_, goals(i, 0), goals(i, 1)).transpose();
   RowMatrix hidden = g * t.fc2.weight.middleCols(256, 2).transpose();  // [K, 128]
   hidden.rowwise() += base.transpose();
   hidden = hidden.cwiseMax(0.0f);
@@ -155,7 +162,7 @@ Eigen::Vector2f PolicyNetwork::actorMean(const float* scans, const Eigen::Vector
   RowMatrix g(1, 2);
   g << goal.x(), goal.y();
   const RowMatrix h = heads(actor_, g, velocity);
-  return {static_cast<float>(settings_.v_max) * sigmoid(h(0, 0)), static_cast<float>(settings_.w_max) * std::tanh(h(0, 1))};
+  return actorCommand(settings_, h(0, 0), h(0, 1));
 }
 
 Eigen::VectorXf PolicyNetwork::criticValues(const float* scans, const RowMatrix& goals, const Eigen::Vector2f& velocity) {

@@ -48,11 +48,11 @@ class RolloutPolicy:
     `value` may run on several threads at once, each with its own random generator)."""
 
     def __init__(self, model):
-        self.cfg: PolicyConfig = model.cfg
         self.sync(model)
 
     def sync(self, model) -> None:
-        """Takes the model's current weights and log-std."""
+        """Takes the model's current weights, log-std and configuration."""
+        self.cfg: PolicyConfig = model.cfg
         self.net = _core.PolicyBatch(network_settings(model.cfg), network_weights(model))
         self.log_std = model.log_std.detach().cpu().float().numpy().copy()
         self.std = np.exp(self.log_std)
