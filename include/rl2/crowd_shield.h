@@ -7,7 +7,8 @@
 /// static map does not explain, grouped into bodies, tracked for their velocity). The actor's
 /// command, held for `horizon` seconds, is rolled forward with a CrowdPredictor
 /// (crowd_prediction.h): the tracked people within `people_radius` react to the robot and to
-/// each other with the crowd's social force and, by `intent`, walk on as they walk, speed up
+/// each other with the crowd's social force (minding the robot `robot_regard` times as much as
+/// the crowd model says) and, by `intent`, walk on as they walk, speed up
 /// along their heading to at least `route_prior.preferred_speed`, or follow a known route. If
 /// the command's least predicted gap is above `margin` it goes out unchanged; otherwise every
 /// command of a v_samples x w_samples grid reachable within `window` seconds is rolled the same
@@ -63,6 +64,11 @@ struct CrowdShieldSettings {
   double horizon = 1.0;           ///< [s] how far commands are rolled forward (in steps of the predictor's dt)
   double margin = 0.0;            ///< [m] the actor's command stands while its least predicted gap exceeds this
   double people_radius = 6.0;     ///< [m] tracked people farther than this from the robot take no part
+  /// How much the predicted people mind the robot, as a fraction of the crowd model's
+  /// robot_weight: 1 as the model says, 0 not at all (they walk on as if it were not there).
+  /// Below 1 because the lidar misses the people behind those it sees, who in a dense crowd
+  /// leave the seen ones less room to step aside than the prediction would give them.
+  double robot_regard = 0.5;
   PersonIntent intent = PersonIntent::kSpeed;
   RoutePrior route_prior;         ///< intents kSpeed (its preferred_speed) and kRoutes
   ShieldRanking ranking;

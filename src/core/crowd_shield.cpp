@@ -27,6 +27,12 @@ std::vector<double> linspace(double a, double b, int n) {
   return out;
 }
 
+/// The crowd model the prediction assumes: `crowd` with people minding robots `regard` times as much.
+CrowdSettings regarded(CrowdSettings crowd, double regard) {
+  crowd.robot_weight *= regard;
+  return crowd;
+}
+
 bool finiteState(const RobotState& r) {
   return std::isfinite(r.pose.x) && std::isfinite(r.pose.y) && std::isfinite(r.pose.yaw) && std::isfinite(r.v) &&
          std::isfinite(r.w);
@@ -65,6 +71,8 @@ void CrowdShieldSettings::validate() const {
   positive(horizon, "horizon");
   nonNegative(margin, "margin");
   positive(people_radius, "people_radius");
+  if (!(robot_regard >= 0.0 && robot_regard <= 1.0))
+    bad("robot_regard must be in [0, 1], got " + std::to_string(robot_regard));
   if (intent != PersonIntent::kHeading && intent != PersonIntent::kSpeed && intent != PersonIntent::kRoutes)
     bad("unknown intent");
   route_prior.validate();
@@ -111,7 +119,7 @@ CrowdShield::CrowdShield(std::shared_ptr<const OccupancyGrid> grid, const CrowdS
                          const CrowdSettings& crowd, const DiffDriveSettings& robot, double dt)
     : s_((settings.validate(), settings)),
       tracker_(grid, settings.tracker),
-      predictor_(grid, crowd, robot, dt),
+      predictor_(grid, regarded(crowd, settings.robot_regard), robot, dt),
       steps_(std::max(1, static_cast<int>(std::lround(settings.horizon / dt)))) {}
 
 void CrowdShield::reset() {

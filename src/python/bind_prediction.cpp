@@ -286,6 +286,8 @@ void bindPrediction(py::module_& m) {
       .def_readwrite("margin", &rl2::CrowdShieldSettings::margin,
                      "[m] the actor's command stands while its least predicted gap exceeds this")
       .def_readwrite("people_radius", &rl2::CrowdShieldSettings::people_radius, "[m] farther people take no part")
+      .def_readwrite("robot_regard", &rl2::CrowdShieldSettings::robot_regard,
+                     "how much the predicted people mind the robot, x the crowd model's robot_weight (0..1)")
       .def_readwrite("intent", &rl2::CrowdShieldSettings::intent)
       .def_readwrite("route_prior", &rl2::CrowdShieldSettings::route_prior)
       .def_readwrite("ranking", &rl2::CrowdShieldSettings::ranking)

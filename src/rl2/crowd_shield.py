@@ -10,7 +10,9 @@ command, held for `horizon` seconds, is rolled forward with a CrowdPredictor
 (rl2/crowd_prediction.h): the tracked people within `people_radius` walk on along their
 heading, speeding up to at least `route_prior.preferred_speed` (1.15 m/s, the simulated
 crowd's mean preferred speed: people slowed by the crowd speed up again), and react to the
-robot and to each other with the crowd's social force. If its least predicted gap is above
+robot (`robot_regard` times as much as the crowd model says: the lidar misses the people
+behind those it sees, who leave them less room to step aside) and to each other with the
+crowd's social force. If its least predicted gap is above
 `margin`, the command goes out unchanged; otherwise the shield takes, among the v_samples x
 w_samples commands reachable within `ranking.window` seconds (rl2._core.ShieldRanking), the
 best by rl2._core.rank_rollouts (no predicted contact first, then progress toward the
@@ -54,6 +56,9 @@ class CrowdShieldSettings:
     horizon: float = 1.0          # [s] how far commands are rolled forward (in World dt steps)
     margin: float = 0.0           # [m] the actor's command stands while its least predicted gap exceeds this
     people_radius: float = 6.0    # [m] tracked people farther than this take no part
+    robot_regard: float = _core.CrowdShieldSettings().robot_regard
+                                  # how much the predicted people mind the robot (x the crowd model's
+                                  # robot_weight; rl2/crowd_shield.h): 1 as the model says, 0 not at all
     ranking: "_core.ShieldRanking" = field(default_factory=lambda: _core.ShieldRanking())
                                   # candidate set and ranking of the replacement (window, limits, weights)
     knowledge: str = "tracked+speed"  # what the prediction knows about people (see the module doc)
@@ -79,6 +84,7 @@ class CrowdShieldSettings:
         """The core shield's settings (the privileged intents are this module's: "heading" there)."""
         c = _core.CrowdShieldSettings()
         c.horizon, c.margin, c.people_radius = self.horizon, self.margin, self.people_radius
+        c.robot_regard = self.robot_regard
         intent = self.knowledge_parts()[1]
         c.intent = _core.person_intent(intent if intent in TRACKED_INTENTS else "heading")
         c.route_prior, c.ranking, c.tracker = self.route_prior, self.ranking, self.tracker

@@ -60,6 +60,7 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   cs.horizon = positiveParam(pnh, "crowd_shield_horizon", cs.horizon);
   cs.margin = pnh.param("crowd_shield_margin", cs.margin);
   cs.people_radius = positiveParam(pnh, "crowd_shield_people_radius", cs.people_radius);
+  cs.robot_regard = pnh.param("crowd_shield_robot_regard", cs.robot_regard);  // cs.validate() checks [0, 1]
   const std::string intent = pnh.param<std::string>("crowd_shield_intent", personIntentName(cs.intent));
   cs.intent = personIntentFrom(intent);  // throws std::invalid_argument for an unknown name
   if (cs.intent == PersonIntent::kRoutes) {

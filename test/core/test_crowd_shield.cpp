@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "rl2/crowd_shield.h"
@@ -154,12 +155,16 @@ TEST(CrowdShield, ReplacesACommandIntoTheWallWithTheBestSafeCandidate) {
   EXPECT_GT(*std::min_element(clear.begin(), clear.end()), 0.0);
 }
 
-TEST(CrowdShield, VetoesDrivingAtSomeoneWalkingAtTheRobot) {
-  CrowdShield shield = makeShield();
+namespace {
+
+/// The robot drives at 0.6 m/s (the actor asks 0.8) at someone walking at it at 1 m/s; the
+/// true gap [m] when the shield first vetoes (-1: never), and the shield's veto count.
+std::pair<double, int64_t> firstVetoGap(double robot_regard) {
+  CrowdShieldSettings s;
+  s.robot_regard = robot_regard;
+  CrowdShield shield = makeShield(s);
   const Pedestrian walker = person(8.0, 10.0, -1.0, 0.0);  // on the robot's line, walking at it
-  int vetoed_at = -1;
-  double gap_then = 0.0;  // the true gap when the shield first vetoes
-  for (int k = 0; k < 30 && vetoed_at < 0; ++k) {
+  for (int k = 0; k < 30; ++k) {
     const double t = kDt * k;
     const RobotState robot = robotAt(4.0 + 0.6 * t, 10.0, 0.0, 0.6);
     Pedestrian now = walker;
@@ -170,18 +175,36 @@ TEST(CrowdShield, VetoesDrivingAtSomeoneWalkingAtTheRobot) {
       EXPECT_FALSE(d.vetoed);  // first sighting: no velocity yet, and 3.6 m apart
     }
     if (d.vetoed) {
-      vetoed_at = k;
-      gap_then = now.x - robot.pose.x - now.radius - 0.18;
+      EXPECT_GE(k, 1);
       EXPECT_LE(d.gap, 0.0);
+      return {now.x - robot.pose.x - now.radius - 0.18, shield.vetoes()};
     }
   }
-  // the walker closes at 1.6 m/s, but the people the shield predicts give way to the robot as
-  // the simulator's do (this one does not), so the alarm comes late: measured at a 0.21 m gap,
-  // before contact
-  ASSERT_GE(vetoed_at, 1);
-  EXPECT_GT(gap_then, 0.0);
-  EXPECT_LT(gap_then, 1.0);
-  EXPECT_EQ(shield.vetoes(), 1);
+  return {-1.0, shield.vetoes()};
+}
+
+}  // namespace
+
+TEST(CrowdShield, VetoesDrivingAtSomeoneWalkingAtTheRobot) {
+  // the walker closes at 1.6 m/s and does not give way; the people the shield predicts give
+  // way to the robot as the simulator's do, fully at robot_regard 1, so the alarm comes late
+  // (measured at a 0.21 m gap), but before contact
+  const auto [gap_full, vetoes_full] = firstVetoGap(1.0);
+  EXPECT_GT(gap_full, 0.0);
+  EXPECT_LT(gap_full, 1.0);
+  EXPECT_EQ(vetoes_full, 1);
+  // minding the robot less (the default, 0.5), they are predicted to come closer, and the
+  // alarm comes earlier; not at all (0): earlier still, but not before the gap is within what
+  // the horizon closes as predicted (the walker at the speed prior's 1.15 m/s, the robot
+  // speeding up to the 0.8 m/s asked: 1.95 m). Measured: 0.21, 0.53 and 1.81 m
+  const auto [gap_default, vetoes_default] = firstVetoGap(CrowdShieldSettings{}.robot_regard);
+  const auto [gap_none, vetoes_none] = firstVetoGap(0.0);
+  EXPECT_EQ(CrowdShieldSettings{}.robot_regard, 0.5);
+  EXPECT_GT(gap_default, gap_full);
+  EXPECT_GT(gap_none, gap_default);
+  EXPECT_LE(gap_none, 1.95);
+  EXPECT_EQ(vetoes_default, 1);
+  EXPECT_EQ(vetoes_none, 1);
 }
 
 TEST(CrowdShield, PeopleTakeTheIntentTheSettingsName) {
@@ -229,6 +252,13 @@ TEST(CrowdShield, RejectsBadSettingsAndInput) {
   EXPECT_THROW(makeShield(s), std::invalid_argument);
   s = CrowdShieldSettings{};
   s.margin = -0.1;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s = CrowdShieldSettings{};
+  s.robot_regard = -0.1;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s.robot_regard = 1.5;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s.robot_regard = NAN;
   EXPECT_THROW(makeShield(s), std::invalid_argument);
   s = CrowdShieldSettings{};
   s.ranking.v_samples = 0;

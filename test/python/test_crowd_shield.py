@@ -101,8 +101,29 @@ def test_shield_replaces_a_command_into_someone_walking_at_the_robot():
             break
     assert notes[0] == ""                       # first sighting: no velocity yet
     assert "predicted gap" in notes[-1] and shield.vetoes == 1
-    # (the people it predicts give way to the robot as the simulator's do, and this one does
-    # not, so the alarm comes late: every candidate touches them; a safe one is taken when it exists:)
+    # (the people it predicts give way to the robot, half as much as the simulator's do, and
+    # this one does not, so the alarm comes late: every candidate touches them; a safe one is
+    # taken when it exists, below)
+
+
+def test_robot_regard_reaches_the_core_and_moves_the_alarm():
+    """How much the predicted people mind the robot: the Python default is the core's, and the
+    less they mind it, the sooner the shield vetoes driving at someone walking at it."""
+    assert CrowdShieldSettings().robot_regard == _core.CrowdShieldSettings().robot_regard == 0.5
+    assert CrowdShieldSettings(robot_regard=0.2).core().robot_regard == 0.2
+    grid = room()
+    people = [[4.0, 5.0, -1.0, 0.0, 0.25]]
+    first = {}
+    for regard in (1.0, 0.5, 0.0):
+        shield = CrowdShield(grid, CrowdShieldSettings(robot_regard=regard))
+        for k in range(20):
+            t = 0.1 * k
+            pose = (2.0 + 0.6 * t, 5.0, 0.0)
+            if shield.filter(obs(t, pose, 0.6, grid, walk(people, t)), (8.0, 5.0), 0.8, 0.0)[2]:
+                first[regard] = k
+                break
+    assert set(first) == {1.0, 0.5, 0.0}
+    assert first[0.0] < first[0.5] < first[1.0]
 
 
 def test_shield_takes_a_safe_candidate_when_there_is_one():
@@ -133,6 +154,9 @@ def test_settings_are_checked():
         CrowdShield(room(), CrowdShieldSettings(margin=-0.1))
     with pytest.raises(ValueError, match="horizon"):
         CrowdShield(room(), CrowdShieldSettings(horizon=0.0))
+    for regard in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="robot_regard"):
+            CrowdShield(room(), CrowdShieldSettings(robot_regard=regard))
     bad = _core.PeopleTrackerSettings()
     bad.gate = 0.0
     with pytest.raises(ValueError, match="gate"):

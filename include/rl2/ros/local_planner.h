@@ -32,7 +32,8 @@
 /// the tracker aligns to the map), rolled forward with the
 /// crowd model; a command that would touch someone within ~crowd_shield_horizon [s] (1.0) is
 /// replaced by the best reachable one. ~crowd_shield_margin [m] (0.0), ~crowd_shield_people_radius
-/// [m] (6.0), ~crowd_shield_intent (speed | heading | routes: where people are assumed to
+/// [m] (6.0), ~crowd_shield_robot_regard (0.5: how much the predicted people mind the robot, x the
+/// crowd model's robot_weight), ~crowd_shield_intent (speed | heading | routes: where people are assumed to
 /// walk; routes needs a route prior, which only the in-process benchmark has, so the node
 /// refuses it), ~crowd_shield_step [s] (0.1: the prediction step), ~acc_lim_x [m/s^2] (1.0) and
 /// ~acc_lim_theta [rad/s^2] (3.0: the robot's, for the prediction and the candidates). It
