@@ -88,12 +88,14 @@ class Spec:
     eta_c: Optional[float] = None  # [m^2] the mode switcher's covariance threshold (None: its default, the paper's)
     localizer: Tuple[Tuple[str, object], ...] = ()  # localizer parameters over config/localizer.yaml (amcl names)
     switcher: Tuple[Tuple[str, float], ...] = ()  # mode switcher settings over SwitcherSettings' defaults
+    shield: Tuple[Tuple[str, object], ...] = ()  # crowd shield settings over CrowdShieldSettings' defaults
 
 
 def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequence[int], episodes: int,
           first_episode: int = 0, max_time: float = 240.0,
           kidnap: Optional[Tuple[float, float]] = None, eta_c: Optional[float] = None,
-          localizer: Optional[dict] = None, switcher: Optional[dict] = None) -> List[Spec]:
+          localizer: Optional[dict] = None, switcher: Optional[dict] = None,
+          shield: Optional[dict] = None) -> List[Spec]:
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ValueError(f"unknown methods {bad} (known: {', '.join(METHODS)})")
@@ -113,8 +115,38 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
     sw = tuple(sorted((switcher or {}).items()))
     if sw:
         switcher_settings(eta_c, sw)  # unknown names and bad values fail here, not in a worker
-    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap, eta_c, overrides, sw) for p in pedestrians
+    sh = tuple(sorted((shield or {}).items()))
+    if sh:
+        shield_settings(sh)  # unknown names and bad values fail here, not in a worker
+        if not any(METHODS[m][0] == SHIELDED for m in methods):
+            raise ValueError(f"crowd shield settings need a method with the shield "
+                             f"({', '.join(m for m, (p, _) in METHODS.items() if p == SHIELDED)})")
+    return [Spec(m, s, p, BENCH_SEED_BASE + i, max_time, kidnap, eta_c, overrides, sw,
+                 sh if METHODS[m][0] == SHIELDED else ()) for p in pedestrians
             for s in scenarios for i in range(first_episode, first_episode + episodes) for m in methods]
+
+
+SHIELDED = "rl-crowd"  # the planner of the methods with the crowd shield (rl2, rl-crowd)
+
+
+def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
+    """The crowd shield's settings of an episode: rl2.crowd_shield.CrowdShieldSettings' defaults
+    with `overrides` (name, value) among its plain fields; None when there is nothing to change.
+    Raises ValueError for an unknown name or a bad value."""
+    from rl2.crowd_shield import CrowdShieldSettings
+    if not overrides:
+        return None
+    known = ("horizon", "margin", "people_radius", "robot_regard", "knowledge")
+    values = dict(overrides)
+    bad = sorted(set(values) - set(known))
+    if bad:
+        raise ValueError(f"unknown crowd shield settings {bad} (known: {', '.join(known)})")
+    try:
+        s = CrowdShieldSettings(**{k: (str(v) if k == "knowledge" else float(v)) for k, v in values.items()})
+        s.validate()
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"crowd shield settings {values}: {e}") from None
+    return s
 
 
 def switcher_settings(eta_c: Optional[float], overrides: Sequence[Tuple[str, float]] = ()):
@@ -158,9 +190,13 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     planner, recovery = METHODS[spec.method]
     if planner not in _FACTORIES:
         raise RuntimeError(f"method {spec.method} needs the RL model (--model)")
+    make = _FACTORIES[planner]
+    if spec.shield:
+        settings = shield_settings(spec.shield)
+        make = (lambda: _FACTORIES[planner](settings))
     traj: list = []
     t0 = time.time()
-    r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time), spec.seed, planner, _FACTORIES[planner],
+    r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time), spec.seed, planner, make,
                     localization="pf", recovery=recovery, trajectory=traj,
                     kidnap=None if spec.kidnap is None else kidnap_for(spec.seed, *spec.kidnap),
                     switcher_settings=switcher_settings(spec.eta_c, spec.switcher),
@@ -435,15 +471,16 @@ def parse_assignments(text: str) -> dict:
             continue
         name, eq, value = item.partition("=")
         if not eq or not name.strip():
-            raise ValueError(f"--localizer-set and --switcher-set want NAME=VALUE pairs, got {item!r}")
+            raise ValueError(f"--localizer-set, --switcher-set and --shield-set want NAME=VALUE pairs, got {item!r}")
         out[name.strip()] = yaml.safe_load(value)
     return out
 
 
 def spec_key(spec: Spec) -> str:
     d = asdict(spec)
-    if not d["switcher"]:  # the key of an episode with default switcher settings, as before the field existed
-        del d["switcher"]
+    for name in ("switcher", "shield"):  # the keys of episodes with default settings, as before the fields existed
+        if not d[name]:
+            del d[name]
     return json.dumps(d, sort_keys=True)
 
 
@@ -545,6 +582,9 @@ def main(argv: Optional[List[str]] = None) -> int:
                     help="[m^2] the mode switcher's covariance threshold (default: its own, the paper's 0.2)")
     ap.add_argument("--switcher-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="mode switcher settings over its defaults (rl2.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
+    ap.add_argument("--shield-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
+                    help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.crowd_shield.CrowdShieldSettings: "
+                         "horizon, margin, people_radius, robot_regard, knowledge; e.g. robot_regard=1)")
     ap.add_argument("--localizer-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="localizer parameters over config/localizer.yaml, amcl names (e.g. do_beamskip=false)")
     ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")
@@ -565,8 +605,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         kidnap = tuple(float(v) for v in a.kidnap.split(",")) if a.kidnap else None
         localizer = parse_assignments(a.localizer_set)
         switcher = parse_assignments(a.switcher_set)
+        shield = parse_assignments(a.shield_set)
         jobs = specs(methods, [s for s in a.scenarios.split(",") if s], peds, a.episodes, a.first_episode, a.max_time,
-                     kidnap, a.eta_c, localizer, switcher)
+                     kidnap, a.eta_c, localizer, switcher, shield)
     except ValueError as e:
         ap.error(str(e))
     if a.workers < 1:

@@ -405,7 +405,8 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
         out["rl-shield"] = lambda: RlLocalPlanner(RlPolicy(model, shield=SafetyShield()))
         # the actor under the crowd-prediction shield (rl2.crowd_shield: tracked people rolled 1 s ahead)
         from rl2.crowd_shield import CrowdShieldSettings
-        out["rl-crowd"] = lambda: RlLocalPlanner(RlPolicy(model), crowd_shield=CrowdShieldSettings())
+        out["rl-crowd"] = (lambda settings=None:  # settings: CrowdShieldSettings (None: the defaults)
+                           RlLocalPlanner(RlPolicy(model), crowd_shield=settings or CrowdShieldSettings()))
         for k in CROWD_STUDY:  # the same with more of the truth (study only; "true..." read the World)
             out[f"rl-crowd:{k}"] = (lambda k=k: RlLocalPlanner(RlPolicy(model),
                                                                crowd_shield=CrowdShieldSettings(knowledge=k)))

@@ -212,6 +212,35 @@ def test_switcher_overrides_reach_the_switcher_and_are_part_of_the_episode_key(m
     assert seen[-1] is not None and seen[-1].eta == 1.5 and seen[-1].eta_c == 0.2
 
 
+def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
+    with pytest.raises(ValueError, match="unknown crowd shield"):
+        bench.specs(["rl2"], ["corridor"], [10], 1, shield={"regard": 1.0})
+    with pytest.raises(ValueError, match="robot_regard"):
+        bench.specs(["rl2"], ["corridor"], [10], 1, shield={"robot_regard": 2.0})
+    with pytest.raises(ValueError, match="knowledge"):
+        bench.specs(["rl2"], ["corridor"], [10], 1, shield={"knowledge": "psychic"})
+    with pytest.raises(ValueError, match="need a method with the shield"):
+        bench.specs(["baseline", "rl"], ["corridor"], [10], 1, shield={"robot_regard": 1.0})
+    plain = bench.specs(["rl2"], ["corridor"], [10], 1)[0]
+    base, full = bench.specs(["baseline", "rl2"], ["corridor"], [10], 1, shield={"robot_regard": 1.0})
+    assert base.shield == () and full.shield == (("robot_regard", 1.0),)   # only the shielded methods carry them
+    assert bench.spec_key(plain) != bench.spec_key(full)
+    assert "shield" not in json.loads(bench.spec_key(plain))  # default episodes keep their earlier keys
+    assert bench.shield_settings(()) is None
+    model = os.path.join(os.path.dirname(__file__), "..", "..", "models", "ppo", "model.pt")
+    bench.init_worker(model)
+    built = []
+    real = bench._FACTORIES["rl-crowd"]
+    try:
+        bench._FACTORIES["rl-crowd"] = lambda settings=None: built.append(settings) or real(settings)
+        bench.run_spec(bench.Spec("rl2", "corridor", 5, bench.BENCH_SEED_BASE, 2.0, shield=full.shield))
+        bench.run_spec(bench.Spec("rl2", "corridor", 5, bench.BENCH_SEED_BASE, 2.0))
+    finally:
+        bench._FACTORIES["rl-crowd"] = real
+    assert built[0].robot_regard == 1.0 and built[0].horizon == 1.0 and built[1] is None
+    assert real(built[0]).shield_settings.robot_regard == 1.0 and real().shield_settings.robot_regard == 0.5
+
+
 def test_localizer_overrides_reach_the_filter_and_are_part_of_the_episode_key(monkeypatch):
     assert bench.parse_assignments("do_beamskip=false, beam_skip_distance=0.4") == \
         {"do_beamskip": False, "beam_skip_distance": 0.4}
