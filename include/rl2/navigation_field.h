@@ -1,11 +1,14 @@
 /// @file navigation_field.h
 /// @brief Geodesic "which way to the goal" field on a coarse grid, for pedestrians.
 ///
-/// Dijkstra (8-connected, metric edge lengths) from every free coarse cell within
-/// `goal_radius` of the goal over the cells with at least `clearance` to obstacles; each
-/// cell stores its geodesic distance and a unit direction toward the goal (toward the
-/// neighbour in its 5x5 window with the steepest descent). Pedestrians use it as their
-/// desired direction, so routes go around shelves and counters, not into them.
+/// Fast marching (first order, 4-neighbour upwind: the eikonal equation |grad T| = 1) from
+/// every free coarse cell within `goal_radius` of the goal over the cells with at least
+/// `clearance` to obstacles; each cell stores its geodesic distance and a unit direction
+/// toward the goal (toward the neighbour in its 5x5 window with the steepest descent).
+/// Pedestrians use it as their desired direction, so routes go around shelves and counters,
+/// not into them, and in open stretches they walk straight at the goal (an 8-connected
+/// Dijkstra's distances, exact only along the 8 grid directions, bent their headings to
+/// 26.6 deg off a corridor's axis).
 #pragma once
 
 #include <vector>

@@ -1,5 +1,6 @@
 #include "rl2/navigation_field.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -48,25 +49,38 @@ NavigationField::NavigationField(const DistanceField& df, double goal_x, double 
     throw std::invalid_argument("NavigationField: goal (" + std::to_string(goal_x) + ", " + std::to_string(goal_y) +
                                 ") has no free space within its radius");
   }
-  const int dxs[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  const int dys[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const float len[8] = {1, 1, 1, 1, float(M_SQRT2), float(M_SQRT2), float(M_SQRT2), float(M_SQRT2)};
+  // Fast marching (Sethian 1996, first order): each cell's arrival time of a unit-speed front
+  // from the seeds, from the upwind quadratic over its accepted 4-neighbours. Unlike an
+  // 8-connected Dijkstra, whose path lengths are exact only along the 8 grid directions (a
+  // far goal then draws people toward the rows it reaches without an off-axis step, and the
+  // window below sends them there at 26.6 deg), a planar front is solved exactly at any angle:
+  // in a straight corridor toward a far goal the distance does not change across it.
+  std::vector<uint8_t> accepted(n, 0);
+  const double h = cell_;
+  auto known = [&](int cx, int cy) {
+    if (cx < 0 || cy < 0 || cx >= w_ || cy >= h_) return std::numeric_limits<double>::infinity();
+    const int j = cy * w_ + cx;
+    return accepted[j] ? static_cast<double>(dist_[j]) : std::numeric_limits<double>::infinity();
+  };
   while (!open.empty()) {
     const auto [d, i] = open.top();
     open.pop();
-    if (d > dist_[i]) continue;
+    if (accepted[i] || d > dist_[i]) continue;
+    accepted[i] = 1;
     const int cx = i % w_, cy = i / w_;
-    for (int k = 0; k < 8; ++k) {
-      const int nx = cx + dxs[k], ny = cy + dys[k];
+    static const int kNx[4] = {1, -1, 0, 0}, kNy[4] = {0, 0, 1, -1};
+    for (int k = 0; k < 4; ++k) {
+      const int nx = cx + kNx[k], ny = cy + kNy[k];
       if (nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
       const int j = ny * w_ + nx;
-      if (!free[j]) continue;
-      // No corner cutting: both side cells of a diagonal move must be free.
-      if (k >= 4 && (!free[cy * w_ + nx] || !free[ny * w_ + cx])) continue;
-      const float nd = d + len[k] * static_cast<float>(cell_);
-      if (nd < dist_[j]) {
-        dist_[j] = nd;
-        open.emplace(nd, j);
+      if (!free[j] || accepted[j]) continue;
+      const double a = std::min(known(nx - 1, ny), known(nx + 1, ny));
+      const double b = std::min(known(nx, ny - 1), known(nx, ny + 1));
+      const double lo = std::min(a, b), hi = std::max(a, b);
+      const double t = hi - lo >= h ? lo + h : 0.5 * (lo + hi + std::sqrt(2.0 * h * h - (hi - lo) * (hi - lo)));
+      if (t < dist_[j]) {
+        dist_[j] = static_cast<float>(t);
+        open.emplace(static_cast<float>(t), j);
       }
     }
   }

@@ -220,10 +220,11 @@ TEST(ParticleFilter, PeopleHidingWallsDoNotTriggerInjection) {
   std::printf("max injection probability per beam %.3f (error %.2f m), amcl %.3f (error %.2f m)\n", inj, err,
               amcl_inj, amcl_err);
   // amcl's probability is bounded by ~alpha_fast x the drop per resampling (it restarts the
-  // averages after each injection), so 0.04 is a clear injection there.
+  // averages after each injection), so 0.03 is a clear injection there (0.037 on this drive;
+  // 0.04+ on the slightly different route the 8-connected field of git db58f2b and before gave).
   EXPECT_LT(inj, 0.025);
   EXPECT_LT(err, 0.3);
-  EXPECT_GT(amcl_inj, 0.04) << "the reference (amcl's averages) should inject here";
+  EXPECT_GT(amcl_inj, 0.03) << "the reference (amcl's averages) should inject here";
 }
 
 TEST(ParticleFilter, KidnappedRobotRecoversThroughRandomInjection) {
