@@ -105,9 +105,15 @@ class NavigationTest(unittest.TestCase):
         import rosnode
         from std_msgs.msg import String
         method = rospy.get_param("~method", "baseline")
-        nodes = set(rosnode.get_node_names())
         expect = {"baseline": set(), "rl": {"/local_planner"},
                   "rl2": {"/local_planner", "/mode_switcher", "/recovery_selector"}}[method]
+        # the rospy nodes register once their imports are done, which on a loaded 2-core
+        # machine can come after the first tests have finished: wait for them (not for long)
+        deadline = time.monotonic() + 60.0
+        nodes = set(rosnode.get_node_names())
+        while not expect <= nodes and time.monotonic() < deadline:
+            time.sleep(0.5)
+            nodes = set(rosnode.get_node_names())
         self.assertTrue(expect <= nodes, f"{method}: missing nodes {expect - nodes}")
         if method != "rl2":
             self.assertNotIn("/mode_switcher", nodes)
