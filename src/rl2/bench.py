@@ -496,7 +496,7 @@ def file_sha256(path: Optional[str]) -> str:
 
 def code_sha256() -> str:
     """A fingerprint of the code that runs the episodes: the rl2 Python package, the
-    compiled core and the parameter files the episodes read (config/*.yaml, scenarios
+    compiled module and the core libraries it loaded (rl2_libraries), and the parameter files the episodes read (config/*.yaml, scenarios
     included). A resume log written by other code is refused: a behaviour change (a
     planner fix, a localizer parameter) would otherwise mix two versions' episodes in one
     table."""
@@ -511,8 +511,21 @@ def code_sha256() -> str:
     for path in files:
         h.update(os.path.relpath(path, pkg).encode())
         h.update(file_sha256(path).encode())
-    h.update(file_sha256(_core.__file__).encode())
+    for lib in [_core.__file__, *rl2_libraries()]:
+        h.update(file_sha256(lib).encode())
     return h.hexdigest()
+
+
+def rl2_libraries(maps: str = "/proc/self/maps") -> List[str]:
+    """The rl2 shared libraries this process has loaded (librl2_core.so: the compiled module
+    links the ROS-free core dynamically, so a change in the core - the crowd, the planners -
+    leaves _core's own file as it was), from `maps` (Linux); [] where it cannot be read."""
+    try:
+        with open(maps) as f:
+            paths = {line.split(None, 5)[5].strip() for line in f if len(line.split(None, 5)) == 6}
+    except OSError:
+        return []
+    return sorted(p for p in paths if os.path.basename(p).startswith("librl2") and os.path.isfile(p))
 
 
 def cpu_model() -> str:

@@ -277,3 +277,19 @@ def test_code_fingerprint_covers_the_parameter_files(tmp_path, monkeypatch):
     with open(tmp_path / "config" / "localizer.yaml", "a") as f:
         f.write("\nbeam_skip_distance: 0.4\n")
     assert bench.code_sha256() != before
+
+
+def test_code_fingerprint_covers_the_core_library(tmp_path):
+    """The compiled module links librl2_core.so dynamically: a change in the core (git bf6ceac's
+    pedestrian field) left _core's own file, and so the fingerprint, unchanged. The libraries
+    the process loaded are hashed too."""
+    from rl2 import _core  # noqa: F401  (loads librl2_core.so)
+    libs = bench.rl2_libraries()
+    assert any(os.path.basename(p).startswith("librl2_core") for p in libs), libs
+    maps = tmp_path / "maps"
+    fake = tmp_path / "librl2_core.so"
+    fake.write_bytes(b"core")
+    maps.write_text(f"7f00-7f01 r-xp 00000000 08:01 1234 {fake}\n7f01-7f02 rw-p 00000000 00:00 0\n"
+                    f"7f02-7f03 r-xp 00000000 08:01 99 /usr/lib/libm.so.6\n")
+    assert bench.rl2_libraries(str(maps)) == [str(fake)]
+    assert bench.rl2_libraries(str(tmp_path / "missing")) == []
