@@ -141,6 +141,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_static_guard.cpp
     test/core/test_world_prediction.cpp
     test/core/test_crowd_prediction.cpp
+    test/core/test_crowd_doorway.cpp
     test/core/test_crowd_shield.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})

@@ -9,9 +9,15 @@
 /// robot_weight, and anticipate them: the repulsion uses the closest approach within
 /// robot_anticipation seconds at current velocities, as in Zanlungo et al. 2011's
 /// collision-predicting social force, so people step aside before a robot or a
-/// stopped robot is reached), plus a body force on contact. Neighbours come from a uniform spatial
-/// grid, so a step is O(N). Moves that would enter or cross a wall are cut short, so
-/// pedestrians never pass through walls. Deterministic for a given seed.
+/// stopped robot is reached), plus a body force on contact. A pedestrian blocked for longer
+/// than its patience (progress along its way below stuck_speed) gives way: it walks back the
+/// way it came for give_way_time seconds, then tries again, and the blocked people queued
+/// behind it back off with it. Without that, two groups meeting in a doorway push against
+/// each other for good (the plain social force has no way out of a standoff: in the corridor
+/// scene about 17 people stood at each side room's door for the whole of a 300 s run).
+/// Neighbours come from a uniform spatial grid, so a step is O(N). Moves that would enter or
+/// cross a wall are cut short, so pedestrians never pass through walls. Deterministic for a
+/// given seed.
 #pragma once
 
 #include <cstdint>
@@ -37,13 +43,22 @@ struct CrowdSettings {
   double ped_range = 0.3;          ///< [m] pedestrian-pedestrian range B
   double anisotropy = 0.35;        ///< lambda: weight of what is behind (1 = isotropic)
   double wall_strength = 10.0;     ///< [m/s^2] wall repulsion A_w
-  double wall_range = 0.2;         ///< [m] wall range B_w
+  double wall_range = 0.1;         ///< [m] wall range B_w (was 0.2, at which a person at rest at a 1 m doorway
+                                   ///< was held out of it: the two door posts pushed back as hard as it pulled)
   double robot_strength = 3.0;     ///< [m/s^2] robot repulsion A_r (before robot_weight)
   double robot_range = 0.4;        ///< [m] robot range B_r
   double robot_weight = 1.0;       ///< how much people mind robots (0 = ignore them)
   double robot_anticipation = 1.0; ///< [s] people judge a robot by the closest approach within
                                    ///< this horizon at current velocities (0 = distance now only)
   double body_stiffness = 120.0;   ///< [1/s^2] contact force per metre of overlap
+  double patience = 4.0;           ///< [s] blocked this long, a pedestrian gives way (0 = never)
+  double patience_spread = 0.5;    ///< each one's patience is patience x [1 - spread, 1 + spread], fixed
+                                   ///< by its id (two who block each other do not give way together)
+  double stuck_speed = 0.1;        ///< [m/s] progress along its wanted direction below this is blocked
+  double give_way_time = 3.0;      ///< [s] how long it walks back the way it came
+  double give_way_speed = 0.5;     ///< giving way it walks at this fraction of its preferred speed
+  double give_way_reach = 0.6;     ///< [m] a blocked person this close (gap) behind one who gives way,
+                                   ///< wanting to go the same way, gives way with it (a queue backs off)
   double respawn_clearance = 1.0;  ///< [m] a respawning pedestrian (FlowMode::kRespawn) appears at
                                    ///< least this far from any robot's body; else it waits
   double cutoff = 2.0;             ///< [m] interactions beyond this are ignored (A e^{-5.7} ~ 0)
@@ -79,6 +94,8 @@ struct Pedestrian {
   int direction = 1;      ///< +1 forward along the route, -1 backward (ping-pong)
   uint32_t id = 0;        ///< stable identity (respawned pedestrians get a new id)
   double hx = 0, hy = 0;  ///< flow == kNoFlow: preferred direction (unit vector, or 0: stand)
+  double blocked = 0;     ///< [s] how long it has made less than stuck_speed progress (flow pedestrians)
+  double giving_way = 0;  ///< [s] left of giving way (walking back the way it came)
   static constexpr int kNoFlow = -1;
 };
 
@@ -140,6 +157,12 @@ class Crowd {
  private:
   const NavigationField& field(int flow, int waypoint) const;
   void advanceWaypoint(Pedestrian& p, const Agent* agents, int n_agents);
+  /// The give-way rule's own part of a step of dt: p's blocked time and giving-way time are
+  /// updated; while giving way its wanted direction (ex, ey) is reversed and v0 scaled.
+  void giveWay(Pedestrian& p, double dt, double* ex, double* ey, double* v0) const;
+  /// The rule's pair part: `other`, `gap` metres from `yielder` (giving way this step), gives
+  /// way with it when queued behind it (blocked, close, wanting to go the same way).
+  void queueBehind(int yielder, int other, double gap);
   bool placeOnFlow(Pedestrian& p, int flow, const std::vector<Agent>& keep_clear, int tries);
   bool placeAnywhere(Pedestrian& p, int flow, const std::vector<Agent>& keep_clear, int tries);
   /// No wall within r + 0.05 m, no other pedestrian (but `skip`) within their radii + 0.05 m,
@@ -188,6 +211,7 @@ class Crowd {
   double ox_ = 0, oy_ = 0;
   std::vector<int> cell_start_, cell_items_, ped_cell_;
   std::vector<double> fx_, fy_, ex_, ey_;
+  std::vector<char> yielding_;  ///< per pedestrian: giving way this step (as pass 1 left it)
   std::vector<int> fill_;
 };
 

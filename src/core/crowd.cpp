@@ -39,6 +39,12 @@ void CrowdSettings::validate() const {
   requireNonNegative(robot_weight, "robot_weight");
   requireNonNegative(robot_anticipation, "robot_anticipation");
   requireNonNegative(body_stiffness, "body_stiffness");
+  requireNonNegative(patience, "patience");
+  if (!(patience_spread >= 0.0 && patience_spread < 1.0)) bad("patience_spread must be in [0, 1)");
+  requireNonNegative(stuck_speed, "stuck_speed");
+  requireNonNegative(give_way_time, "give_way_time");
+  if (!(give_way_speed >= 0.0 && give_way_speed <= 1.0)) bad("give_way_speed must be in [0, 1]");
+  requireNonNegative(give_way_reach, "give_way_reach");
   requireNonNegative(respawn_clearance, "respawn_clearance");
   requirePositive(cutoff, "cutoff");
   requirePositive(waypoint_tolerance, "waypoint_tolerance");
@@ -318,6 +324,46 @@ void Crowd::advanceWaypoint(Pedestrian& p, const Agent* agents, int n_agents) {
   }
 }
 
+namespace {
+
+/// A fraction in [0, 1) fixed by a pedestrian's id (Knuth's multiplicative hash): no draw from
+/// the crowd's random stream, so the same seed places the same people with or without the rule.
+double idFraction(uint32_t id) { return static_cast<double>(static_cast<uint32_t>(id * 2654435761u)) / 4294967296.0; }
+
+}  // namespace
+
+void Crowd::giveWay(Pedestrian& p, double dt, double* ex, double* ey, double* v0) const {
+  const CrowdSettings& s = settings_;
+  if (p.giving_way <= 0.0) {
+    const bool wants = *ex != 0.0 || *ey != 0.0;
+    p.blocked = wants && p.vx * *ex + p.vy * *ey < s.stuck_speed ? p.blocked + dt : 0.0;
+    const double patience = s.patience * (1.0 + s.patience_spread * (2.0 * idFraction(p.id) - 1.0));
+    if (p.blocked < patience) return;
+    p.blocked = 0.0;
+    p.giving_way = s.give_way_time;
+  }
+  // giving way (from this step on): back the way it came, slower
+  p.giving_way = std::max(0.0, p.giving_way - dt);
+  *ex = -*ex;
+  *ey = -*ey;
+  *v0 *= s.give_way_speed;
+}
+
+void Crowd::queueBehind(int y, int o, double gap) {
+  // o gives way with y when o is blocked, close behind y and wants to go the way y wanted to
+  // (y's wanted direction is reversed while it gives way)
+  if (gap >= settings_.give_way_reach) return;
+  Pedestrian& q = peds_[o];
+  const Pedestrian& p = peds_[y];
+  if (q.flow == Pedestrian::kNoFlow || q.blocked <= 0.0 || q.giving_way > 0.0) return;
+  const double same = -(ex_[o] * ex_[y] + ey_[o] * ey_[y]);
+  const double ahead = (p.x - q.x) * ex_[o] + (p.y - q.y) * ey_[o];
+  if (same > 0.5 && ahead > 0.0) {
+    q.giving_way = p.giving_way;
+    q.blocked = 0.0;
+  }
+}
+
 void Crowd::sizeGrid() {  // spatial hash over the map (grid frame), cells of `cutoff` metres
   cell_ = settings_.cutoff;
   gw_ = std::max(1, static_cast<int>(std::ceil(df_->grid().widthMetres() / cell_)));
@@ -374,6 +420,7 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
   const double half_cell = 0.5 * df_->resolution();
   ex_.resize(n);
   ey_.resize(n);
+  yielding_.assign(n, 0);
 
   // Pass 1: desired direction, driving force, robots and walls.
   for (size_t i = 0; i < n; ++i) {
@@ -382,10 +429,15 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
     if (p.flow != Pedestrian::kNoFlow && field(p.flow, p.target).distance(p.x, p.y) <= s.waypoint_tolerance)
       advanceWaypoint(p, agents, n_agents);
     desiredDirection(p, &ex, &ey);
+    double v0 = p.v0;
+    if (p.flow != Pedestrian::kNoFlow && s.patience > 0.0) {
+      giveWay(p, dt, &ex, &ey, &v0);
+      yielding_[i] = p.giving_way > 0.0;
+    }
     ex_[i] = ex;
     ey_[i] = ey;
-    double fx = (p.v0 * ex - p.vx) / s.tau;
-    double fy = (p.v0 * ey - p.vy) / s.tau;
+    double fx = (v0 * ex - p.vx) / s.tau;
+    double fy = (v0 * ey - p.vy) / s.tau;
     for (int a = 0; a < n_agents; ++a) {
       const Agent& r = agents[a];
       const double dx = p.x - r.x, dy = p.y - r.y;
@@ -453,6 +505,7 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
     fy_[i] += mi * ny;
     fx_[j] -= mj * nx;
     fy_[j] -= mj * ny;
+    if (yielding_[i] != yielding_[j]) yielding_[i] ? queueBehind(i, j, d - rr) : queueBehind(j, i, d - rr);
   };
   forEachNearPair(pair);
 
