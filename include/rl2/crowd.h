@@ -14,7 +14,8 @@
 /// way it came for give_way_time seconds, then tries again, and the blocked people queued
 /// behind it back off with it. Without that, two groups meeting in a doorway push against
 /// each other for good (the plain social force has no way out of a standoff: in the corridor
-/// scene about 17 people stood at each side room's door for the whole of a 300 s run).
+/// scene about 15 of the 100 people stood still at any time, nearly all at the side rooms'
+/// doors, some for the whole of a 300 s run).
 /// Neighbours come from a uniform spatial grid, so a step is O(N). Moves that would enter or
 /// cross a wall are cut short, so pedestrians never pass through walls. Deterministic for a
 /// given seed.
