@@ -113,11 +113,8 @@ TEST(CrowdDoorway, WalkersInTheOpenNeverGiveWay) {
   f.waypoints = {3.0, 10.0, 17.0, 10.0};
   f.spread = 0.5;
   Crowd crowd(w.df, w.caster, CrowdSettings{}, {f}, 0, 0);
-  Pedestrian p = person(4.0, 10.0, 1.2, 0.0);
-  p.flow = 0;
-  p.target = 1;
-  p.direction = 1;
-  p.v0 = 1.2;
+  Pedestrian p = walker(4.0, 10.0, true);
+  p.vx = 1.2;  // under way at its preferred speed
   crowd.setPeople({p});
   double last_x = 4.0;
   for (int step = 0; step < 80; ++step) {
