@@ -1,0 +1,46 @@
+"""scripts/evaluate_planner --merge: earlier runs joined into one table, each episode once."""
+
+import json
+import os
+import subprocess
+import sys
+from dataclasses import asdict
+
+from conftest import REPO
+from rl2.evaluation import EpisodeResult
+
+SCRIPT = os.path.join(REPO, "scripts", "evaluate_planner")
+
+
+def write(path, results):
+    path.write_text(json.dumps({"episodes": [asdict(r) for r in results]}))
+    return str(path)
+
+
+def episode(planner, seed, outcome, speed=0.8):
+    return EpisodeResult("corridor", planner, seed, outcome, 60.0, 48.0, speed)
+
+
+def run(*args):
+    return subprocess.run([sys.executable, SCRIPT, "--planners", "", *args], capture_output=True, text=True)
+
+
+def test_runs_are_joined_without_running_anything(tmp_path):
+    a = write(tmp_path / "a.json", [episode("rl", 1, "success"), episode("rl", 2, "collision")])
+    b = write(tmp_path / "b.json", [episode("rl-crowd", 1, "success", 0.6), episode("rl-crowd", 2, "success", 1.0)])
+    r = run("--merge", a, "--merge", b, "--out", str(tmp_path / "ab.json"))
+    assert r.returncode == 0, r.stderr
+    s = json.loads((tmp_path / "ab.json").read_text())["summary"]["corridor"]
+    assert s["rl"]["episodes"] == 2 and s["rl"]["success"] == 0.5 and s["rl"]["collision"] == 0.5
+    assert s["rl-crowd"]["success"] == 1.0 and abs(s["rl-crowd"]["speed"] - 0.8) < 1e-9
+    assert "0 episodes in" in r.stdout
+
+
+def test_an_episode_merged_twice_is_refused(tmp_path):
+    a = write(tmp_path / "a.json", [episode("rl", 1, "success")])
+    b = write(tmp_path / "b.json", [episode("rl", 1, "collision")])
+    r = run("--merge", a, "--merge", b, "--out", str(tmp_path / "ab.json"))
+    assert r.returncode != 0 and "found twice" in r.stderr
+    assert not (tmp_path / "ab.json").exists()
+    r = run()
+    assert r.returncode == 2 and "nothing to evaluate" in r.stderr
