@@ -12,8 +12,8 @@ from rl2.evaluation import EpisodeResult
 SCRIPT = os.path.join(REPO, "scripts", "evaluate_planner")
 
 
-def write(path, results):
-    path.write_text(json.dumps({"episodes": [asdict(r) for r in results]}))
+def write(path, results, command=""):
+    path.write_text(json.dumps({"command": command, "episodes": [asdict(r) for r in results]}))
     return str(path)
 
 
@@ -26,11 +26,13 @@ def run(*args):
 
 
 def test_runs_are_joined_without_running_anything(tmp_path):
-    a = write(tmp_path / "a.json", [episode("rl", 1, "success"), episode("rl", 2, "collision")])
+    a = write(tmp_path / "a.json", [episode("rl", 1, "success"), episode("rl", 2, "collision")], "run a")
     b = write(tmp_path / "b.json", [episode("rl-crowd", 1, "success", 0.6), episode("rl-crowd", 2, "success", 1.0)])
     r = run("--merge", a, "--merge", b, "--out", str(tmp_path / "ab.json"))
     assert r.returncode == 0, r.stderr
-    s = json.loads((tmp_path / "ab.json").read_text())["summary"]["corridor"]
+    doc = json.loads((tmp_path / "ab.json").read_text())
+    assert [m["command"] for m in doc["merged"]] == ["run a", ""]  # where the merged episodes came from
+    s = doc["summary"]["corridor"]
     assert s["rl"]["episodes"] == 2 and s["rl"]["success"] == 0.5 and s["rl"]["collision"] == 0.5
     assert s["rl-crowd"]["success"] == 1.0 and abs(s["rl-crowd"]["speed"] - 0.8) < 1e-9
     assert "0 episodes in" in r.stdout

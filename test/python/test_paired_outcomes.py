@@ -39,3 +39,20 @@ def test_runs_without_shared_episodes_are_refused(tmp_path):
     r = subprocess.run([sys.executable, SCRIPT, str(tmp_path / "bad.csv"), str(tmp_path / "bad.csv")],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "not a benchmark episodes.csv" in r.stderr
+
+
+def test_two_planners_of_one_evaluation_are_paired(tmp_path):
+    import json
+    eps = [{"task": "corridor", "planner": p, "seed": s, "outcome": o}
+           for p, s, o in [("rl", 1, "success"), ("rl", 2, "collision"), ("rl", 3, "frozen"),
+                           ("rl-crowd", 1, "collision"), ("rl-crowd", 2, "success"), ("rl-crowd", 3, "success"),
+                           ("dwa", 1, "frozen")]]
+    path = tmp_path / "eval.json"
+    path.write_text(json.dumps({"episodes": eps}))
+    r = subprocess.run([sys.executable, SCRIPT, str(path), str(path), "--pair", "rl,rl-crowd"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    rows = [line.split() for line in r.stdout.strip().splitlines()[1:]]
+    assert rows == [["rl->rl-crowd", "corridor", "0", "3", "3", "2", "1"]]
+    r = subprocess.run([sys.executable, SCRIPT, str(path), str(path), "--pair", "rl"], capture_output=True, text=True)
+    assert r.returncode == 2 and "--pair wants A,B" in r.stderr
