@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Turns a finished training run into the committed model under models/ppo:
-#   model.pt + model.json (from the run), progress.csv, the held-out evaluation against DWA
-#   (eval.json, summary recorded in model.json under "evaluation") and the small
+#   model.pt + model.json (from the run), progress.csv, the held-out evaluation of the actor
+#   alone and under the crowd shield against DWA (eval.json, summary recorded in model.json under "evaluation") and the small
 #   deterministic regression set that test/python/test_model.py replays.
 #
 #   tools/finalize_model.sh RUN_DIR DWA_JSON [EPISODES]
@@ -29,7 +29,9 @@ for f in progress.csv imitation.csv; do
 done
 "$PY" -m rl2.policy --export "$OUT/model.pt"   # model.safetensors, for the C++ LocalPlanner nodelet
 cd "$REPO"
-"$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl --episodes "$EPISODES" --jobs 2 \
+# rl: the actor alone (the paper's RL); rl-crowd: under the crowd shield, as move_base.launch
+# planner:=rl and rl2 run it
+"$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl,rl-crowd --episodes "$EPISODES" --jobs 2 \
     --merge "$DWA" --out models/ppo/eval.json --record-in models/ppo/model.json
 "$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl --tasks open_crossing,supermarket \
     --episodes 5 --jobs 2 --out models/ppo/regression.json
