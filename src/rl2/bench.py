@@ -358,16 +358,24 @@ def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
 
 
 def write_outputs(out_dir: str, rows: List[dict], trajectories: List[np.ndarray], meta: dict) -> Dict[str, dict]:
+    summary = write_report(out_dir, rows, meta)
+    with open(os.path.join(out_dir, "episodes.json"), "w") as f:
+        json.dump({"meta": meta, "episodes": rows}, f, indent=1)
+    np.savez_compressed(os.path.join(out_dir, "trajectories.npz"),
+                        **{f"ep_{i}": t for i, t in enumerate(trajectories)})
+    plot_trajectories(rows, trajectories, os.path.join(out_dir, "trajectories.png"))
+    return summary
+
+
+def write_report(out_dir: str, rows: List[dict], meta: dict) -> Dict[str, dict]:
+    """What the episodes' rows alone give (scripts/bench_report writes it for joined runs):
+    episodes.csv, summary.json, table.md (one table per pedestrian count), sweep.png."""
     os.makedirs(out_dir, exist_ok=True)
     keys = list(dict.fromkeys(k for r in rows for k in r))  # every column, in first-seen order
     with open(os.path.join(out_dir, "episodes.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, restval="")
         w.writeheader()
         w.writerows(rows)
-    with open(os.path.join(out_dir, "episodes.json"), "w") as f:
-        json.dump({"meta": meta, "episodes": rows}, f, indent=1)
-    np.savez_compressed(os.path.join(out_dir, "trajectories.npz"),
-                        **{f"ep_{i}": t for i, t in enumerate(trajectories)})
     summary = summarize(rows)
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump({"meta": meta, "cells": summary}, f, indent=1)
@@ -376,7 +384,6 @@ def write_outputs(out_dir: str, rows: List[dict], trajectories: List[np.ndarray]
         for p in peds:
             f.write(markdown_table(summary, p) + "\n")
     plot_sweep(summary, os.path.join(out_dir, "sweep.png"))
-    plot_trajectories(rows, trajectories, os.path.join(out_dir, "trajectories.png"))
     return summary
 
 
