@@ -46,3 +46,19 @@ def test_an_episode_merged_twice_is_refused(tmp_path):
     assert not (tmp_path / "ab.json").exists()
     r = run()
     assert r.returncode == 2 and "nothing to evaluate" in r.stderr
+
+
+def test_replace_puts_a_later_runs_task_and_planner_in_place_of_an_earlier_ones(tmp_path):
+    old = write(tmp_path / "old.json", [episode("rl", 1, "success"), episode("rl-crowd", 1, "collision"),
+                                        episode("rl-crowd", 2, "collision")], "old run")
+    new = write(tmp_path / "new.json", [episode("rl-crowd", 1, "success"), episode("rl-crowd", 3, "success")], "new")
+    r = run("--merge", old, "--merge", new, "--out", str(tmp_path / "joined.json"))
+    assert r.returncode != 0 and "found twice" in r.stderr  # without --replace: rl-crowd seed 1 twice
+    r = run("--merge", old, "--merge", new, "--replace", "--out", str(tmp_path / "all.json"))
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "all.json").read_text())
+    got = sorted((e["planner"], e["seed"], e["outcome"]) for e in doc["episodes"])
+    assert got == [("rl", 1, "success"), ("rl-crowd", 1, "success"), ("rl-crowd", 3, "success")]
+    assert doc["merged"][0]["replaced"] == ["corridor/rl-crowd"] and "replaced" not in doc["merged"][1]
+    assert [m["command"] for m in doc["merged"]] == ["old run", "new"]
+    assert doc["summary"]["corridor"]["rl-crowd"]["success"] == 1.0
