@@ -14,7 +14,8 @@
 /// command of a v_samples x w_samples grid reachable within `window` seconds is rolled the same
 /// way and ranked (rankRollouts): those that touch nothing first, by progress toward the
 /// sub-goal plus clearance_weight x their least gap (counted up to clearance_margin); those that
-/// do below, a later contact above an earlier one. The best goes out.
+/// do below, a later contact above an earlier one and, at the same step, a shallower one above
+/// a deeper one (shallow_contact_first). The best goes out.
 ///
 /// The ROS LocalPlanner nodelet (~crowd_shield) and rl2.crowd_shield.CrowdShield (the
 /// in-process benchmark) both drive this class.
@@ -57,6 +58,9 @@ struct ShieldRanking {
   double acc_w = 3.0;             ///< [rad/s^2]
   double clearance_margin = 0.5;  ///< [m] clearance counts in the score up to this
   double clearance_weight = 4.0;  ///< score per metre of clearance
+  /// Among rollouts that first touch someone at the same step, the shallower contact (the
+  /// larger least gap) ranks higher; false: they tie (and the first, the actor's command, wins)
+  bool shallow_contact_first = true;
   void validate() const;          ///< throws std::invalid_argument naming the bad field
 };
 
@@ -90,7 +94,8 @@ std::vector<double> candidateCommands(const ShieldRanking& r, double v0, double 
 /// Scores of rollouts (clearance [n, steps] row-major, end points ex, ey [n]) from `pose`
 /// toward `goal`: progress toward it plus clearance_weight x the least gap (up to
 /// clearance_margin) for those with no gap <= 0; those with one score -1000 + the step of
-/// their first contact.
+/// their first contact (+ 0.5 x max(least gap, -1 m) with shallow_contact_first, which orders
+/// same-step contacts and never outranks a later one).
 std::vector<double> rankRollouts(const ShieldRanking& r, const Pose2D& pose, double goal_x, double goal_y,
                                  const double* clearance, int n, int steps, const double* ex, const double* ey);
 

@@ -109,7 +109,9 @@ std::vector<double> rankRollouts(const ShieldRanking& r, const Pose2D& pose, dou
       least = std::min(least, row[k]);
     }
     const double progress = d0 - std::hypot(goal_x - ex[c], goal_y - ey[c]);
-    score[c] = first_hit < steps ? -1e3 + first_hit
+    // a contact's depth term lies in [-0.5, 0]: it orders contacts at the same step only
+    const double depth = r.shallow_contact_first ? 0.5 * std::max(least, -1.0) : 0.0;
+    score[c] = first_hit < steps ? -1e3 + first_hit + depth
                                  : progress + r.clearance_weight * std::min(least, r.clearance_margin);
   }
   return score;

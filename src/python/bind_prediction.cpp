@@ -250,6 +250,8 @@ void bindPrediction(py::module_& m) {
       .def_readwrite("acc_w", &rl2::ShieldRanking::acc_w, "[rad/s^2]")
       .def_readwrite("clearance_margin", &rl2::ShieldRanking::clearance_margin, "[m] clearance counts up to this")
       .def_readwrite("clearance_weight", &rl2::ShieldRanking::clearance_weight, "score per metre of clearance")
+      .def_readwrite("shallow_contact_first", &rl2::ShieldRanking::shallow_contact_first,
+                     "rollouts first touching someone at the same step: the shallower contact ranks higher")
       .def("validate", [](const rl2::ShieldRanking& s) { valueErrors([&] { s.validate(); }); });
 
   m.def("candidate_commands",

@@ -56,6 +56,7 @@ def ranking(s: OracleSettings) -> "_core.ShieldRanking":
     for name in ("window", "v_samples", "w_samples", "max_v", "max_w", "acc_v", "acc_w", "clearance_weight"):
         setattr(r, name, getattr(s, name))
     r.clearance_margin = s.margin
+    r.shallow_contact_first = False  # same-step contacts tie, as when the oracle's reference figures were measured
     return r
 
 
