@@ -59,3 +59,19 @@ def test_an_episode_twice_or_a_foreign_file_is_refused(tmp_path):
     r = run(tmp_path, HEAD)
     assert r.returncode == 2 and "no episodes" in r.stderr
     assert not (tmp_path / "out" / "summary.json").exists()
+
+
+def test_replace_puts_a_later_runs_cells_in_place_of_an_earlier_ones(tmp_path):
+    table = HEAD + row("rl2", 100, 1, "collision") + row("rl2", 100, 2, "collision") + row("rl", 100, 1, "frozen")
+    again = HEAD + row("rl2", 100, 1, "success", 0.8) + row("rl2", 100, 2, "success", 0.6)
+    r = run(tmp_path, table, again)
+    assert r.returncode != 0 and "each episode once" in r.stderr  # without --replace: refused
+    paths = [str(tmp_path / "run0.csv"), str(tmp_path / "run1.csv")]
+    r = subprocess.run([sys.executable, SCRIPT, *paths, "--replace", "--out", str(tmp_path / "out")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["cells"]["rl2/corridor/100"]["success"]["rate"] == 1.0
+    assert summary["cells"]["rl/corridor/100"]["frozen"]["rate"] == 1.0  # cells of no later file stay
+    assert summary["meta"]["replaced"] == {paths[0]: ["rl2/corridor/100"]}
+    assert (tmp_path / "out" / "episodes.csv").read_text().count("\n") == 4  # header + 3 episodes
