@@ -1,4 +1,4 @@
-"""scripts/evaluate_planner --merge: earlier runs joined into one table, each episode once."""
+"""scripts/evaluate_planner without running episodes: --merge / --replace joins (each episode once), --shield-set checks."""
 
 import json
 import os
@@ -62,3 +62,13 @@ def test_replace_puts_a_later_runs_task_and_planner_in_place_of_an_earlier_ones(
     assert doc["merged"][0]["replaced"] == ["corridor/rl-crowd"] and "replaced" not in doc["merged"][1]
     assert [m["command"] for m in doc["merged"]] == ["old run", "new"]
     assert doc["summary"]["corridor"]["rl-crowd"]["success"] == 1.0
+
+
+def test_shield_settings_are_checked_before_anything_runs():
+    model = os.path.join(REPO, "models", "ppo", "model.pt")
+    for args, message in ((["--planners", "rl", "--shield-set", "margin=0.1"], "is for --planners rl-crowd"),
+                          (["--planners", "rl-crowd", "--shield-set", "speed=2"], "unknown crowd shield settings"),
+                          (["--planners", "rl-crowd", "--shield-set", "margin=-1"], "margin must be >= 0")):
+        r = subprocess.run([sys.executable, SCRIPT, "--model", model, "--episodes", "1", *args],
+                           capture_output=True, text=True)
+        assert r.returncode == 2 and message in r.stderr, (args, r.stderr)
