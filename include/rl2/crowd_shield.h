@@ -14,8 +14,8 @@
 /// command of a v_samples x w_samples grid reachable within `window` seconds is rolled the same
 /// way and ranked (rankRollouts): those that touch nothing first, by progress toward the
 /// sub-goal plus clearance_weight x their least gap (counted up to clearance_margin); those that
-/// do below, a later contact above an earlier one and, at the same step, a shallower one above
-/// a deeper one (shallow_contact_first). The best goes out.
+/// do below, a later contact above an earlier one (and, with shallow_contact_first, at the same
+/// step a shallower one above a deeper one). The best goes out.
 ///
 /// The ROS LocalPlanner nodelet (~crowd_shield) and rl2.crowd_shield.CrowdShield (the
 /// in-process benchmark) both drive this class.
@@ -59,8 +59,10 @@ struct ShieldRanking {
   double clearance_margin = 0.5;  ///< [m] clearance counts in the score up to this
   double clearance_weight = 4.0;  ///< score per metre of clearance
   /// Among rollouts that first touch someone at the same step, the shallower contact (the
-  /// larger least gap) ranks higher; false: they tie (and the first, the actor's command, wins)
-  bool shallow_contact_first = true;
+  /// larger least gap) ranks higher; false (the default): they tie, and the first, the actor's
+  /// own command, wins. Off by default: on 700 paired corridor episodes it changed nothing
+  /// beyond noise (README, "Crowd shield: same-step contacts").
+  bool shallow_contact_first = false;
   void validate() const;          ///< throws std::invalid_argument naming the bad field
 };
 

@@ -136,13 +136,21 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
     from rl2.crowd_shield import CrowdShieldSettings
     if not overrides:
         return None
-    known = ("horizon", "margin", "people_radius", "robot_regard", "knowledge")
+    known = ("horizon", "margin", "people_radius", "robot_regard", "knowledge", "shallow_contact_first")
     values = dict(overrides)
     bad = sorted(set(values) - set(known))
     if bad:
         raise ValueError(f"unknown crowd shield settings {bad} (known: {', '.join(known)})")
+    plain = {k: v for k, v in values.items() if k != "shallow_contact_first"}
     try:
-        s = CrowdShieldSettings(**{k: (str(v) if k == "knowledge" else float(v)) for k, v in values.items()})
+        s = CrowdShieldSettings(**{k: (str(v) if k == "knowledge" else float(v)) for k, v in plain.items()})
+        if "shallow_contact_first" in values:  # the ranking's (rl2/crowd_shield.h ShieldRanking)
+            flag = values["shallow_contact_first"]
+            if not isinstance(flag, bool):
+                raise ValueError(f"shallow_contact_first must be true or false, got {flag!r}")
+            r = s.ranking
+            r.shallow_contact_first = flag
+            s.ranking = r
         s.validate()
     except (TypeError, ValueError) as e:
         raise ValueError(f"crowd shield settings {values}: {e}") from None
@@ -604,7 +612,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                     help="mode switcher settings over its defaults (rl2.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
     ap.add_argument("--shield-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.crowd_shield.CrowdShieldSettings: "
-                         "horizon, margin, people_radius, robot_regard, knowledge; e.g. robot_regard=1)")
+                         "horizon, margin, people_radius, robot_regard, knowledge, and the ranking's "
+                         "shallow_contact_first; e.g. robot_regard=1)")
     ap.add_argument("--localizer-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="localizer parameters over config/localizer.yaml, amcl names (e.g. do_beamskip=false)")
     ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")

@@ -16,7 +16,8 @@ crowd's social force. If its least predicted gap is above
 `margin`, the command goes out unchanged; otherwise the shield takes, among the v_samples x
 w_samples commands reachable within `ranking.window` seconds (rl2._core.ShieldRanking), the
 best by rl2._core.rank_rollouts (no predicted contact first, then progress toward the
-sub-goal plus clearance; below them the later, then the shallower, contact), the rule of the
+sub-goal plus clearance; below them the later contact first, and with
+ranking.shallow_contact_first the shallower of contacts at the same step), the rule of the
 privileged reference planner (rl2.oracle_planner) with what the robot sees instead of the
 simulator's state. It sees only what the lidar sees
 (occluded people are not there, tracks coast `tracker.coast` seconds). Where people go it does

@@ -105,14 +105,15 @@ TEST(CrowdShield, RankingPutsContactLastAndLaterContactAboveEarlier) {
   ASSERT_EQ(s.size(), 4u);
   EXPECT_NEAR(s[0], 0.5 + 4 * 0.5, 1e-12);  // 0.8 m least, counted as 0.5
   EXPECT_NEAR(s[1], 1.0 + 4 * 0.2, 1e-12);
-  EXPECT_DOUBLE_EQ(s[2], -1000.0 + 2 + 0.5 * -0.1);  // first contact at step 2, 0.1 m deep
+  EXPECT_DOUBLE_EQ(s[2], -1000.0 + 2);  // first contact at step 2 (its depth not counted: the default)
   EXPECT_DOUBLE_EQ(s[3], -1000.0);  // a gap of exactly 0 is contact
   EXPECT_GT(s[1], s[2]);
   EXPECT_GT(s[2], s[3]);
 }
 
 TEST(CrowdShield, RankingPutsTheShallowerOfSameStepContactsFirst) {
-  ShieldRanking r;  // shallow_contact_first by default
+  ShieldRanking r;
+  r.shallow_contact_first = true;
   const Pose2D pose{0, 0, 0};
   // three rollouts of 3 steps: contact at step 1, 0.05 m deep; at step 1, 0.3 m deep; at step 2, 2 m deep
   const std::vector<double> clear = {0.4, -0.05, 0.1, 0.4, -0.3, -0.2, 0.4, 0.3, -2.0};

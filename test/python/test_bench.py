@@ -227,6 +227,11 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     assert bench.spec_key(plain) != bench.spec_key(full)
     assert "shield" not in json.loads(bench.spec_key(plain))  # default episodes keep their earlier keys
     assert bench.shield_settings(()) is None
+    ranked = bench.shield_settings((("shallow_contact_first", True), ("margin", 0.05)))  # the ranking's flag
+    assert ranked.ranking.shallow_contact_first is True and ranked.margin == 0.05
+    assert bench.shield_settings((("margin", 0.05),)).ranking.shallow_contact_first is False  # the default
+    with pytest.raises(ValueError, match="true or false"):
+        bench.shield_settings((("shallow_contact_first", 1.0),))
     model = os.path.join(os.path.dirname(__file__), "..", "..", "models", "ppo", "model.pt")
     bench.init_worker(model)
     built = []
