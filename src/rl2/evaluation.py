@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -418,3 +418,18 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
 
 def as_dicts(results: List[EpisodeResult]) -> List[dict]:
     return [asdict(r) for r in results]
+
+
+def keep_latest(groups: Sequence[Sequence], key: Callable) -> Tuple[List[list], List[list]]:
+    """Runs joined with replacement (scripts/evaluate_planner and scripts/bench_report
+    --replace): groups are the runs' records, oldest first; a cell key(record) found in a later
+    group leaves that cell's records of every earlier group out. Returns (the records kept of
+    each group, the cells left out of each group, sorted), both in the groups' order."""
+    later, kept, dropped = set(), [], []
+    for group in reversed(groups):
+        mine = {key(r) for r in group}
+        gone = mine & later
+        kept.append([r for r in group if key(r) not in gone])
+        dropped.append(sorted(gone))
+        later |= mine
+    return kept[::-1], dropped[::-1]
