@@ -537,7 +537,8 @@ def rl2_libraries(maps: str = "/proc/self/maps") -> List[str]:
     leaves _core's own file as it was), from `maps` (Linux); [] where it cannot be read."""
     try:
         with open(maps) as f:
-            paths = {line.split(None, 5)[5].strip() for line in f if len(line.split(None, 5)) == 6}
+            fields = (line.split(None, 5) for line in f)  # address perms offset dev inode [path]
+            paths = {x[5].strip() for x in fields if len(x) == 6}
     except OSError:
         return []
     return sorted(p for p in paths if os.path.basename(p).startswith("librl2") and os.path.isfile(p))
