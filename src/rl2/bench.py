@@ -154,6 +154,10 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
         s.validate()
     except (TypeError, ValueError) as e:
         raise ValueError(f"crowd shield settings {values}: {e}") from None
+    if s.privileged():
+        raise ValueError(f"crowd shield knowledge {s.knowledge!r} reads the simulator's people: the benchmark runs "
+                         f"what a robot has ('tracked', 'tracked+routes', 'tracked+speed'); the privileged kinds are "
+                         f"scripts/evaluate_planner's rl-crowd:<knowledge>")
     return s
 
 

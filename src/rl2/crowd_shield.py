@@ -26,17 +26,23 @@ not see: by default it assumes each walks on along its heading at that speed (kn
 
 What the prediction knows about the people is `knowledge` = "<states>" or "<states>+<intent>",
 so that one rule can be measured with more and more of the truth (the crowd-prediction study in
-README.md; the privileged ones are evaluation only, like rl2.oracle_planner):
-  states  "tracked": the PeopleTracker's (what a robot has); "true": the World's positions and
-          velocities of everyone within people_radius, occluded or not (needs attach_world)
+README.md; all but "tracked" are privileged, evaluation only like rl2.oracle_planner, and need
+attach_world):
+  states  "tracked": the PeopleTracker's (what a robot has); "truepos" / "truevel": the
+          tracker's people, each within MATCH_RADIUS of a simulated person given that person's
+          true position / velocity (the tracker's error in the other kept); "visible": the
+          World's positions and velocities of the people within people_radius that this scan
+          sees (a beam within the body's angular extent ends within VISIBLE_TOLERANCE of it);
+          "true": the same for everyone within people_radius, occluded or not
   intent  "heading": each walks on as it walks (speed and all); "routes": someone walking along
           one of the scene's routes (set_routes; the places people walk between, a map prior like
           the map) follows it at max(its speed, route_prior.preferred_speed)
           (rl2::RoutePrior); "speed" (the default): on along its heading at max(its speed,
           preferred_speed);
-          privileged (states "true" only): "dir": toward where it wants to go (the World's),
-          at max(speed, preferred_speed); "v0": along its heading at the speed it wants;
-          "intent": both, as the World's crowd has them
+          privileged: "dir": toward where it wants to go (the World's), at max(speed,
+          preferred_speed); "v0": along its heading at the speed it wants; "intent": both, as
+          the World's crowd has them (with the tracker's states: the matched person's; people
+          matched to no one keep the "speed" rule)
 
     shield = CrowdShield(grid, CrowdShieldSettings())
     shield.set_routes(scenario.core_flows())        # optional: the scene's pedestrian routes
@@ -74,13 +80,16 @@ class CrowdShieldSettings:
         if states not in STATES or intent not in INTENTS:
             raise ValueError(f"crowd shield: knowledge must be <states>[+<intent>] with states in {STATES} and "
                              f"intent in {INTENTS}, got {self.knowledge!r}")
-        if intent in PRIVILEGED_INTENTS and states != "true":
-            raise ValueError(f"crowd shield: intent {intent!r} is the World's: it needs states 'true'")
 
     def knowledge_parts(self) -> Tuple[str, str]:
         """(states, intent) of `knowledge`; the intent is "heading" when none is named."""
         states, plus, intent = self.knowledge.partition("+")
         return states, intent if plus else "heading"
+
+    def privileged(self) -> bool:
+        """Whether the knowledge reads the World (evaluation only: needs CrowdShield.attach_world)."""
+        states, intent = self.knowledge_parts()
+        return states != "tracked" or intent in PRIVILEGED_INTENTS
 
     def core(self) -> "_core.CrowdShieldSettings":
         """The core shield's settings (the privileged intents are this module's: "heading" there)."""
@@ -93,10 +102,14 @@ class CrowdShieldSettings:
         return c
 
 
-STATES = ("tracked", "true")
+TRACKER_STATES = ("tracked", "truepos", "truevel")  # the tracker's people (aligned pose), perhaps corrected
+WORLD_STATES = ("visible", "true")                   # the World's people
+STATES = (*TRACKER_STATES, *WORLD_STATES)
 TRACKED_INTENTS = ("heading", "routes", "speed")   # the core's (rl2::PersonIntent)
 INTENTS = (*TRACKED_INTENTS, "dir", "v0", "intent")
 PRIVILEGED_INTENTS = ("dir", "v0", "intent")
+MATCH_RADIUS = 0.5       # [m] a tracked person is the nearest simulated person within this (the tracker's gate: 0.6)
+VISIBLE_TOLERANCE = 0.2  # [m] a beam ending this close to a body's near side sees it (4 x the lidar's noise)
 
 
 class CrowdShield:
@@ -115,6 +128,8 @@ class CrowdShield:
         self.core = _core.CrowdShield(grid, core, self.world)
         self.states, self.intent = self.s.knowledge_parts()
         self.truth = None             # the World, for the privileged knowledge (attach_world)
+        self.privileged = self.s.privileged()
+        self._scan = None             # the last filtered scan (ranges, angle_min, angle_increment), for "visible"
 
     tracker = property(lambda self: self.core.tracker)
     predictor = property(lambda self: self.core.predictor)
@@ -137,24 +152,67 @@ class CrowdShield:
     def people(self, t: float, pose) -> np.ndarray:
         """People within people_radius of pose at time t as the prediction takes them: [P, 7]
         (x, y, vx, vy, radius, intended velocity ivx, ivy; 0, 0 for none: each walks on, or a
-        route, as its intent says), or [P, 5] for the World's people without an intent."""
-        if self.states != "true":
+        route, as its intent says), or [P, 5] for the World's people without an intent. For the
+        tracker's states pose is the one the scan was aligned to (CrowdShield::filter's)."""
+        if not self.privileged:
             return self.core.people(float(t), tuple(pose))
         if self.truth is None:
             raise RuntimeError(f"crowd shield: knowledge {self.s.knowledge!r} needs attach_world(world)")
         peds = np.asarray(self.truth.pedestrians, dtype=float).reshape(-1, 7)
-        near = np.hypot(peds[:, 0] - pose[0], peds[:, 1] - pose[1]) < self.s.people_radius
-        p = peds[near, :5]
-        if self.intent in ("heading", "routes"):
-            return p
-        speed = np.hypot(p[:, 2], p[:, 3])
-        v0 = np.maximum(speed, self.s.route_prior.preferred_speed)
-        to = p[:, 2:4] / np.maximum(speed, 1e-9)[:, None]       # the heading
-        if self.intent in PRIVILEGED_INTENTS:                   # the World's own intents
-            wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)[near]
-            v0 = wants[:, 0] if self.intent in ("v0", "intent") else v0
-            to = wants[:, 1:3] if self.intent in ("dir", "intent") else to
-        return np.hstack([p, to * v0[:, None]])
+        if self.states in TRACKER_STATES:
+            p = np.asarray(self.core.people(float(t), tuple(pose)), dtype=float).reshape(-1, 7).copy()
+            who, matched = self._match(p, peds)
+            if self.states != "tracked":
+                cols = slice(0, 2) if self.states == "truepos" else slice(2, 4)
+                p[matched, cols] = peds[who[matched], cols]
+            base = p[:, :5]
+        else:
+            near = np.hypot(peds[:, 0] - pose[0], peds[:, 1] - pose[1]) < self.s.people_radius
+            if self.states == "visible":
+                near &= self._seen(peds, pose)
+            who, matched = np.nonzero(near)[0], np.ones(int(near.sum()), dtype=bool)
+            base = peds[near, :5]
+            if self.intent in ("heading", "routes"):
+                return base
+        iv = np.zeros((len(base), 2))
+        if self.intent not in ("heading", "routes"):
+            speed = np.hypot(base[:, 2], base[:, 3])
+            v0 = np.maximum(speed, self.s.route_prior.preferred_speed)
+            to = base[:, 2:4] / np.maximum(speed, 1e-9)[:, None]     # the heading (0 for standing people)
+            if self.intent in PRIVILEGED_INTENTS:                     # the World's own intents
+                wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)[who]
+                if self.intent in ("v0", "intent"):
+                    v0 = np.where(matched, wants[:, 0], v0)
+                if self.intent in ("dir", "intent"):
+                    to = np.where(matched[:, None], wants[:, 1:3], to)
+            iv = to * v0[:, None]
+        return np.hstack([base, iv])
+
+    @staticmethod
+    def _match(p: np.ndarray, peds: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Each tracked person's nearest simulated person and whether it is within MATCH_RADIUS."""
+        if len(p) == 0 or len(peds) == 0:
+            return np.zeros(len(p), dtype=int), np.zeros(len(p), dtype=bool)
+        d = np.hypot(p[:, None, 0] - peds[None, :, 0], p[:, None, 1] - peds[None, :, 1])
+        who = d.argmin(axis=1)
+        return who, d[np.arange(len(p)), who] < MATCH_RADIUS
+
+    def _seen(self, peds: np.ndarray, pose) -> np.ndarray:
+        """Which of the World's people the last filtered scan, taken at pose, sees."""
+        if self._scan is None:
+            raise RuntimeError("crowd shield: knowledge 'visible' needs a scan: call filter()")
+        ranges, a0, da = self._scan
+        n = len(ranges)
+        rel = peds[:, :2] - np.asarray(pose[:2], dtype=float)
+        dist = np.hypot(rel[:, 0], rel[:, 1])
+        bearing = np.mod(np.arctan2(rel[:, 1], rel[:, 0]) - pose[2] - a0, 2 * np.pi)
+        centre = np.round(bearing / da).astype(int)
+        half = np.ceil(np.arcsin(np.clip(peds[:, 4] / np.maximum(dist, 1e-9), 0.0, 1.0)) / da).astype(int)
+        seen = np.zeros(len(peds), dtype=bool)
+        for i in np.nonzero(dist < self.s.people_radius)[0]:
+            beams = np.arange(centre[i] - half[i], centre[i] + half[i] + 1) % n
+            seen[i] = bool(np.any(np.abs(ranges[beams] - (dist[i] - peds[i, 4])) < VISIBLE_TOLERANCE))
+        return seen
 
     def filter(self, obs, subgoal, v_cmd: float, w_cmd: float) -> Tuple[float, float, str]:
         """obs: rl2.navigator.Observation (pose, velocity, scan, its angles, time)."""
@@ -164,10 +222,13 @@ class CrowdShield:
                           float(obs.angle_increment), lid.range_min, lid.range_max)
         v0, w0 = float(obs.velocity[0]), float(obs.velocity[1])
         goal = (float(subgoal[0]), float(subgoal[1]))
-        if self.states == "true":
-            v, w, vetoed, gap = self.core.filter_among(self.people(t, pose), pose, v0, w0, goal, v_cmd, w_cmd)
-        else:
+        if not self.privileged:
             v, w, vetoed, gap = self.core.filter(t, pose, v0, w0, goal, v_cmd, w_cmd)
+        else:
+            if self.states in TRACKER_STATES:  # where the scan's alignment to the map puts the robot, as core.filter
+                pose = tuple(float(c) for c in self.core.tracker.aligned_pose)
+            self._scan = (np.asarray(obs.scan, dtype=float), float(obs.angle_min), float(obs.angle_increment))
+            v, w, vetoed, gap = self.core.filter_among(self.people(t, pose), pose, v0, w0, goal, v_cmd, w_cmd)
         if not vetoed:
             return v, w, ""
         return v, w, f"crowd shield: predicted gap {gap:.2f} m within {self.s.horizon:g} s"

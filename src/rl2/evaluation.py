@@ -375,8 +375,8 @@ def dwa_settings() -> "_core.DwaSettings":
 
 # The crowd shield with more and more of the truth about people (rl2.crowd_shield's knowledge;
 # the crowd-prediction study in README.md): "rl-crowd:<knowledge>" ("rl-crowd" is "tracked+speed")
-CROWD_STUDY = ("tracked", "tracked+routes", "true", "true+speed", "true+routes", "true+dir", "true+v0",
-               "true+intent")
+CROWD_STUDY = ("tracked", "tracked+routes", "tracked+intent", "truepos+speed", "truevel+speed", "visible+speed",
+               "true", "true+speed", "true+routes", "true+dir", "true+v0", "true+intent")
 MODEL_PLANNERS = ("rl", "rl-shield", "rl-crowd", *(f"rl-crowd:{k}" for k in CROWD_STUDY), "rl-vetoed")
 # the planners planner_factories builds from a model
 
@@ -407,7 +407,7 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
         from rl2.crowd_shield import CrowdShieldSettings
         out["rl-crowd"] = (lambda settings=None:  # settings: CrowdShieldSettings (None: the defaults)
                            RlLocalPlanner(RlPolicy(model), crowd_shield=settings or CrowdShieldSettings()))
-        for k in CROWD_STUDY:  # the same with more of the truth (study only; "true..." read the World)
+        for k in CROWD_STUDY:  # the same with more of the truth (study only; all but "tracked..." read the World)
             out[f"rl-crowd:{k}"] = (lambda k=k: RlLocalPlanner(RlPolicy(model),
                                                                crowd_shield=CrowdShieldSettings(knowledge=k)))
         # privileged reference: the same rule with the World's own crowd model (rl2.oracle_planner.VetoedActor)

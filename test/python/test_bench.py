@@ -219,6 +219,9 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
         bench.specs(["rl2"], ["corridor"], [10], 1, shield={"robot_regard": 2.0})
     with pytest.raises(ValueError, match="knowledge"):
         bench.specs(["rl2"], ["corridor"], [10], 1, shield={"knowledge": "psychic"})
+    for k in ("true", "visible+speed", "tracked+intent"):   # the simulator's people: evaluation only
+        with pytest.raises(ValueError, match="evaluate_planner"):
+            bench.specs(["rl2"], ["corridor"], [10], 1, shield={"knowledge": k})
     with pytest.raises(ValueError, match="need a method with the shield"):
         bench.specs(["baseline", "rl"], ["corridor"], [10], 1, shield={"robot_regard": 1.0})
     plain = bench.specs(["rl2"], ["corridor"], [10], 1)[0]

@@ -164,10 +164,10 @@ def test_settings_are_checked():
 
 
 def test_knowledge_is_checked():
-    for k in ("tracked+dir", "tracked+intent", "tracked+v0"):   # the World's intents need its states
-        with pytest.raises(ValueError, match="needs states 'true'"):
-            CrowdShield(room(), CrowdShieldSettings(knowledge=k))
-    for k in ("lidar", "true+goal", "", "true+"):
+    for k in ("tracked+dir", "tracked+intent", "truepos", "truevel+speed", "visible"):  # the World's: needs it
+        with pytest.raises(RuntimeError, match="attach_world"):
+            CrowdShield(room(), CrowdShieldSettings(knowledge=k)).people(0.0, (5.0, 5.0, 0.0))
+    for k in ("lidar", "true+goal", "", "true+", "seen+speed"):
         with pytest.raises(ValueError, match="knowledge"):
             CrowdShield(room(), CrowdShieldSettings(knowledge=k))
     bad = _core.RoutePrior()
@@ -177,6 +177,78 @@ def test_knowledge_is_checked():
     shield = CrowdShield(room(), CrowdShieldSettings(knowledge="true"))
     with pytest.raises(RuntimeError, match="attach_world"):
         shield.people(0.0, (5.0, 5.0, 0.0))
+
+
+class Crowd:
+    """The two things the privileged knowledge reads from a World: its people [N, 7] and
+    their intents [N, 3] (preferred speed, unit direction)."""
+
+    def __init__(self, people, intents):
+        self.pedestrians = np.hstack([np.asarray(people, dtype=float), np.zeros((len(people), 2))])
+        self.pedestrian_intents = np.asarray(intents, dtype=float)
+
+
+def test_visible_knowledge_is_the_people_the_scan_sees():
+    grid = room()
+    pose = (2.0, 5.0, 0.3)
+    people = [[4.0, 5.0, 0.5, 0.0, 0.25],    # in front
+              [6.0, 5.0, 0.5, 0.0, 0.25],    # straight behind the first: hidden
+              [4.0, 7.0, 0.0, -0.2, 0.25],   # to the left, in view
+              [9.0, 5.0, 0.0, 0.0, 0.25]]    # beyond people_radius (7 m)
+    for states, rows in (("visible", [0, 2]), ("true", [0, 1, 2])):
+        shield = CrowdShield(grid, CrowdShieldSettings(knowledge=f"{states}+speed"))
+        shield.attach_world(Crowd(people, [[1.3, 1.0, 0.0]] * 4))
+        if states == "visible":
+            with pytest.raises(RuntimeError, match="scan"):
+                shield.people(0.0, pose)
+        shield.filter(obs(0.0, pose, 0.0, grid, people), (5.0, 5.0), 0.0, 0.0)
+        p = shield.people(0.0, pose)
+        np.testing.assert_allclose(p[:, :5], np.asarray(people)[rows])
+        np.testing.assert_allclose(p[:, 5:], [[1.15, 0.0], [1.15, 0.0], [0.0, -1.15]][:len(rows)] if states == "true"
+                                   else [[1.15, 0.0], [0.0, -1.15]])   # on along the heading at >= 1.15 m/s
+
+
+def test_tracker_states_corrected_by_the_truth():
+    # people walking across the room, tracked for a second; then the tracker's people with the
+    # true position or velocity of the person each is, or with that person's own intent
+    grid = room()
+    pose = (2.0, 5.0, 0.0)
+    start = np.array([[4.0, 4.0, 0.0, 0.6, 0.25], [5.0, 6.5, -0.4, 0.0, 0.25]])
+    intents = [[1.4, 0.0, 1.0], [0.9, -1.0, 0.0]]
+    shields = {k: CrowdShield(grid, CrowdShieldSettings(knowledge=k))
+               for k in ("tracked", "truepos", "truevel+speed", "tracked+intent")}
+    for k in range(11):
+        t = 0.1 * k
+        now = walk(start, t)
+        for sh in shields.values():
+            sh.attach_world(Crowd(now, intents))
+            sh.filter(obs(t, pose, 0.0, grid, now), (5.0, 5.0), 0.0, 0.0)
+    aligned = shields["tracked"].tracker.aligned_pose
+    tracked = shields["tracked"].people(t, aligned)
+    assert len(tracked) == 2
+    order = np.argsort(tracked[:, 0])                      # the first person is the one at x 4
+    tracked = tracked[order]
+    assert np.all(np.hypot(*(tracked[:, :2] - now[:, :2]).T) < 0.3)  # near but not exactly the truth
+    pos = shields["truepos"].people(t, aligned)[order]
+    np.testing.assert_allclose(pos[:, :2], now[:, :2])     # true positions, the tracker's velocities
+    np.testing.assert_allclose(pos[:, 2:5], tracked[:, 2:5])
+    np.testing.assert_allclose(pos[:, 5:], 0.0)                 # intent "heading": each walks on as it walks
+    vel = shields["truevel+speed"].people(t, aligned)[order]
+    np.testing.assert_allclose(vel[:, 2:4], now[:, 2:4])   # true velocities, the tracker's positions
+    np.testing.assert_allclose(vel[:, :2], tracked[:, :2])
+    np.testing.assert_allclose(np.hypot(vel[:, 5], vel[:, 6]), [1.15, 1.15])   # the speed rule on them
+    want = shields["tracked+intent"].people(t, aligned)[order]
+    np.testing.assert_allclose(want[:, 5:], [[0.0, 1.4], [-0.9, 0.0]])  # the matched person's own intent
+    lone = CrowdShield(grid, CrowdShieldSettings(knowledge="tracked+intent"))  # matched to no one
+    lone.attach_world(Crowd([[8.5, 8.5, 0.0, 0.0, 0.25]], [[1.4, 0.0, 1.0]]))
+    lone.filter(obs(0.0, pose, 0.0, grid, start), (5.0, 5.0), 0.0, 0.0)
+    lone.filter(obs(0.1, pose, 0.0, grid, walk(start, 0.1)), (5.0, 5.0), 0.0, 0.0)
+    a = lone.tracker.aligned_pose
+    p, core = lone.people(0.1, a), lone.core.people(0.1, a)
+    assert len(p) == 2
+    np.testing.assert_allclose(p[:, :5], core[:, :5])      # the tracker's people, and for them the speed rule
+    speed = np.hypot(p[:, 2], p[:, 3])
+    np.testing.assert_allclose(p[:, 5:], p[:, 2:4] / speed[:, None] * np.maximum(speed, 1.15)[:, None])
 
 
 def corridor_world(seed=5, steps=30):
