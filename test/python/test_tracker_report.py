@@ -1,0 +1,28 @@
+"""scripts/tracker_report --errors: the tracker against the simulated people, by track age."""
+
+import os
+import subprocess
+import sys
+
+from conftest import REPO
+
+SCRIPT = os.path.join(REPO, "scripts", "tracker_report")
+
+
+def test_errors_table_by_track_age():
+    r = subprocess.run([sys.executable, SCRIPT, "--scenes", "corridor", "--errors", "60"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    rows = [line.split("|")[1:-1] for line in r.stdout.splitlines() if line.startswith("| ") and "---" not in line]
+    assert [c.strip() for c in rows[0]][:2] == ["track age (sightings)", "share"]
+    body = {c[0].strip(): [x.strip() for x in c[1:]] for c in rows[1:]}
+    assert list(body) == ["all", "1", "2-4", "5-9", "10+"]
+    found = float(body["all"][1].rstrip(" %"))
+    assert 50 <= found <= 100                      # most people within 3 m have a track
+    median_pos = float(body["all"][2].split("/")[0])
+    assert 0.0 < median_pos < 0.2                  # within a body radius of the truth
+
+
+def test_bad_arguments_are_refused():
+    r = subprocess.run([sys.executable, SCRIPT, "--errors", "-1"], capture_output=True, text=True)
+    assert r.returncode != 0 and "--errors" in r.stderr
