@@ -180,7 +180,8 @@ class CrowdShield:
             v0 = np.maximum(speed, self.s.route_prior.preferred_speed)
             to = base[:, 2:4] / np.maximum(speed, 1e-9)[:, None]     # the heading (0 for standing people)
             if self.intent in PRIVILEGED_INTENTS:                     # the World's own intents
-                wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)[who]
+                wants = np.asarray(self.truth.pedestrian_intents, dtype=float).reshape(-1, 3)
+                wants = wants[who] if len(wants) else np.zeros((len(who), 3))   # no one simulated: none matched
                 if self.intent in ("v0", "intent"):
                     v0 = np.where(matched, wants[:, 0], v0)
                 if self.intent in ("dir", "intent"):

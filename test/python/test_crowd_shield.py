@@ -249,6 +249,8 @@ def test_tracker_states_corrected_by_the_truth():
     np.testing.assert_allclose(p[:, :5], core[:, :5])      # the tracker's people, and for them the speed rule
     speed = np.hypot(p[:, 2], p[:, 3])
     np.testing.assert_allclose(p[:, 5:], p[:, 2:4] / speed[:, None] * np.maximum(speed, 1.15)[:, None])
+    lone.attach_world(Crowd(np.zeros((0, 5)), np.zeros((0, 3))))   # nobody simulated at all: the same
+    np.testing.assert_allclose(lone.people(0.1, a), p)
 
 
 def corridor_world(seed=5, steps=30):
