@@ -96,7 +96,15 @@ class NavigationTest(unittest.TestCase):
         req_start.header.frame_id = req_goal.header.frame_id = "map"
         req_start.pose.position.x, req_start.pose.position.y = self.truth.x, self.truth.y
         req_goal.pose.position.x, req_goal.pose.position.y = 40.0, 6.0
-        plan = rospy.ServiceProxy("/costmap/make_plan", GetPlan)(req_start, req_goal, 0.5).plan
+        make_plan = rospy.ServiceProxy("/costmap/make_plan", GetPlan)
+        # the global costmap marks the people the scan sees: a group across the corridor can
+        # block every way for a moment (an empty plan, "unreachable"), so ask again as they move
+        end = rospy.get_time() + 30
+        plan = make_plan(req_start, req_goal, 0.5).plan
+        while not plan.poses and rospy.get_time() < end:
+            rospy.sleep(1.0)
+            req_start.pose.position.x, req_start.pose.position.y = self.truth.x, self.truth.y
+            plan = make_plan(req_start, req_goal, 0.5).plan
         self.assertGreater(len(plan.poses), 100)
         end = plan.poses[-1].pose.position
         self.assertLess(math.hypot(end.x - 40.0, end.y - 6.0), 0.1)
