@@ -228,7 +228,8 @@ class CrowdShield:
         else:
             if self.states in TRACKER_STATES:  # where the scan's alignment to the map puts the robot, as core.filter
                 pose = tuple(float(c) for c in self.core.tracker.aligned_pose)
-            self._scan = (np.asarray(obs.scan, dtype=float), float(obs.angle_min), float(obs.angle_increment))
+            if self.states == "visible":
+                self._scan = (np.asarray(obs.scan, dtype=float), float(obs.angle_min), float(obs.angle_increment))
             v, w, vetoed, gap = self.core.filter_among(self.people(t, pose), pose, v0, w0, goal, v_cmd, w_cmd)
         if not vetoed:
             return v, w, ""

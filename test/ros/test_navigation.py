@@ -99,9 +99,9 @@ class NavigationTest(unittest.TestCase):
         make_plan = rospy.ServiceProxy("/costmap/make_plan", GetPlan)
         # the global costmap marks the people the scan sees: a group across the corridor can
         # block every way for a moment (an empty plan, "unreachable"), so ask again as they move
-        end = rospy.get_time() + 30
+        deadline = rospy.get_time() + 30
         plan = make_plan(req_start, req_goal, 0.5).plan
-        while not plan.poses and rospy.get_time() < end:
+        while not plan.poses and rospy.get_time() < deadline:
             rospy.sleep(1.0)
             req_start.pose.position.x, req_start.pose.position.y = self.truth.x, self.truth.y
             plan = make_plan(req_start, req_goal, 0.5).plan
