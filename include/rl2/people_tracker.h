@@ -47,6 +47,12 @@ struct PeopleTrackerSettings {
   double align_xy = 0.3;        ///< [m] and within this of its position, per axis
   int align_iterations = 10;    ///< Gauss-Newton steps at most (0: no alignment)
   int align_points = 120;       ///< at most this many beams (evenly spread) take part
+  /// Bodies from each segment by a fixed-radius circle fit (fitBodies) instead of the
+  /// equal-parts split and the pushed-back mean.
+  bool fit_bodies = false;
+  double body_span = 0.75;      ///< [m] one body's points lie within this of each other (fit_bodies)
+  double split_cost = 16.0;     ///< a body more costs this many squared range_sigma (fit_bodies)
+  double range_sigma = 0.05;    ///< [m] the lidar's range noise (fit_bodies' residual scale)
   void validate() const;        ///< throws std::invalid_argument naming the bad field
 };
 
@@ -57,6 +63,15 @@ struct TrackedPerson {
   double stamp = 0;       ///< [s] time of the last sighting
   int hits = 0;           ///< sightings so far (velocity is known from the second)
 };
+
+/// Body centres [x0, y0, x1, y1, ...] of one segment's points (px, py; beam order, map
+/// frame) seen from (ox, oy): the points are cut into consecutive runs, each within `span`
+/// of its first point, that minimise the runs' misfit to a circle of `radius` (squared
+/// distances to it over sigma^2, each capped at 3 sigma: stray points cost little) plus
+/// `split_cost` per run; each run of at least `min_points` gives its circle's centre
+/// (Gauss-Newton from the run's mean pushed back from the origin). O(points x run length^2).
+std::vector<double> fitBodies(const std::vector<double>& px, const std::vector<double>& py, double ox, double oy,
+                              double radius, double span, double split_cost, double sigma, int min_points);
 
 class PeopleTracker {
  public:

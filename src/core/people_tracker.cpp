@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -17,6 +18,83 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kAlignScale = 0.05;  ///< [m] the alignment's robust (Cauchy) residual scale
 
 }  // namespace
+
+std::vector<double> fitBodies(const std::vector<double>& px, const std::vector<double>& py, double ox, double oy,
+                              double radius, double span, double split_cost, double sigma, int min_points) {
+  const size_t m = px.size();
+  std::vector<double> out;
+  if (m == 0) return out;
+  const double cap2 = 9.0;  // a point's misfit is capped at (3 sigma)^2 / sigma^2
+  std::vector<double> sx(m + 1, 0.0), sy(m + 1, 0.0);  // prefix sums, for the runs' means
+  for (size_t i = 0; i < m; ++i) {
+    sx[i + 1] = sx[i] + px[i];
+    sy[i + 1] = sy[i] + py[i];
+  }
+  // the run [i, j)'s circle (Gauss-Newton from the run's mean pushed back from the origin):
+  // its centre and misfit
+  auto fit = [&](size_t i, size_t j, double* cx, double* cy) {
+    const double n = static_cast<double>(j - i);
+    const double mx = (sx[j] - sx[i]) / n, my = (sy[j] - sy[i]) / n;
+    const double ux = mx - ox, uy = my - oy, ul = std::hypot(ux, uy);
+    const double back = ul > 1e-9 ? radius * kPi / 4.0 / ul : 0.0;
+    double x = mx + ux * back, y = my + uy * back;
+    if (j - i >= 2) {
+      for (int it = 0; it < 3; ++it) {
+        double h00 = 1e-9, h01 = 0, h11 = 1e-9, g0 = 0, g1 = 0;
+        for (size_t k = i; k < j; ++k) {
+          const double dx = x - px[k], dy = y - py[k], d = std::hypot(dx, dy) + 1e-12;
+          const double r = d - radius, jx = dx / d, jy = dy / d;
+          h00 += jx * jx;
+          h01 += jx * jy;
+          h11 += jy * jy;
+          g0 += jx * r;
+          g1 += jy * r;
+        }
+        const double det = h00 * h11 - h01 * h01;
+        if (!(det > 1e-12)) break;
+        x -= (h11 * g0 - h01 * g1) / det;
+        y -= (h00 * g1 - h01 * g0) / det;
+      }
+      // a centre in front of the points (the arc's other solution) or off: the pushed-back mean
+      if (!std::isfinite(x) || !std::isfinite(y) || std::hypot(x - ox, y - oy) < ul ||
+          std::hypot(x - mx, y - my) > 2.0 * radius) {
+        x = mx + ux * back;
+        y = my + uy * back;
+      }
+    }
+    double cost = 0.0;
+    for (size_t k = i; k < j; ++k) {
+      const double r = (std::hypot(x - px[k], y - py[k]) - radius) / sigma;
+      cost += std::min(r * r, cap2);
+    }
+    *cx = x;
+    *cy = y;
+    return cost;
+  };
+  std::vector<double> best(m + 1, std::numeric_limits<double>::infinity()), bx(m + 1), by(m + 1);
+  std::vector<size_t> from(m + 1, 0);
+  best[0] = 0.0;
+  for (size_t j = 1; j <= m; ++j) {
+    for (size_t i = j; i-- > 0;) {
+      if (std::hypot(px[j - 1] - px[i], py[j - 1] - py[i]) > span) break;
+      if (!(best[i] + split_cost < best[j])) continue;  // cannot win even with a perfect fit
+      double cx, cy;
+      const double v = best[i] + fit(i, j, &cx, &cy) + split_cost;
+      if (v < best[j]) {
+        best[j] = v;
+        from[j] = i;
+        bx[j] = cx;
+        by[j] = cy;
+      }
+    }
+  }
+  for (size_t j = m; j > 0; j = from[j]) {
+    if (static_cast<int>(j - from[j]) < min_points) continue;
+    out.push_back(bx[j]);
+    out.push_back(by[j]);
+  }
+  return out;
+}
 
 void PeopleTrackerSettings::validate() const {
   auto positive = [](double v, const char* name) {
@@ -36,6 +114,9 @@ void PeopleTrackerSettings::validate() const {
   if (!(align_xy >= 0.0) || !std::isfinite(align_xy)) bad("align_xy must be >= 0");
   if (align_iterations < 0) bad("align_iterations must be >= 0");
   if (align_points < 1) bad("align_points must be >= 1");
+  positive(body_span, "body_span");
+  if (!(split_cost >= 0.0) || !std::isfinite(split_cost)) bad("split_cost must be >= 0");
+  positive(range_sigma, "range_sigma");
 }
 
 PeopleTracker::PeopleTracker(std::shared_ptr<const OccupancyGrid> grid, const PeopleTrackerSettings& settings)
@@ -121,7 +202,11 @@ void PeopleTracker::update(double t, const Pose2D& pose, const float* ranges, si
   std::vector<double> px, py;  // the current segment's points
   auto flush = [&]() {
     const size_t m = px.size();
-    if (static_cast<int>(m) >= s_.min_points) {
+    if (s_.fit_bodies && static_cast<int>(m) >= s_.min_points) {
+      const auto bodies = fitBodies(px, py, aligned_.x, aligned_.y, s_.radius, s_.body_span, s_.split_cost,
+                                    s_.range_sigma, s_.min_points);
+      detections_.insert(detections_.end(), bodies.begin(), bodies.end());
+    } else if (static_cast<int>(m) >= s_.min_points) {
       const double width = std::hypot(px.back() - px.front(), py.back() - py.front());
       const size_t parts = std::max<size_t>(1, static_cast<size_t>(std::ceil(width / s_.max_width)));
       for (size_t k = 0; k < parts; ++k) {

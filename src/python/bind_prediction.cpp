@@ -197,6 +197,11 @@ void bindPrediction(py::module_& m) {
       .def_readwrite("align_iterations", &rl2::PeopleTrackerSettings::align_iterations,
                      "Gauss-Newton steps of the scan-to-map alignment (0: off)")
       .def_readwrite("align_points", &rl2::PeopleTrackerSettings::align_points, "beams that take part")
+      .def_readwrite("fit_bodies", &rl2::PeopleTrackerSettings::fit_bodies,
+                     "bodies by a fixed-radius circle fit of each segment (rl2::fitBodies)")
+      .def_readwrite("body_span", &rl2::PeopleTrackerSettings::body_span, "[m] one body's points lie within this")
+      .def_readwrite("split_cost", &rl2::PeopleTrackerSettings::split_cost, "a body more costs this many squared range_sigma")
+      .def_readwrite("range_sigma", &rl2::PeopleTrackerSettings::range_sigma, "[m] the lidar's range noise")
       .def("validate", [](const rl2::PeopleTrackerSettings& s) { valueErrors([&] { s.validate(); }); });
 
   py::class_<rl2::PeopleTracker>(m, "PeopleTracker", "People from the lidar and the static map (rl2/people_tracker.h)")

@@ -129,6 +129,27 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
 SHIELDED = "rl-crowd"  # the planner of the methods with the crowd shield (rl2, rl-crowd)
 
 
+def _tracker_fields() -> Tuple[str, ...]:
+    from rl2 import _core
+    t = _core.PeopleTrackerSettings()
+    return tuple(n for n in dir(t) if not n.startswith("_") and not callable(getattr(t, n)))
+
+
+def _typed(name: str, value, default):
+    """value as the type of the setting's default: a bool wants true / false, an int an integer."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ValueError(f"{name} must be true or false, got {value!r}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    if isinstance(default, int):
+        if value != int(value):
+            raise ValueError(f"{name} must be an integer, got {value!r}")
+        return int(value)
+    return float(value)
+
+
 def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
     """The crowd shield's settings of an episode: rl2.crowd_shield.CrowdShieldSettings' defaults
     with `overrides` (name, value) among its plain fields; None when there is nothing to change.
@@ -137,11 +158,13 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
     if not overrides:
         return None
     known = ("horizon", "margin", "people_radius", "robot_regard", "knowledge", "shallow_contact_first")
+    tracker_fields = _tracker_fields()  # "tracker.<field>": the people tracker's (rl2/people_tracker.h)
     values = dict(overrides)
-    bad = sorted(set(values) - set(known))
+    bad = sorted(k for k in values if k not in known and not (k.startswith("tracker.") and k[8:] in tracker_fields))
     if bad:
-        raise ValueError(f"unknown crowd shield settings {bad} (known: {', '.join(known)})")
-    plain = {k: v for k, v in values.items() if k != "shallow_contact_first"}
+        raise ValueError(f"unknown crowd shield settings {bad} (known: {', '.join(known)}, "
+                         f"tracker.<{'|'.join(tracker_fields)}>)")
+    plain = {k: v for k, v in values.items() if k in known and k != "shallow_contact_first"}
     try:
         s = CrowdShieldSettings(**{k: (str(v) if k == "knowledge" else float(v)) for k, v in plain.items()})
         if "shallow_contact_first" in values:  # the ranking's (rl2/crowd_shield.h ShieldRanking)
@@ -151,6 +174,11 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
             r = s.ranking
             r.shallow_contact_first = flag
             s.ranking = r
+        t = s.tracker
+        for k, v in values.items():
+            if k.startswith("tracker."):
+                setattr(t, k[8:], _typed(k, v, getattr(t, k[8:])))
+        s.tracker = t
         s.validate()
     except (TypeError, ValueError) as e:
         raise ValueError(f"crowd shield settings {values}: {e}") from None
@@ -617,8 +645,9 @@ def main(argv: Optional[List[str]] = None) -> int:
                     help="mode switcher settings over its defaults (rl2.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
     ap.add_argument("--shield-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.crowd_shield.CrowdShieldSettings: "
-                         "horizon, margin, people_radius, robot_regard, knowledge, and the ranking's "
-                         "shallow_contact_first; e.g. robot_regard=1)")
+                         "horizon, margin, people_radius, robot_regard, knowledge, the ranking's "
+                         "shallow_contact_first and the people tracker's tracker.<field> (rl2/people_tracker.h); "
+                         "e.g. robot_regard=1 or tracker.fit_bodies=true)")
     ap.add_argument("--localizer-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="localizer parameters over config/localizer.yaml, amcl names (e.g. do_beamskip=false)")
     ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")

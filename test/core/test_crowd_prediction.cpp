@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -265,4 +266,53 @@ TEST(CrowdPrediction, RoutePriorGuessesIntentFromTheMapsRoutes) {
   EXPECT_THROW(pred.setRoutes({broken}, prior), std::invalid_argument);
   pred.setRoutes({}, prior);  // no routes again
   EXPECT_EQ(pred.withIntent(people)[0].flow, Pedestrian::kNoFlow);
+}
+
+namespace {
+/// The near-side points of circles (cx, cy, r) seen from the origin by beams 1 degree apart
+/// (the nearest circle per beam), in beam order, with range noise of `sigma` (deterministic).
+void arcPoints(const std::vector<std::array<double, 3>>& circles, double sigma, std::vector<double>* px,
+               std::vector<double>* py) {
+  for (int b = -90; b <= 90; ++b) {
+    const double a = b * kPi / 180.0, ux = std::cos(a), uy = std::sin(a);
+    double best = INFINITY;
+    for (const auto& c : circles) {  // ray-circle intersection: t^2 - 2 t (u.c) + |c|^2 - r^2 = 0
+      const double uc = ux * c[0] + uy * c[1], disc = uc * uc - (c[0] * c[0] + c[1] * c[1] - c[2] * c[2]);
+      if (disc >= 0.0) best = std::min(best, uc - std::sqrt(disc));
+    }
+    if (!std::isfinite(best)) continue;
+    const double r = best + sigma * std::sin(12.9898 * b);  // bounded pseudo-noise
+    px->push_back(r * ux);
+    py->push_back(r * uy);
+  }
+}
+}  // namespace
+
+TEST(PeopleTracker, FitBodiesSeparatesPeopleShoulderToShoulder) {
+  // two bodies touching side by side 2.5 m away: one segment of points; the fit finds both
+  // centres, where the equal-parts split of a 0.9 m wide segment would put one each side of
+  // the middle, pushed back by a fixed depth
+  std::vector<double> px, py;
+  arcPoints({{{2.5, -0.26, 0.25}, {2.5, 0.26, 0.25}}}, 0.0, &px, &py);
+  auto c = fitBodies(px, py, 0.0, 0.0, 0.25, 0.75, 16.0, 0.05, 2);
+  ASSERT_EQ(c.size(), 4u);
+  if (c[1] > c[3]) std::swap(c[0], c[2]), std::swap(c[1], c[3]);
+  EXPECT_NEAR(c[0], 2.5, 0.02);
+  EXPECT_NEAR(c[1], -0.26, 0.02);
+  EXPECT_NEAR(c[2], 2.5, 0.02);
+  EXPECT_NEAR(c[3], 0.26, 0.02);
+  // one body, with noise at the lidar's sigma and a radius off the assumed one: one centre
+  px.clear();
+  py.clear();
+  arcPoints({{{1.5, 0.3, 0.3}}}, 0.05, &px, &py);
+  c = fitBodies(px, py, 0.0, 0.0, 0.25, 0.75, 16.0, 0.05, 2);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_NEAR(c[0], 1.5, 0.08);
+  EXPECT_NEAR(c[1], 0.3, 0.05);
+  // a single point is below min_points: nothing; no points: nothing
+  EXPECT_TRUE(fitBodies({3.0}, {0.0}, 0.0, 0.0, 0.25, 0.75, 16.0, 0.05, 2).empty());
+  EXPECT_TRUE(fitBodies({}, {}, 0.0, 0.0, 0.25, 0.75, 16.0, 0.05, 2).empty());
+  PeopleTrackerSettings bad;
+  bad.body_span = 0.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }

@@ -235,6 +235,14 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     assert bench.shield_settings((("margin", 0.05),)).ranking.shallow_contact_first is False  # the default
     with pytest.raises(ValueError, match="true or false"):
         bench.shield_settings((("shallow_contact_first", 1.0),))
+    fitted = bench.shield_settings((("tracker.fit_bodies", True), ("tracker.split_cost", 8), ("tracker.min_points", 3)))
+    assert fitted.tracker.fit_bodies is True and fitted.tracker.split_cost == 8.0 and fitted.tracker.min_points == 3
+    assert bench.shield_settings((("margin", 0.05),)).tracker.fit_bodies is False  # the default
+    for bad, message in (((("tracker.fit_bodies", 1),), "true or false"), ((("tracker.min_points", 2.5),), "integer"),
+                         ((("tracker.gate", "wide"),), "a number"), ((("tracker.speed", 1.0),), "unknown"),
+                         ((("tracker.gate", -1.0),), "gate must be positive")):
+        with pytest.raises(ValueError, match=message):
+            bench.shield_settings(bad)
     model = os.path.join(os.path.dirname(__file__), "..", "..", "models", "ppo", "model.pt")
     bench.init_worker(model)
     built = []

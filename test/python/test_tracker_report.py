@@ -26,3 +26,14 @@ def test_errors_table_by_track_age():
 def test_bad_arguments_are_refused():
     r = subprocess.run([sys.executable, SCRIPT, "--errors", "-1"], capture_output=True, text=True)
     assert r.returncode != 0 and "--errors" in r.stderr
+
+
+def test_fit_bodies_errors_table_and_its_refusal_without_errors():
+    r = subprocess.run([sys.executable, SCRIPT, "--scenes", "corridor", "--errors", "60", "--fit-bodies"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "(bodies by circle fits)" in r.stdout
+    rows = [line.split("|")[1:-1] for line in r.stdout.splitlines() if line.startswith("| all")]
+    assert 0.0 < float(rows[0][3].split("/")[0]) < 0.2   # median position error, within a body radius
+    r = subprocess.run([sys.executable, SCRIPT, "--fit-bodies"], capture_output=True, text=True)
+    assert r.returncode != 0 and "--fit-bodies is for --errors" in r.stderr
