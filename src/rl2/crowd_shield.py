@@ -30,7 +30,8 @@ README.md; all but "tracked" are privileged, evaluation only like rl2.oracle_pla
 attach_world):
   states  "tracked": the PeopleTracker's (what a robot has); "truepos" / "truevel": the
           tracker's people, each within MATCH_RADIUS of a simulated person given that person's
-          true position / velocity (the tracker's error in the other kept); "visible": the
+          true position / velocity (the tracker's error in the other kept); "truestate": both
+          (the tracker's choice of whom it sees, its ghosts and its misses kept); "visible": the
           World's positions and velocities of the people within people_radius that this scan
           sees (a beam within the body's angular extent ends within VISIBLE_TOLERANCE of it);
           "true": the same for everyone within people_radius, occluded or not
@@ -102,7 +103,7 @@ class CrowdShieldSettings:
         return c
 
 
-TRACKER_STATES = ("tracked", "truepos", "truevel")  # the tracker's people (aligned pose), perhaps corrected
+TRACKER_STATES = ("tracked", "truepos", "truevel", "truestate")  # the tracker's people (aligned pose), perhaps corrected
 WORLD_STATES = ("visible", "true")                   # the World's people
 STATES = (*TRACKER_STATES, *WORLD_STATES)
 TRACKED_INTENTS = ("heading", "routes", "speed")   # the core's (rl2::PersonIntent)
@@ -163,7 +164,7 @@ class CrowdShield:
             p = np.asarray(self.core.people(float(t), tuple(pose)), dtype=float).reshape(-1, 7).copy()
             who, matched = self._match(p, peds)
             if self.states != "tracked":
-                cols = slice(0, 2) if self.states == "truepos" else slice(2, 4)
+                cols = {"truepos": slice(0, 2), "truevel": slice(2, 4), "truestate": slice(0, 4)}[self.states]
                 p[matched, cols] = peds[who[matched], cols]
             base = p[:, :5]
         else:

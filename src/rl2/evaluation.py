@@ -375,7 +375,8 @@ def dwa_settings() -> "_core.DwaSettings":
 
 # The crowd shield with more and more of the truth about people (rl2.crowd_shield's knowledge;
 # the crowd-prediction study in README.md): "rl-crowd:<knowledge>" ("rl-crowd" is "tracked+speed")
-CROWD_STUDY = ("tracked", "tracked+routes", "tracked+intent", "truepos+speed", "truevel+speed", "visible+speed",
+CROWD_STUDY = ("tracked", "tracked+routes", "tracked+intent", "truepos+speed", "truevel+speed", "truestate+speed",
+               "visible+speed",
                "true", "true+speed", "true+routes", "true+dir", "true+v0", "true+intent")
 MODEL_PLANNERS = ("rl", "rl-shield", "rl-crowd", *(f"rl-crowd:{k}" for k in CROWD_STUDY), "rl-vetoed")
 # the planners planner_factories builds from a model

@@ -216,7 +216,7 @@ def test_tracker_states_corrected_by_the_truth():
     start = np.array([[4.0, 4.0, 0.0, 0.6, 0.25], [5.0, 6.5, -0.4, 0.0, 0.25]])
     intents = [[1.4, 0.0, 1.0], [0.9, -1.0, 0.0]]
     shields = {k: CrowdShield(grid, CrowdShieldSettings(knowledge=k))
-               for k in ("tracked", "truepos", "truevel+speed", "tracked+intent")}
+               for k in ("tracked", "truepos", "truevel+speed", "truestate", "tracked+intent")}
     for k in range(11):
         t = 0.1 * k
         now = walk(start, t)
@@ -237,6 +237,9 @@ def test_tracker_states_corrected_by_the_truth():
     np.testing.assert_allclose(vel[:, 2:4], now[:, 2:4])   # true velocities, the tracker's positions
     np.testing.assert_allclose(vel[:, :2], tracked[:, :2])
     np.testing.assert_allclose(np.hypot(vel[:, 5], vel[:, 6]), [1.15, 1.15])   # the speed rule on them
+    both = shields["truestate"].people(t, aligned)[order]
+    np.testing.assert_allclose(both[:, :4], now[:, :4])    # true positions and velocities
+    np.testing.assert_allclose(both[:, 4], tracked[:, 4])  # the tracker's assumed radius
     want = shields["tracked+intent"].people(t, aligned)[order]
     np.testing.assert_allclose(want[:, 5:], [[0.0, 1.4], [-0.9, 0.0]])  # the matched person's own intent
     lone = CrowdShield(grid, CrowdShieldSettings(knowledge="tracked+intent"))  # matched to no one
