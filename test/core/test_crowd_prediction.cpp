@@ -289,9 +289,8 @@ void arcPoints(const std::vector<std::array<double, 3>>& circles, double sigma, 
 }  // namespace
 
 TEST(PeopleTracker, FitBodiesSeparatesPeopleShoulderToShoulder) {
-  // two bodies touching side by side 2.5 m away: one segment of points; the fit finds both
-  // centres, where the equal-parts split of a 0.9 m wide segment would put one each side of
-  // the middle, pushed back by a fixed depth
+  // two bodies touching side by side 2.5 m away: one segment of points, cut where one arc
+  // ends and the other begins; each run's circle is its body
   std::vector<double> px, py;
   arcPoints({{{2.5, -0.26, 0.25}, {2.5, 0.26, 0.25}}}, 0.0, &px, &py);
   auto c = fitBodies(px, py, 0.0, 0.0, 0.25, 0.75, 16.0, 0.05, 2);
