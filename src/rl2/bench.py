@@ -152,7 +152,9 @@ def _typed(name: str, value, default):
 
 def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
     """The crowd shield's settings of an episode: rl2.crowd_shield.CrowdShieldSettings' defaults
-    with `overrides` (name, value) among its plain fields; None when there is nothing to change.
+    with `overrides` (name, value) among its plain fields, the ranking's shallow_contact_first and
+    the people tracker's fields as "tracker.<field>" (typed as their defaults); None when there is
+    nothing to change.
     Raises ValueError for an unknown name or a bad value."""
     from rl2.crowd_shield import CrowdShieldSettings
     if not overrides:
