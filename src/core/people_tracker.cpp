@@ -17,10 +17,20 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kAlignScale = 0.05;  ///< [m] the alignment's robust (Cauchy) residual scale
 
+/// A body's centre from the mean (mx, my) of the points the lidar at (ox, oy) sees on it:
+/// `radius` * pi / 4 behind it, away from the lidar (the mean depth of a half circle seen from afar).
+void centreBehind(double mx, double my, double ox, double oy, double radius, double* cx, double* cy) {
+  const double ux = mx - ox, uy = my - oy, ul = std::hypot(ux, uy);
+  const double back = ul > 1e-9 ? radius * kPi / 4.0 / ul : 0.0;
+  *cx = mx + ux * back;
+  *cy = my + uy * back;
+}
+
 }  // namespace
 
 std::vector<double> fitBodies(const std::vector<double>& px, const std::vector<double>& py, double ox, double oy,
                               double radius, double span, double split_cost, double sigma, int min_points) {
+  if (px.size() != py.size()) bad("fitBodies: px and py differ in length");
   const size_t m = px.size();
   std::vector<double> out;
   if (m == 0) return out;
@@ -35,9 +45,8 @@ std::vector<double> fitBodies(const std::vector<double>& px, const std::vector<d
   auto fit = [&](size_t i, size_t j, double* cx, double* cy) {
     const double n = static_cast<double>(j - i);
     const double mx = (sx[j] - sx[i]) / n, my = (sy[j] - sy[i]) / n;
-    const double ux = mx - ox, uy = my - oy, ul = std::hypot(ux, uy);
-    const double back = ul > 1e-9 ? radius * kPi / 4.0 / ul : 0.0;
-    double x = mx + ux * back, y = my + uy * back;
+    double x, y;
+    centreBehind(mx, my, ox, oy, radius, &x, &y);
     if (j - i >= 2) {
       for (int it = 0; it < 3; ++it) {
         double h00 = 1e-9, h01 = 0, h11 = 1e-9, g0 = 0, g1 = 0;
@@ -56,10 +65,9 @@ std::vector<double> fitBodies(const std::vector<double>& px, const std::vector<d
         y -= (h00 * g1 - h01 * g0) / det;
       }
       // a centre in front of the points (the arc's other solution) or off: the pushed-back mean
-      if (!std::isfinite(x) || !std::isfinite(y) || std::hypot(x - ox, y - oy) < ul ||
+      if (!std::isfinite(x) || !std::isfinite(y) || std::hypot(x - ox, y - oy) < std::hypot(mx - ox, my - oy) ||
           std::hypot(x - mx, y - my) > 2.0 * radius) {
-        x = mx + ux * back;
-        y = my + uy * back;
+        centreBehind(mx, my, ox, oy, radius, &x, &y);
       }
     }
     double cost = 0.0;
@@ -202,27 +210,28 @@ void PeopleTracker::update(double t, const Pose2D& pose, const float* ranges, si
   std::vector<double> px, py;  // the current segment's points
   auto flush = [&]() {
     const size_t m = px.size();
-    if (s_.fit_bodies && static_cast<int>(m) >= s_.min_points) {
-      const auto bodies = fitBodies(px, py, aligned_.x, aligned_.y, s_.radius, s_.body_span, s_.split_cost,
-                                    s_.range_sigma, s_.min_points);
-      detections_.insert(detections_.end(), bodies.begin(), bodies.end());
-    } else if (static_cast<int>(m) >= s_.min_points) {
-      const double width = std::hypot(px.back() - px.front(), py.back() - py.front());
-      const size_t parts = std::max<size_t>(1, static_cast<size_t>(std::ceil(width / s_.max_width)));
-      for (size_t k = 0; k < parts; ++k) {
-        const size_t a = k * m / parts, b = (k + 1) * m / parts;
-        if (b <= a) continue;
-        double mx = 0, my = 0;
-        for (size_t i = a; i < b; ++i) {
-          mx += px[i];
-          my += py[i];
+    if (static_cast<int>(m) >= s_.min_points) {  // fewer: noise, a pole's edge
+      if (s_.fit_bodies) {
+        const auto bodies = fitBodies(px, py, aligned_.x, aligned_.y, s_.radius, s_.body_span, s_.split_cost,
+                                      s_.range_sigma, s_.min_points);
+        detections_.insert(detections_.end(), bodies.begin(), bodies.end());
+      } else {  // wide segments in equal parts, each part's mean pushed back
+        const double width = std::hypot(px.back() - px.front(), py.back() - py.front());
+        const size_t parts = std::max<size_t>(1, static_cast<size_t>(std::ceil(width / s_.max_width)));
+        for (size_t k = 0; k < parts; ++k) {
+          const size_t a = k * m / parts, b = (k + 1) * m / parts;
+          if (b <= a) continue;
+          double mx = 0, my = 0;
+          for (size_t i = a; i < b; ++i) {
+            mx += px[i];
+            my += py[i];
+          }
+          double cx, cy;
+          centreBehind(mx / static_cast<double>(b - a), my / static_cast<double>(b - a), aligned_.x, aligned_.y,
+                       s_.radius, &cx, &cy);
+          detections_.push_back(cx);
+          detections_.push_back(cy);
         }
-        mx /= static_cast<double>(b - a);
-        my /= static_cast<double>(b - a);
-        const double ux = mx - aligned_.x, uy = my - aligned_.y, ul = std::hypot(ux, uy);
-        const double back = ul > 1e-9 ? s_.radius * kPi / 4.0 / ul : 0.0;
-        detections_.push_back(mx + ux * back);
-        detections_.push_back(my + uy * back);
       }
     }
     px.clear();

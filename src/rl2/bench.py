@@ -170,11 +170,9 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
     try:
         s = CrowdShieldSettings(**{k: (str(v) if k == "knowledge" else float(v)) for k, v in plain.items()})
         if "shallow_contact_first" in values:  # the ranking's (rl2/crowd_shield.h ShieldRanking)
-            flag = values["shallow_contact_first"]
-            if not isinstance(flag, bool):
-                raise ValueError(f"shallow_contact_first must be true or false, got {flag!r}")
             r = s.ranking
-            r.shallow_contact_first = flag
+            r.shallow_contact_first = _typed("shallow_contact_first", values["shallow_contact_first"],
+                                             r.shallow_contact_first)
             s.ranking = r
         t = s.tracker
         for k, v in values.items():

@@ -311,6 +311,7 @@ TEST(PeopleTracker, FitBodiesSeparatesPeopleShoulderToShoulder) {
   // a single point is below min_points: nothing; no points: nothing
   EXPECT_TRUE(fitBodies({3.0}, {0.0}, 0.0, 0.0, 0.25, 0.75, 16.0, 0.05, 2).empty());
   EXPECT_TRUE(fitBodies({}, {}, 0.0, 0.0, 0.25, 0.75, 16.0, 0.05, 2).empty());
+  EXPECT_THROW(fitBodies({3.0, 3.1}, {0.0}, 0.0, 0.0, 0.25, 0.75, 16.0, 0.05, 2), std::invalid_argument);
   PeopleTrackerSettings bad;
   bad.body_span = 0.0;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
