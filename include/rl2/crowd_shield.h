@@ -9,7 +9,9 @@
 /// (crowd_prediction.h): the tracked people within `people_radius` react to the robot and to
 /// each other with the crowd's social force (minding the robot `robot_regard` times as much as
 /// the crowd model says) and, by `intent`, walk on as they walk, speed up
-/// along their heading to at least `route_prior.preferred_speed`, or follow a known route. If
+/// along their heading to at least `route_prior.preferred_speed`, or follow a known route
+/// (with `heading_spread`, also with every heading turned by +- that angle: each step's gap is
+/// the least of the three rollouts). If
 /// the command's least predicted gap is above `margin` it goes out unchanged; otherwise every
 /// command of a v_samples x w_samples grid reachable within `window` seconds is rolled the same
 /// way and ranked (rankRollouts): those that touch nothing first, by progress toward the
@@ -75,6 +77,10 @@ struct CrowdShieldSettings {
   /// Below 1 because the lidar misses the people behind those it sees, who in a dense crowd
   /// leave the seen ones less room to step aside than the prediction would give them.
   double robot_regard = 0.5;
+  /// [rad] the people's headings are also tried turned by +- this (all of them together, their
+  /// intents too); a rollout's gap each step is the least over the three (three times the
+  /// prediction's work); 0 (the default): only as tracked.
+  double heading_spread = 0.0;
   PersonIntent intent = PersonIntent::kSpeed;
   RoutePrior route_prior;         ///< intents kSpeed (its preferred_speed) and kRoutes
   ShieldRanking ranking;

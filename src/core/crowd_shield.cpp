@@ -33,6 +33,19 @@ CrowdSettings regarded(CrowdSettings crowd, double regard) {
   return crowd;
 }
 
+/// The people with their velocities and intended headings turned by `angle` [rad].
+std::vector<Pedestrian> turned(std::vector<Pedestrian> people, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  for (Pedestrian& p : people) {
+    const double vx = p.vx, hx = p.hx;
+    p.vx = c * vx - s * p.vy;
+    p.vy = s * vx + c * p.vy;
+    p.hx = c * hx - s * p.hy;
+    p.hy = s * hx + c * p.hy;
+  }
+  return people;
+}
+
 bool finiteState(const RobotState& r) {
   return std::isfinite(r.pose.x) && std::isfinite(r.pose.y) && std::isfinite(r.pose.yaw) && std::isfinite(r.v) &&
          std::isfinite(r.w);
@@ -71,6 +84,8 @@ void CrowdShieldSettings::validate() const {
   positive(horizon, "horizon");
   nonNegative(margin, "margin");
   positive(people_radius, "people_radius");
+  if (!(heading_spread >= 0.0 && heading_spread <= M_PI))
+    bad("heading_spread must be in [0, pi], got " + std::to_string(heading_spread));
   if (!(robot_regard >= 0.0 && robot_regard <= 1.0))
     bad("robot_regard must be in [0, 1], got " + std::to_string(robot_regard));
   if (intent != PersonIntent::kHeading && intent != PersonIntent::kSpeed && intent != PersonIntent::kRoutes)
@@ -190,10 +205,25 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
     }
     return seq;
   };
+  // the people as tracked and, with heading_spread, turned either way: each step's least gap over them
+  std::vector<std::vector<Pedestrian>> takes{people};
+  if (s_.heading_spread > 0.0) {
+    takes.push_back(turned(people, s_.heading_spread));
+    takes.push_back(turned(people, -s_.heading_spread));
+  }
+  std::vector<double> other;
+  auto rollout = [&](const std::vector<double>& seq, int count, double* clear, double* poses) {
+    predictor_.predict(robot, takes[0], seq.data(), count, k, clear, poses);
+    other.resize(static_cast<size_t>(count) * k);
+    for (size_t h = 1; h < takes.size(); ++h) {
+      predictor_.predict(robot, takes[h], seq.data(), count, k, other.data());
+      for (size_t i = 0; i < other.size(); ++i) clear[i] = std::min(clear[i], other[i]);
+    }
+  };
   // the actor's command alone first: most cycles it stands and the candidates are not needed
   std::vector<double> cmds{v_cmd, w_cmd};
   std::vector<double> clear(static_cast<size_t>(k)), poses(static_cast<size_t>(k) * 3);
-  predictor_.predict(robot, people, held(cmds).data(), 1, k, clear.data(), poses.data());
+  rollout(held(cmds), 1, clear.data(), poses.data());
   ShieldDecision d;
   d.gap = *std::min_element(clear.begin(), clear.end());
   if (d.gap > s_.margin) {
@@ -209,7 +239,7 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   const int n = static_cast<int>(cmds.size() / 2);
   clear.resize(static_cast<size_t>(n) * k);
   poses.resize(static_cast<size_t>(n) * k * 3);
-  predictor_.predict(robot, people, held(cand).data(), n - 1, k, clear.data() + k, poses.data() + static_cast<size_t>(k) * 3);
+  rollout(held(cand), n - 1, clear.data() + k, poses.data() + static_cast<size_t>(k) * 3);
   std::vector<double> ex(n), ey(n);
   for (int c = 0; c < n; ++c) {
     ex[c] = poses[(static_cast<size_t>(c) * k + k - 1) * 3];

@@ -295,6 +295,8 @@ void bindPrediction(py::module_& m) {
       .def_readwrite("people_radius", &rl2::CrowdShieldSettings::people_radius, "[m] farther people take no part")
       .def_readwrite("robot_regard", &rl2::CrowdShieldSettings::robot_regard,
                      "how much the predicted people mind the robot, x the crowd model's robot_weight (0..1)")
+      .def_readwrite("heading_spread", &rl2::CrowdShieldSettings::heading_spread,
+                     "[rad] the people's headings also tried turned by +- this (least gap over the three)")
       .def_readwrite("intent", &rl2::CrowdShieldSettings::intent)
       .def_readwrite("route_prior", &rl2::CrowdShieldSettings::route_prior)
       .def_readwrite("ranking", &rl2::CrowdShieldSettings::ranking)

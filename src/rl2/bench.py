@@ -159,7 +159,8 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
     from rl2.crowd_shield import CrowdShieldSettings
     if not overrides:
         return None
-    known = ("horizon", "margin", "people_radius", "robot_regard", "knowledge", "shallow_contact_first")
+    known = ("horizon", "margin", "people_radius", "robot_regard", "heading_spread", "knowledge",
+             "shallow_contact_first")
     tracker_fields = _tracker_fields()  # "tracker.<field>": the people tracker's (rl2/people_tracker.h)
     values = dict(overrides)
     bad = sorted(k for k in values if k not in known and not (k.startswith("tracker.") and k[8:] in tracker_fields))
@@ -645,7 +646,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                     help="mode switcher settings over its defaults (rl2.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
     ap.add_argument("--shield-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.crowd_shield.CrowdShieldSettings: "
-                         "horizon, margin, people_radius, robot_regard, knowledge, the ranking's "
+                         "horizon, margin, people_radius, robot_regard, heading_spread, knowledge, the ranking's "
                          "shallow_contact_first and the people tracker's tracker.<field> (rl2/people_tracker.h); "
                          "e.g. robot_regard=1 or tracker.fit_bodies=true)")
     ap.add_argument("--localizer-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",

@@ -68,6 +68,9 @@ class CrowdShieldSettings:
     robot_regard: float = _core.CrowdShieldSettings().robot_regard
                                   # how much the predicted people mind the robot (x the crowd model's
                                   # robot_weight; rl2/crowd_shield.h): 1 as the model says, 0 not at all
+    heading_spread: float = _core.CrowdShieldSettings().heading_spread
+                                  # [rad] the people's headings also tried turned by +- this, each step's
+                                  # least gap of the three (rl2/crowd_shield.h)
     ranking: "_core.ShieldRanking" = field(default_factory=lambda: _core.ShieldRanking())
                                   # candidate set and ranking of the replacement (window, limits, weights)
     knowledge: str = "tracked+speed"  # what the prediction knows about people (see the module doc)
@@ -97,6 +100,7 @@ class CrowdShieldSettings:
         c = _core.CrowdShieldSettings()
         c.horizon, c.margin, c.people_radius = self.horizon, self.margin, self.people_radius
         c.robot_regard = self.robot_regard
+        c.heading_spread = self.heading_spread
         intent = self.knowledge_parts()[1]
         c.intent = _core.person_intent(intent if intent in TRACKED_INTENTS else "heading")
         c.route_prior, c.ranking, c.tracker = self.route_prior, self.ranking, self.tracker

@@ -63,6 +63,7 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   cs.robot_regard = pnh.param("crowd_shield_robot_regard", cs.robot_regard);  // cs.validate() checks [0, 1]
   cs.ranking.shallow_contact_first = pnh.param("crowd_shield_shallow_contact_first", cs.ranking.shallow_contact_first);
   cs.tracker.fit_bodies = pnh.param("crowd_shield_fit_bodies", cs.tracker.fit_bodies);
+  cs.heading_spread = pnh.param("crowd_shield_heading_spread", cs.heading_spread);  // cs.validate(): [0, pi]
   const std::string intent = pnh.param<std::string>("crowd_shield_intent", personIntentName(cs.intent));
   cs.intent = personIntentFrom(intent);  // throws std::invalid_argument for an unknown name
   if (cs.intent == PersonIntent::kRoutes) {

@@ -267,6 +267,40 @@ TEST(CrowdShield, PeopleTakeTheIntentTheSettingsName) {
   EXPECT_THROW(personIntentFrom("goal"), std::invalid_argument);
 }
 
+TEST(CrowdShield, HeadingSpreadAlsoTriesThePeopleTurnedEitherWay) {
+  // the robot stands; someone walks past it 0.7 m to one side (0.27 m clear as they walk:
+  // people who do not mind the robot, for the geometry's sake), turned by 0.4 rad toward the
+  // robot they would touch it within the second (measured: -0.06 m)
+  CrowdShieldSettings s;
+  s.robot_regard = 0.0;
+  s.heading_spread = 0.0;
+  CrowdShield plain = makeShield(s);
+  s.heading_spread = 0.4;
+  CrowdShield spread = makeShield(s);
+  const RobotState robot = robotAt(5.0, 10.0, 0.0, 0.0);
+  for (double side : {1.0, -1.0}) {  // left and right: the +- turns
+    const std::vector<Pedestrian> people = {person(6.0, 10.0 + 0.7 * side, -1.0, 0.0)};
+    const ShieldDecision a = plain.filterAmong(people, robot, 8.0, 10.0, 0.0, 0.0);
+    const ShieldDecision b = spread.filterAmong(people, robot, 8.0, 10.0, 0.0, 0.0);
+    EXPECT_FALSE(a.vetoed) << side;
+    EXPECT_NEAR(a.gap, 0.27, 1e-9) << side;
+    EXPECT_TRUE(b.vetoed) << side;
+    EXPECT_LE(b.gap, 0.0) << side;
+  }
+  // the least gap over the three is never above the one as tracked
+  const std::vector<Pedestrian> crowd = {person(7.0, 10.5, -0.8, 0.1), person(4.0, 12.0, 0.3, -0.9),
+                                         person(3.0, 9.0, 1.0, 0.2)};
+  for (double v : {0.0, 0.4, 0.8}) {
+    const RobotState moving = robotAt(5.0, 10.0, 0.3, v);
+    EXPECT_LE(spread.filterAmong(crowd, moving, 9.0, 11.0, v, 0.2).gap,
+              plain.filterAmong(crowd, moving, 9.0, 11.0, v, 0.2).gap);
+  }
+  s.heading_spread = -0.1;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s.heading_spread = 4.0;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+}
+
 TEST(CrowdShield, RejectsBadSettingsAndInput) {
   CrowdShieldSettings s;
   s.horizon = 0.0;

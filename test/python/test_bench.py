@@ -238,6 +238,10 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     fitted = bench.shield_settings((("tracker.fit_bodies", True), ("tracker.split_cost", 8), ("tracker.min_points", 3)))
     assert fitted.tracker.fit_bodies is True and fitted.tracker.split_cost == 8.0 and fitted.tracker.min_points == 3
     assert bench.shield_settings((("margin", 0.05),)).tracker.fit_bodies is False  # the default
+    assert bench.shield_settings((("heading_spread", 0.5),)).heading_spread == 0.5
+    assert bench.shield_settings((("margin", 0.05),)).heading_spread == 0.0  # the default
+    with pytest.raises(ValueError, match="heading_spread must be in"):
+        bench.shield_settings((("heading_spread", -0.5),))
     for bad, message in (((("tracker.fit_bodies", 1),), "true or false"), ((("tracker.min_points", 2.5),), "integer"),
                          ((("tracker.gate", "wide"),), "a number"), ((("tracker.speed", 1.0),), "unknown"),
                          ((("tracker.gate", -1.0),), "gate must be positive")):
