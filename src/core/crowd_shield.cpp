@@ -205,18 +205,16 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
     }
     return seq;
   };
-  // the people as tracked and, with heading_spread, turned either way: each step's least gap over them
-  std::vector<std::vector<Pedestrian>> takes{people};
-  if (s_.heading_spread > 0.0) {
-    takes.push_back(turned(people, s_.heading_spread));
-    takes.push_back(turned(people, -s_.heading_spread));
-  }
+  // the people as tracked and, with heading_spread, turned either way: each step's least gap
+  // over the three (the end poses, for the ranking's progress, are the as-tracked rollout's)
+  std::vector<std::vector<Pedestrian>> turned_ways;
+  if (s_.heading_spread > 0.0) turned_ways = {turned(people, s_.heading_spread), turned(people, -s_.heading_spread)};
   std::vector<double> other;
   auto rollout = [&](const std::vector<double>& seq, int count, double* clear, double* poses) {
-    predictor_.predict(robot, takes[0], seq.data(), count, k, clear, poses);
+    predictor_.predict(robot, people, seq.data(), count, k, clear, poses);
     other.resize(static_cast<size_t>(count) * k);
-    for (size_t h = 1; h < takes.size(); ++h) {
-      predictor_.predict(robot, takes[h], seq.data(), count, k, other.data());
+    for (const auto& way : turned_ways) {
+      predictor_.predict(robot, way, seq.data(), count, k, other.data());
       for (size_t i = 0; i < other.size(); ++i) clear[i] = std::min(clear[i], other[i]);
     }
   };
