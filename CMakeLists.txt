@@ -64,6 +64,11 @@ add_library(rl2_core
   src/core/scan_input.cpp
   src/core/final_approach.cpp
   src/core/static_guard.cpp
+  src/core/scan_guard.cpp
+  src/core/control_filters.cpp
+  src/core/controller.cpp
+  src/core/control_log.cpp
+  src/core/controller_params.cpp
   src/core/rl_planner.cpp
   src/core/safetensors.cpp)
 target_include_directories(rl2_core PUBLIC
@@ -80,7 +85,8 @@ pybind11_add_module(_core
   src/python/bind_localization.cpp
   src/python/bind_navigation.cpp
   src/python/bind_policy.cpp
-  src/python/bind_prediction.cpp)
+  src/python/bind_prediction.cpp
+  src/python/bind_control.cpp)
 target_link_libraries(_core PRIVATE rl2_core)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
@@ -143,6 +149,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_crowd_prediction.cpp
     test/core/test_crowd_doorway.cpp
     test/core/test_crowd_shield.cpp
+    test/core/test_controller.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -136,6 +136,9 @@ class CrowdShield {
   /// pose estimate, measured v, w) and sub-goal (goal_x, goal_y) in the map frame, among the
   /// tracked people at time t. Throws std::invalid_argument on non-finite input.
   ShieldDecision filter(double t, const RobotState& robot, double goal_x, double goal_y, double v_cmd, double w_cmd);
+  /// Where filter(t, ...) puts a robot given at `pose`: moved by the tracker's alignment of
+  /// the scan observed at t to the map (unchanged when no scan was observed at t).
+  Pose2D alignedRobot(double t, const Pose2D& pose) const;
   /// The same among `people` given as the prediction takes them (e.g. an evaluation's
   /// privileged ones), not the tracker's.
   ShieldDecision filterAmong(const std::vector<Pedestrian>& people, const RobotState& robot, double goal_x,

@@ -178,13 +178,17 @@ ShieldDecision CrowdShield::filter(double t, const RobotState& robot, double goa
                                    double w_cmd) {
   if (!std::isfinite(t)) bad("time must be finite");
   RobotState r = robot;
-  if (t == observed_t_) {  // this scan's alignment to the map moves the robot too: where the scan puts it
-    const Pose2D& a = tracker_.alignedPose();
-    const double d = a.yaw - observed_.yaw, c = std::cos(d), s = std::sin(d);
-    const double dx = r.pose.x - observed_.x, dy = r.pose.y - observed_.y;
-    r.pose = Pose2D{a.x + c * dx - s * dy, a.y + s * dx + c * dy, r.pose.yaw + d};
-  }
+  r.pose = alignedRobot(t, robot.pose);
   return filterAmong(people(t, r.pose), r, goal_x, goal_y, v_cmd, w_cmd);
+}
+
+Pose2D CrowdShield::alignedRobot(double t, const Pose2D& pose) const {
+  if (t != observed_t_) return pose;
+  // this scan's alignment to the map moves the robot too: where the scan puts it
+  const Pose2D& a = tracker_.alignedPose();
+  const double d = a.yaw - observed_.yaw, c = std::cos(d), s = std::sin(d);
+  const double dx = pose.x - observed_.x, dy = pose.y - observed_.y;
+  return Pose2D{a.x + c * dx - s * dy, a.y + s * dx + c * dy, pose.yaw + d};
 }
 
 ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, const RobotState& robot, double goal_x,

@@ -1,6 +1,7 @@
 // Bindings: inference of the RL planner's actor-critic (rl2.rl_planner.RlPolicy uses it).
 #include <algorithm>
 #include <iterator>
+#include <memory>
 #include <string>
 
 #include "bindings.h"
@@ -241,7 +242,8 @@ void bindPolicy(py::module_& m) {
       .def_readwrite("final_approach", &rl2::RlPlannerSettings::final_approach)
       .def_readwrite("final", &rl2::RlPlannerSettings::final);
 
-  py::class_<rl2::RlPlanner>(m, "RlPlanner", "the RL local planner at run time (rl2/rl_planner.h)")
+  py::class_<rl2::RlPlanner, std::shared_ptr<rl2::RlPlanner>>(m, "RlPlanner",
+                                                           "the RL actor-critic at run time (rl2/rl_planner.h)")
       .def(py::init([](const rl2::RlPlannerSettings& s, const py::dict& weights) {
              return valueErrors([&] { return new rl2::RlPlanner(s, weightsFrom(weights)); });
            }),

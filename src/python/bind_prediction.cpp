@@ -12,28 +12,6 @@ namespace {
 using DArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using FArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
-std::vector<rl2::Pedestrian> peopleFrom(const DArray& a) {
-  if (a.ndim() != 2 || (a.shape(1) != 5 && a.shape(1) != 7))
-    throw py::value_error("people must be a [P, 5] array of (x, y, vx, vy, radius) or [P, 7] with an intended "
-                          "velocity (ivx, ivy)");
-  auto r = a.unchecked<2>();
-  std::vector<rl2::Pedestrian> out(static_cast<size_t>(a.shape(0)));
-  for (py::ssize_t i = 0; i < a.shape(0); ++i) {
-    out[i].x = r(i, 0);
-    out[i].y = r(i, 1);
-    out[i].vx = r(i, 2);
-    out[i].vy = r(i, 3);
-    out[i].radius = r(i, 4);
-    out[i].v0 = 0.0;  // no intent: walks on as walking
-    if (a.shape(1) == 7) {
-      out[i].hx = r(i, 5);
-      out[i].hy = r(i, 6);
-      out[i].v0 = std::hypot(r(i, 5), r(i, 6));
-    }
-  }
-  return out;
-}
-
 /// Checks a scan's ranges (1-D) and pose, then calls fn(pose, ranges, n) with the core's bad-input
 /// errors as ValueError: the tracker's update and the shield's observe.
 template <typename Fn>
@@ -130,6 +108,28 @@ std::pair<double, double> goalFrom(const py::sequence& g) {
 py::tuple decisionTuple(const rl2::ShieldDecision& d) { return py::make_tuple(d.v, d.w, d.vetoed, d.gap); }
 
 }  // namespace
+
+std::vector<rl2::Pedestrian> peopleFrom(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
+  if (a.ndim() != 2 || (a.shape(1) != 5 && a.shape(1) != 7))
+    throw py::value_error("people must be a [P, 5] array of (x, y, vx, vy, radius) or [P, 7] with an intended "
+                          "velocity (ivx, ivy)");
+  auto r = a.unchecked<2>();
+  std::vector<rl2::Pedestrian> out(static_cast<size_t>(a.shape(0)));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+    out[i].x = r(i, 0);
+    out[i].y = r(i, 1);
+    out[i].vx = r(i, 2);
+    out[i].vy = r(i, 3);
+    out[i].radius = r(i, 4);
+    out[i].v0 = 0.0;  // no intent: walks on as walking
+    if (a.shape(1) == 7) {
+      out[i].hx = r(i, 5);
+      out[i].hy = r(i, 6);
+      out[i].v0 = std::hypot(r(i, 5), r(i, 6));
+    }
+  }
+  return out;
+}
 
 void bindPrediction(py::module_& m) {
   py::class_<rl2::RoutePrior>(m, "RoutePrior",

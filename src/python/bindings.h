@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rl2/crowd.h"
 #include "rl2/pose2d.h"
 
 namespace py = pybind11;
@@ -20,6 +21,11 @@ void bindLocalization(py::module_& m);
 void bindNavigation(py::module_& m);
 void bindPolicy(py::module_& m);
 void bindPrediction(py::module_& m);
+void bindControl(py::module_& m);
+
+/// People as the crowd predictor takes them from a [P, 5] (x, y, vx, vy, radius) or [P, 7]
+/// (+ intended velocity) array; ValueError otherwise (bind_prediction.cpp).
+std::vector<rl2::Pedestrian> peopleFrom(const py::array_t<double, py::array::c_style | py::array::forcecast>& a);
 
 /// A contiguous 1-D array of n elements. (pybind11 2.10's array_t<T>(n) constructor
 /// yields zero strides here, so every element would alias the first: do not use it.)

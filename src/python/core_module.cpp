@@ -10,4 +10,5 @@ PYBIND11_MODULE(_core, m) {
   bindNavigation(m);
   bindPolicy(m);
   bindPrediction(m);
+  bindControl(m);
 }

@@ -1,8 +1,10 @@
 """A crowd-prediction shield under the RL actor (ROS-free): the actor's command stands
 unless, rolled forward among the people the lidar shows, it would touch someone. The work is
-done by the C++ core's rl2._core.CrowdShield (rl2/crowd_shield.h), the class the ROS
-LocalPlanner nodelet runs (~crowd_shield); this module adds the evaluation's privileged
-variants.
+done by the C++ core's rl2._core.CrowdShield (rl2/crowd_shield.h), a filter of the
+controller (rl2/controller.h) that the ROS LocalPlanner nodelet (~crowd_shield) and
+rl2.rl_planner.RlLocalPlanner run; this module holds its settings as the benchmark names them,
+the shield on its own (CrowdShield, for tests and studies) and the evaluation's privileged
+variants (the people a controller's shield is handed instead of the tracker's).
 
 Each control cycle the scan goes to a PeopleTracker (rl2/people_tracker.h: scan points the
 static map does not explain, grouped into bodies, tracked for their velocity). The actor's
@@ -119,22 +121,30 @@ VISIBLE_TOLERANCE = 0.2  # [m] a beam ending this close to a body's near side se
 
 class CrowdShield:
     def __init__(self, grid: "_core.OccupancyGrid", settings: CrowdShieldSettings = None,
-                 world: "_core.WorldSettings" = None, actor_limits: Optional[Tuple[float, float]] = None):
-        """actor_limits: the actor's (v_max, w_max), the candidates' limits (as the LocalPlanner
-        nodelet takes them from the network; default: settings.ranking's)."""
+                 world: "_core.WorldSettings" = None, actor_limits: Optional[Tuple[float, float]] = None,
+                 core: Optional["_core.CrowdShield"] = None):
+        """actor_limits: the actor's (v_max, w_max), the candidates' limits (as the controller
+        takes them from the network; default: settings.ranking's). core: a core shield to
+        wrap (the one a _core.Controller runs, for its privileged people) instead of a new one."""
         self.s = settings or CrowdShieldSettings()
         self.s.validate()
         self.world = world or _core.WorldSettings()  # the crowd model and robot kinematics assumed
-        core = self.s.core()
-        if actor_limits is not None:
-            r = core.ranking
-            r.max_v, r.max_w = (float(c) for c in actor_limits)
-            core.ranking = r
-        self.core = _core.CrowdShield(grid, core, self.world)
+        if core is None:
+            c = self.s.core()
+            if actor_limits is not None:
+                r = c.ranking
+                r.max_v, r.max_w = (float(x) for x in actor_limits)
+                c.ranking = r
+            core = _core.CrowdShield(grid, c, self.world)
+        self.core = core
         self.states, self.intent = self.s.knowledge_parts()
         self.truth = None             # the World, for the privileged knowledge (attach_world)
         self.privileged = self.s.privileged()
         self._scan = None             # the last filtered scan (ranges, angle_min, angle_increment), for "visible"
+
+    def see(self, ranges, angle_min: float, angle_increment: float) -> None:
+        """The scan knowledge "visible" judges who is seen by (filter() sets it itself)."""
+        self._scan = (np.asarray(ranges, dtype=float), float(angle_min), float(angle_increment))
 
     tracker = property(lambda self: self.core.tracker)
     predictor = property(lambda self: self.core.predictor)
@@ -234,7 +244,7 @@ class CrowdShield:
             if self.states in TRACKER_STATES:  # where the scan's alignment to the map puts the robot, as core.filter
                 pose = tuple(float(c) for c in self.core.tracker.aligned_pose)
             if self.states == "visible":
-                self._scan = (np.asarray(obs.scan, dtype=float), float(obs.angle_min), float(obs.angle_increment))
+                self.see(obs.scan, obs.angle_min, obs.angle_increment)
             v, w, vetoed, gap = self.core.filter_among(self.people(t, pose), pose, v0, w0, goal, v_cmd, w_cmd)
         if not vetoed:
             return v, w, ""

@@ -250,7 +250,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
         doubtful = switcher is not None and switcher.mode == ModeSwitcher.RECOVERY
         if trajectory is not None:
             trajectory.append((t, float(truth[0]), float(truth[1]), float(pose[0]), float(pose[1]), float(doubtful)))
-        vel = world.velocities[0]
+        vel = world.odom_twists[0]  # what the robot measures (its odometry), as the ROS graph's planners get it
         obs = Observation(pose=tuple(pose), velocity=(float(vel[0]), float(vel[1])), scan=world.scans[0],
                           angle_min=-lidar.fov / 2, angle_increment=inc, time=t, localization_doubtful=doubtful)
         v, w = nav.step(obs)
@@ -401,9 +401,8 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
         torch.set_num_threads(1)
         model = load(model_path)
         out["rl"] = lambda: RlLocalPlanner(RlPolicy(model))
-        # the actor under a stopping-distance safety shield (rl2.safety_shield), for comparison
-        from rl2.safety_shield import SafetyShield
-        out["rl-shield"] = lambda: RlLocalPlanner(RlPolicy(model, shield=SafetyShield()))
+        # the actor under the stopping-distance scan guard (rl2/scan_guard.h), for comparison
+        out["rl-shield"] = lambda: RlLocalPlanner(RlPolicy(model), scan_guard=True)
         # the actor under the crowd-prediction shield (rl2.crowd_shield: tracked people rolled 1 s ahead)
         from rl2.crowd_shield import CrowdShieldSettings
         out["rl-crowd"] = (lambda settings=None:  # settings: CrowdShieldSettings (None: the defaults)

@@ -1,0 +1,48 @@
+/// @file controller_params.h
+/// @brief The RL controller's parameters by name (the LocalPlanner nodelet's ~params), read
+/// through any key-value source: ROS's parameter server in the nodelet, a dict in Python
+/// (rl2._core.controller_params), so that one function maps names to settings and every
+/// default stays in the settings structs.
+///
+/// Names [unit] -> field: model-independent robot description robot_radius [m],
+/// max_vel_x / min_vel_x [m/s], max_vel_theta [rad/s], acc_lim_x [m/s^2], acc_lim_theta
+/// [rad/s^2] -> ControllerSettings::robot; final_approach; static_guard, static_guard_margin
+/// [m], static_guard_period [s]; scan_guard; crowd_shield, crowd_shield_horizon [s],
+/// crowd_shield_margin [m], crowd_shield_people_radius [m], crowd_shield_robot_regard,
+/// crowd_shield_heading_spread [rad], crowd_shield_intent (speed | heading; routes needs the
+/// scene's routes, which only the in-process benchmark has, and is refused),
+/// crowd_shield_shallow_contact_first, crowd_shield_fit_bodies, crowd_shield_step [s];
+/// max_latency [s].
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rl2/controller.h"
+
+namespace rl2 {
+
+/// A source of named parameters; each get leaves `value` as it is when the name is not set.
+class ParamReader {
+ public:
+  virtual ~ParamReader() = default;
+  virtual void get(const std::string& name, double* value) const = 0;
+  virtual void get(const std::string& name, bool* value) const = 0;
+  virtual void get(const std::string& name, std::string* value) const = 0;
+  /// The name as the user sees it in messages (e.g. the node's private namespace + name).
+  virtual std::string qualified(const std::string& name) const { return name; }
+};
+
+struct ControllerParams {
+  ControllerSettings settings;
+  bool final_approach = true;  ///< the actor's rule for goals close by (RlPlanner::fromFile)
+};
+
+/// The parameters over the settings' defaults. Throws std::invalid_argument naming the
+/// parameter for a bad value.
+ControllerParams controllerParams(const ParamReader& params);
+
+/// Every name controllerParams reads (for a node to warn about unknown ones, and tests).
+const std::vector<std::string>& controllerParamNames();
+
+}  // namespace rl2

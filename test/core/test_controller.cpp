@@ -1,0 +1,269 @@
+// The RL controller (rl2/controller.h): the actor through its filters against the same parts
+// composed by hand, the robot's limits at the output, latency, maps, parameters and the log.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "rl2/control_log.h"
+#include "rl2/controller.h"
+#include "rl2/controller_params.h"
+#include "room_scene.h"
+
+namespace {
+
+using namespace rl2_test;
+
+const std::string kModel = std::string(RL2_SOURCE_DIR) + "/models/ppo/model.safetensors";
+
+std::shared_ptr<RlPlanner> planner(bool final_approach = true) {
+  return std::make_shared<RlPlanner>(RlPlanner::fromFile(kModel, final_approach));
+}
+
+ControlInput input(double t, const Pose2D& pose, double v, const std::vector<float>& scan, double gx, double gy) {
+  ControlInput in;
+  in.t = t;
+  in.pose = in.lidar = pose;
+  in.v = v;
+  in.goal_x = gx;
+  in.goal_y = gy;
+  in.scan.ranges = scan.data();
+  in.scan.n = scan.size();
+  in.scan.angle_min = -kPi + kPi / 360;  // scanOf's beams sit at half-increment offsets
+  in.scan.angle_increment = 2 * kPi / 360;
+  in.scan.range_min = 0.1;
+  in.scan.range_max = 6.0;
+  return in;
+}
+
+TEST(Controller, WithoutFiltersItIsTheActorsMean) {
+  ControllerSettings s;
+  s.static_guard = false;
+  Controller c(planner(false), s);
+  EXPECT_TRUE(c.filters().empty());
+  auto ref = planner(false);
+  const auto scan = scanOf(5, 5, 0, {}, 360, 6.0);
+  const ControlInput in = input(0.0, {5, 5, 0.3}, 0.2, scan, 8.0, 6.0);
+  const ControlOutput out = c.compute(in);
+  ref->pushScan(scan.data(), scan.size(), in.scan.angle_min, in.scan.angle_increment);
+  const double dx = 3.0, dy = 1.0, cy = std::cos(0.3), sy = std::sin(0.3);
+  const auto mean = ref->actorMean(cy * dx + sy * dy, -sy * dx + cy * dy, 0.2, 0.0);
+  EXPECT_EQ(out.v, mean.first);
+  EXPECT_EQ(out.w, mean.second);
+  EXPECT_EQ(out.actor_v, mean.first);
+  EXPECT_TRUE(out.steps.empty());
+}
+
+// The chain against its parts composed by hand (the Python chain the benchmark ran before
+// the controller): actor + final approach -> crowd shield -> static guard, a walker coming at
+// the robot in the room, over 30 cycles.
+TEST(Controller, ChainEqualsItsPartsComposedByHand) {
+  const auto grid = room();
+  ControllerSettings s;
+  s.crowd_shield = true;
+  Controller c(planner(), s);
+  EXPECT_EQ(c.notReady(), "crowd shield waiting for a map; static guard waiting for a map");
+  c.setMap(grid);
+  EXPECT_EQ(c.notReady(), "");
+  ASSERT_EQ(c.filters().size(), 3u);
+  EXPECT_STREQ(c.filters()[0]->name(), "final_approach");
+  EXPECT_STREQ(c.filters()[1]->name(), "crowd_shield");
+  EXPECT_STREQ(c.filters()[2]->name(), "static_guard");
+
+  auto ref = planner();
+  const ControllerSettings eff = effectiveSettings(s, ref->settings().network);
+  CrowdShield shield(grid, eff.shield, eff.crowd, eff.robot, eff.shield_step);
+  StaticGuard guard(*grid, eff.guard);
+  int vetoes = 0;
+  Pose2D pose{3, 10, 0};
+  double v = 0.0;
+  for (int k = 0; k < 30; ++k) {
+    const double t = 0.1 * k;
+    const std::vector<Pedestrian> people{person(9.0 - 1.0 * t, 10.0, -1.0, 0.0)};
+    const auto scan = scanOf(pose.x, pose.y, pose.yaw, people, 360, 6.0);
+    const ControlInput in = input(t, pose, v, scan, 15.0, 10.0);
+    const ControlOutput out = c.compute(in);
+    // by hand
+    ref->pushScan(scan.data(), scan.size(), in.scan.angle_min, in.scan.angle_increment);
+    const double dx = 15.0 - pose.x, dy = 10.0 - pose.y, cy = std::cos(pose.yaw), sy = std::sin(pose.yaw);
+    auto [hv, hw] = ref->act(cy * dx + sy * dy, -sy * dx + cy * dy, v, 0.0);
+    shield.observe(t, pose, scan.data(), scan.size(), in.scan.angle_min, in.scan.angle_increment, 0.1, 6.0);
+    RobotState r;
+    r.pose = pose;
+    r.v = v;
+    const ShieldDecision d = shield.filter(t, r, 15.0, 10.0, hv, hw);
+    vetoes += d.vetoed;
+    const GuardedCommand g = guard.filter(pose, v, d.v, d.w);
+    ASSERT_EQ(out.v, g.v) << "cycle " << k;
+    ASSERT_EQ(out.w, g.w) << "cycle " << k;
+    EXPECT_EQ(out.steps[1].step.changed, d.vetoed);
+    // drive on with the command
+    v = out.v;
+    pose.x += out.v * 0.1 * std::cos(pose.yaw);
+    pose.y += out.v * 0.1 * std::sin(pose.yaw);
+    pose.yaw += out.w * 0.1;
+  }
+  EXPECT_GT(vetoes, 0);  // the walker made the shield act: the comparison covered a veto
+  EXPECT_EQ(c.crowdShield()->vetoes(), vetoes);
+}
+
+TEST(Controller, CommandsLeaveWithinTheRobotsLimits) {
+  ControllerSettings s;
+  s.static_guard = false;
+  s.robot.v_max = 0.5;
+  s.robot.w_max = 0.4;
+  Controller c(planner(false), s);
+  const auto scan = scanOf(5, 5, 0, {}, 360, 6.0);
+  const ControlInput in = input(0.0, {5, 5, 0}, 0.0, scan, 8.0, 5.0);
+  const std::pair<double, double> wild{1.37, -1.0};
+  const ControlOutput out = c.compute(in, &wild);
+  EXPECT_EQ(out.actor_v, 1.37);
+  EXPECT_EQ(out.v, 0.5);
+  EXPECT_EQ(out.w, -0.4);
+  EXPECT_TRUE(out.limited);
+  const std::pair<double, double> bad{NAN, 0.0};
+  EXPECT_THROW(c.command(in, &bad), std::invalid_argument);
+}
+
+TEST(Controller, TheStaticGuardActsWhereTheCommandActs) {
+  // heading at the east wall (inner face x = 19.95) at 0.5 m/s, 0.175 m to stop: 0.42 m of
+  // clearance at x 19.35 leaves 0.245 m (stands), 0.4 s later (x 19.55) 0.045 m < the margin
+  const auto grid = room();
+  Controller c(planner(false), ControllerSettings());
+  c.setMap(grid);
+  const auto scan = scanOf(19.35, 10.0, 0, {}, 360, 6.0);
+  ControlInput in = input(0.0, {19.35, 10.0, 0.0}, 0.5, scan, 19.9, 10.0);
+  const std::pair<double, double> ahead{0.5, 0.0};
+  const ControlOutput now = c.compute(in, &ahead);
+  EXPECT_EQ(now.v, 0.5);
+  in.latency = 0.4;  // 0.2 m further on at the measured 0.5 m/s
+  const ControlOutput later = c.command(in, &ahead);
+  EXPECT_LT(later.v, 0.5);
+  EXPECT_TRUE(later.steps.back().step.changed);
+  EXPECT_NE(later.steps.back().step.note.find("static guard"), std::string::npos);
+}
+
+TEST(Controller, BadInputIsRefused) {
+  ControllerSettings s;
+  s.crowd_shield = true;
+  Controller c(planner(), s);
+  const auto scan = scanOf(5, 5, 0, {}, 360, 6.0);
+  ControlInput in = input(0.0, {5, 5, 0}, 0.0, scan, 8.0, 5.0);
+  EXPECT_THROW(c.command(in), std::logic_error);  // no scan yet
+  // without a map the shield and guard pass the command on and say why
+  const ControlOutput out = c.compute(in);
+  EXPECT_NE(out.steps[1].step.note.find("waiting for a map"), std::string::npos);
+  EXPECT_FALSE(out.steps[1].step.changed);
+  in.pose.x = NAN;
+  EXPECT_THROW(c.compute(in), std::invalid_argument);
+  in.pose.x = 5;
+  in.goal_y = INFINITY;
+  EXPECT_THROW(c.compute(in), std::invalid_argument);
+  std::vector<float> blind(360, NAN);
+  in.goal_y = 5;
+  in.scan.ranges = blind.data();
+  EXPECT_THROW(c.observe(in), std::invalid_argument);
+  EXPECT_THROW(c.setMap(nullptr), std::invalid_argument);
+  EXPECT_THROW(Controller(nullptr, ControllerSettings()), std::invalid_argument);
+  ControllerSettings bad;
+  bad.shield_step = 0.0;
+  EXPECT_THROW(Controller(planner(), bad), std::invalid_argument);
+}
+
+class MapParams : public ParamReader {
+ public:
+  std::map<std::string, double> numbers;
+  std::map<std::string, bool> flags;
+  std::map<std::string, std::string> texts;
+  void get(const std::string& n, double* v) const override {
+    if (numbers.count(n)) *v = numbers.at(n);
+  }
+  void get(const std::string& n, bool* v) const override {
+    if (flags.count(n)) *v = flags.at(n);
+  }
+  void get(const std::string& n, std::string* v) const override {
+    if (texts.count(n)) *v = texts.at(n);
+  }
+  std::string qualified(const std::string& n) const override { return "~" + n; }
+};
+
+TEST(ControllerParams, NamesSetFieldsAndDefaultsStayTheStructs) {
+  MapParams p;
+  const ControllerParams d = controllerParams(p);
+  EXPECT_EQ(d.settings.robot.radius, DiffDriveSettings().radius);
+  EXPECT_EQ(d.settings.shield.horizon, CrowdShieldSettings().horizon);
+  EXPECT_EQ(d.settings.guard.period, StaticGuardSettings().period);
+  EXPECT_TRUE(d.final_approach);
+  p.numbers = {{"robot_radius", 0.3}, {"crowd_shield_horizon", 0.7}, {"static_guard_period", 0.2},
+               {"max_vel_x", 0.5}};
+  p.flags = {{"crowd_shield", true}, {"final_approach", false}};
+  p.texts = {{"crowd_shield_intent", "heading"}};
+  const ControllerParams q = controllerParams(p);
+  EXPECT_EQ(q.settings.robot.radius, 0.3);
+  EXPECT_EQ(q.settings.shield.horizon, 0.7);
+  EXPECT_EQ(q.settings.guard.period, 0.2);
+  EXPECT_EQ(q.settings.robot.v_max, 0.5);
+  EXPECT_TRUE(q.settings.crowd_shield);
+  EXPECT_FALSE(q.final_approach);
+  EXPECT_EQ(q.settings.shield.intent, PersonIntent::kHeading);
+  // the controller runs every filter at the robot's radius
+  EXPECT_EQ(effectiveSettings(q.settings, PolicyNetworkSettings()).guard.radius, 0.3);
+  p.texts = {{"crowd_shield_intent", "routes"}};
+  try {
+    controllerParams(p);
+    FAIL() << "routes accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("~crowd_shield_intent"), std::string::npos);
+  }
+  p.texts.clear();
+  p.numbers = {{"crowd_shield_robot_regard", 2.0}};
+  EXPECT_THROW(controllerParams(p), std::invalid_argument);
+  p.numbers = {{"acc_lim_x", NAN}};
+  EXPECT_THROW(controllerParams(p), std::invalid_argument);
+}
+
+TEST(ControlLog, LinesHoldTheInputsExactly) {
+  const std::string path = ::testing::TempDir() + "/rl2_control_log.txt";
+  const std::vector<float> scan{1.5f, INFINITY, -INFINITY, 0.1f};
+  ControlInput in = input(12.3, {1.0 / 3.0, 2.0, -0.5}, 0.25, scan, 4.0, 5.0);
+  in.latency = 0.0123;
+  {
+    ControlLog log(path);
+    log.observed(in);
+    log.commanded(in, 0.7, -0.1);
+  }
+  std::ifstream f(path);
+  std::string o, cmd;
+  std::getline(f, o);
+  std::getline(f, cmd);
+  std::istringstream a(o), b(cmd);
+  std::string kind, tok;
+  a >> kind;
+  EXPECT_EQ(kind, "O");
+  std::vector<double> vals;
+  while (a >> tok) vals.push_back(std::strtod(tok.c_str(), nullptr));
+  ASSERT_EQ(vals.size(), 17u + scan.size());
+  EXPECT_EQ(vals[0], 12.3);
+  EXPECT_EQ(vals[1], 1.0 / 3.0);
+  EXPECT_EQ(vals[11], 0.0123);
+  EXPECT_EQ(vals[16], 4.0);  // the beam count
+  EXPECT_EQ(vals[17], 1.5);
+  EXPECT_TRUE(std::isinf(vals[18]) && vals[18] > 0);
+  b >> kind;
+  EXPECT_EQ(kind, "C");
+  vals.clear();
+  while (b >> tok) vals.push_back(std::strtod(tok.c_str(), nullptr));
+  ASSERT_EQ(vals.size(), 19u + scan.size());
+  EXPECT_EQ(vals[vals.size() - 2], 0.7);
+  EXPECT_EQ(vals.back(), -0.1);
+  std::remove(path.c_str());
+  EXPECT_THROW(ControlLog("/nonexistent/dir/log.txt"), std::runtime_error);
+}
+
+}  // namespace
