@@ -3,7 +3,8 @@
 /// every number in hexadecimal floating point (exact): for replaying a ROS run through the
 /// binding (the LocalPlanner nodelet's ~record_inputs; test/ros/test_controller_replay.py).
 ///
-/// Line: kind ("O": observed only, "C": observed and commanded), then t, pose (x, y, yaw),
+/// Line: kind ("O": observed only, "C": observed and commanded, "M": the map was set; an M
+/// line holds nothing else), then t, pose (x, y, yaw),
 /// lidar (x, y, yaw), v, w, goal_x, goal_y, latency, angle_min, angle_increment, range_min,
 /// range_max, the beam count n, the n ranges, and for "C" the command (v, w). Read it with
 /// rl2.control_log.read (Python).
@@ -26,6 +27,7 @@ class ControlLog {
 
   void observed(const ControlInput& in);
   void commanded(const ControlInput& in, double v, double w);
+  void mapSet();
   const std::string& path() const { return path_; }
 
  private:

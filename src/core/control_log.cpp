@@ -32,4 +32,9 @@ void ControlLog::commanded(const ControlInput& in, double v, double w) {
   std::fflush(f_);
 }
 
+void ControlLog::mapSet() {
+  std::fputs("M\n", f_);
+  std::fflush(f_);
+}
+
 }  // namespace rl2

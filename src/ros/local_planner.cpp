@@ -149,6 +149,7 @@ void LocalPlanner::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
     ROS_ERROR("local_planner: map rejected, the map-based filters keep the map they had (if any): %s", e.what());
     return;
   }
+  if (record_) record_->mapSet();
   ROS_INFO("local_planner: map-based filters on a %u x %u map", msg->info.width, msg->info.height);
 }
 

@@ -2,7 +2,8 @@
 """rostest: the LocalPlanner nodelet's crowd shield (~crowd_shield) tracks a walker it sees
 only in the scans (drawn in by the test's relay), publishes it on ~tracked_people with its
 velocity, and replaces the actor's commands (~crowd_shield_veto) before the walker, coming
-straight at the robot, reaches it."""
+straight at the robot, reaches it. Then the nodelet's controller inputs (~record_inputs) go
+through the binding's controller, the one the benchmark runs: the same commands, bit for bit."""
 
 import math
 import sys
@@ -104,6 +105,29 @@ class CrowdShieldTest(unittest.TestCase):
             # 2.6 s, the nodes' timing lagging the sim clock). So this asserts the shield
             # engages at the encounter, not that it prevents a contact nobody could avoid.
             self.assertLess(first, contact + 0.5)
+
+
+    def test_z_binding_replays_the_nodelets_commands(self):
+        # (named to run after the encounter, whose scans it replays)
+        import rospkg
+        from rl2 import _core
+        from rl2.control_log import read, replay
+        params = rospy.get_param("/local_planner")
+        path = params["record_inputs"]
+        wait_until(lambda: sum(1 for r in read(path) if r.kind == "C") >= 50, 30, "50 recorded commands")
+        records = read(path)
+        self.assertEqual(sum(r.kind == "M" for r in records), 1, "the map arrives once")
+        settings, final_approach = _core.controller_params({k: v for k, v in params.items()
+                                                            if k in _core.CONTROLLER_PARAM_NAMES})
+        controller = _core.Controller(_core.RlPlanner.from_file(params["model"], final_approach), settings)
+        grid = _core.load_map(rospkg.RosPack().get_path("rl2") + "/maps/corridor.yaml")
+        pairs = replay(records, controller, grid)
+        vetoed = controller.crowd_shield.vetoes
+        differ = [(i, a, b) for i, (a, b) in enumerate(pairs) if a != b]
+        print(f"controller replay: {len(pairs)} commands, {len(differ)} differ, {vetoed} shield vetoes", flush=True)
+        self.assertGreater(len(pairs), 50)
+        self.assertGreater(vetoed, 0, "the replay covers the shield's vetoes")
+        self.assertEqual(differ, [], "the binding's controller answers the nodelet's inputs differently")
 
 
 if __name__ == "__main__":
