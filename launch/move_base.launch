@@ -22,12 +22,11 @@
        also runs the scan simulator: the scan reaches it without serialization. -->
   <node if="$(eval planner == 'rl')" pkg="nodelet" type="nodelet" name="local_planner"
         args="load rl2/LocalPlanner $(arg manager)" output="screen" respawn="true">
+    <rosparam file="$(find rl2)/config/local_planner.yaml" command="load"/>
     <param name="model" value="$(arg model)"/>
     <!-- lidar-tracked people rolled 1 s forward with the crowd model: commands that would
          touch someone are replaced (~tracked_people, ~crowd_shield_veto for rviz / rqt) -->
     <param name="crowd_shield" value="$(arg crowd_shield)"/>
-    <param name="acc_lim_x" value="1.0"/>
-    <param name="acc_lim_theta" value="3.0"/>
     <remap from="subgoal" to="move_base/subgoal"/>
   </node>
   <!-- recovery:=rl2: the mode switcher (normal <-> recovery, restarts the localizer) and the
