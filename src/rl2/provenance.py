@@ -203,7 +203,7 @@ def cpu_model() -> str:
 def _version(package: str) -> Optional[str]:
     mod = sys.modules.get(package)
     if mod is not None and isinstance(getattr(mod, "__version__", None), str):
-        return mod.__version__
+        return str(mod.__version__)  # a plain str (torch's is a TorchVersion, which torch.load(weights_only) refuses)
     try:
         from importlib.metadata import PackageNotFoundError, version
         return version(package)
@@ -241,7 +241,7 @@ def provenance(argv: Optional[Sequence[str]] = None) -> dict:
         out["code_fingerprint"], out["untracked"] = None, []
     out.update({"command": shlex.join(cmd), "argv": cmd, "cwd": cwd, "machine": machine(),
                 "time": datetime.now(timezone.utc).isoformat(timespec="seconds"), "repo_root": root})
-    return out
+    return json.loads(json.dumps(out))  # plain JSON types only (it also goes into torch checkpoints)
 
 
 def short(prov: Optional[dict]) -> str:
@@ -305,19 +305,26 @@ def read_record(path: str) -> Optional[dict]:
     return None
 
 
-def code_of(record: Optional[dict], name: str = "") -> List[Tuple[str, Optional[dict]]]:
-    """The (name, provenance) of the code that made a record's results: its sources' (a file
-    of joined runs lists them in "sources", and its own provenance is only the joiner's), else
-    its own; [(name, None)] for a record without provenance."""
+def code_of(record: Optional[dict], name: str = "") -> List[dict]:
+    """The code that made a record's results, as [{"file", "provenance", ...}]: its sources (a
+    file of joined runs lists them in "sources", with whatever else they recorded; its own
+    provenance is only the joiner's), else [{"file": name, "provenance": its own}]; the
+    provenance is None for a record without one."""
     if not record or not isinstance(record.get("provenance"), dict):
-        return [(name, None)]
+        return [{"file": name, "provenance": None}]
     sources = record.get("sources")
     if isinstance(sources, list) and sources and all(isinstance(s, dict) for s in sources):
         out = []
         for s in sources:
-            out += code_of(s, f"{name} <- {s.get('file', '?')}" if name else str(s.get("file", "?")))
+            sub = f"{name} <- {s.get('file', '?')}" if name else str(s.get("file", "?"))
+            inner = code_of(s, sub)
+            if len(inner) == 1 and inner[0]["provenance"] is None and "sources" not in s:
+                inner = [{**s, "file": sub, "provenance": None}]  # a source without provenance keeps its other keys
+            elif len(inner) == 1:
+                inner = [{**s, **inner[0]}]
+            out += inner
         return out
-    return [(name, record["provenance"])]
+    return [{"file": name, "provenance": record["provenance"]}]
 
 
 def compare(a: Optional[dict], b: Optional[dict]) -> Dict[str, Tuple[object, object]]:

@@ -168,13 +168,19 @@ def test_records_of_joined_files_point_at_their_sources(tmp_path):
                                                  {"file": "y.csv", "provenance": src2}])
     record = P.read_record(str(csv_path))
     assert record["file"] == "episodes.csv" and record["provenance"] == own
-    assert P.code_of(record, "j.csv") == [("j.csv <- x.csv", src1), ("j.csv <- y.csv", src2)]
+    assert P.code_of(record, "j.csv") == [{"file": "j.csv <- x.csv", "provenance": src1},
+                                          {"file": "j.csv <- y.csv", "provenance": src2}]
+    P.write_sidecar(str(csv_path), own, sources=[{"file": "x.csv", "provenance": src1, "model_sha256": "m"},
+                                                 {"file": "old.csv", "provenance": None, "model_sha256": ""}])
+    assert P.code_of(P.read_record(str(csv_path)), "j.csv") == [
+        {"file": "j.csv <- x.csv", "provenance": src1, "model_sha256": "m"},
+        {"file": "j.csv <- old.csv", "provenance": None, "model_sha256": ""}]
     js = tmp_path / "r.json"
     js.write_text(json.dumps({"provenance": src1, "x": 1}))
-    assert P.code_of(P.read_record(str(js)), "r.json") == [("r.json", src1)]
+    assert P.code_of(P.read_record(str(js)), "r.json") == [{"file": "r.json", "provenance": src1}]
     (tmp_path / "old.json").write_text("{}")
     assert P.read_record(str(tmp_path / "old.json")) is None
-    assert P.code_of(None, "old.json") == [("old.json", None)]
+    assert P.code_of(None, "old.json") == [{"file": "old.json", "provenance": None}]
 
 
 def test_markdown_footer_and_png_metadata():
@@ -199,3 +205,16 @@ def test_command_line_tool_records_into_a_json(tmp_path):
     assert re.fullmatch(r"[0-9a-f]{64}", doc["finalize"]["code_fingerprint"])
     r = subprocess.run([sys.executable, "-m", "rl2.provenance"], capture_output=True, text=True)
     assert r.returncode == 0 and json.loads(r.stdout)["command"] == "python -m rl2.provenance"
+
+
+def test_plain_types_that_a_weights_only_checkpoint_accepts():
+    """model.pt keeps model.json's meta, provenance included: torch.load(weights_only=True) must
+    read it (torch.__version__ is a TorchVersion, which it refuses)."""
+    import io
+    torch = pytest.importorskip("torch")
+    p = P.provenance()
+    assert type(p["machine"]["torch"]) is str
+    buf = io.BytesIO()
+    torch.save({"meta": {"provenance": p}}, buf)
+    buf.seek(0)
+    assert torch.load(buf, weights_only=True)["meta"]["provenance"] == p
