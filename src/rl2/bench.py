@@ -33,7 +33,11 @@ their own outcomes. Episodes use seeds BENCH_SEED_BASE + i, shared by all method
 densities. Output in --out: episodes.csv / episodes.json (one row per episode),
 trajectories.npz, summary.json (rates with Wilson 95 % intervals), table.md (the paper's
 layout), sweep.png (rates vs pedestrians, like the paper's Fig. 6) and trajectories.png
-(one example per outcome).
+(one example per outcome). Each says where it came from (rl2.provenance: git commit, dirty
+tree, code fingerprint, command line, machine): the JSON files in a top-level "provenance"
+object, episodes.csv in episodes.csv.provenance.json beside it (copy it along with the CSV:
+scripts/bench_report refuses episodes of unknown or different code), table.md in its
+closing lines, the PNGs in a text chunk.
 """
 
 from __future__ import annotations
@@ -52,6 +56,7 @@ from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from rl2 import provenance as prov_mod
 from rl2.metrics import wilson
 
 METHODS: Dict[str, Tuple[str, str]] = {
@@ -398,38 +403,54 @@ def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_outputs(out_dir: str, rows: List[dict], trajectories: List[np.ndarray], meta: dict) -> Dict[str, dict]:
-    summary = write_report(out_dir, rows, meta)
+def write_outputs(out_dir: str, rows: List[dict], trajectories: List[np.ndarray], meta: dict,
+                  provenance: Optional[dict] = None) -> Dict[str, dict]:
+    """write_report's files, episodes.json, trajectories.npz and trajectories.png
+    (provenance: rl2.provenance.provenance() of this process when not given)."""
+    provenance = provenance or prov_mod.provenance()
+    summary = write_report(out_dir, rows, meta, provenance)
     with open(os.path.join(out_dir, "episodes.json"), "w") as f:
-        json.dump({"meta": meta, "episodes": rows}, f, indent=1)
+        json.dump({"provenance": provenance, "meta": meta, "episodes": rows}, f, indent=1)
     np.savez_compressed(os.path.join(out_dir, "trajectories.npz"),
                         **{f"ep_{i}": t for i, t in enumerate(trajectories)})
-    plot_trajectories(rows, trajectories, os.path.join(out_dir, "trajectories.png"))
+    plot_trajectories(rows, trajectories, os.path.join(out_dir, "trajectories.png"), provenance)
     return summary
 
 
-def write_report(out_dir: str, rows: List[dict], meta: dict) -> Dict[str, dict]:
+def write_report(out_dir: str, rows: List[dict], meta: dict, provenance: Optional[dict] = None,
+                 sources: Optional[List[dict]] = None) -> Dict[str, dict]:
     """What the episodes' rows alone give (scripts/bench_report writes it for joined runs):
-    episodes.csv, summary.json, table.md (one table per pedestrian count), sweep.png."""
+    episodes.csv (+ episodes.csv.provenance.json), summary.json, table.md (one table per
+    pedestrian count, then the provenance), sweep.png. provenance: the writer's
+    (rl2.provenance.provenance() of this process when not given); sources: for joined runs,
+    one {"file", "provenance"} per source (their code made the episodes; recorded beside the
+    writer's in every file)."""
+    provenance = provenance or prov_mod.provenance()
+    extra = {"sources": sources} if sources is not None else {}
     os.makedirs(out_dir, exist_ok=True)
     keys = list(dict.fromkeys(k for r in rows for k in r))  # every column, in first-seen order
-    with open(os.path.join(out_dir, "episodes.csv"), "w", newline="") as f:
+    path = os.path.join(out_dir, "episodes.csv")
+    with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, restval="")
         w.writeheader()
         w.writerows(rows)
+    prov_mod.write_sidecar(path, provenance, meta=meta, **extra)
     summary = summarize(rows)
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
-        json.dump({"meta": meta, "cells": summary}, f, indent=1)
+        json.dump({"provenance": provenance, **extra, "meta": meta, "cells": summary}, f, indent=1)
     peds = sorted({r["pedestrians"] for r in rows})
     with open(os.path.join(out_dir, "table.md"), "w") as f:
         for p in peds:
             f.write(markdown_table(summary, p) + "\n")
-    plot_sweep(summary, os.path.join(out_dir, "sweep.png"))
+        f.write(prov_mod.markdown_footer(provenance, None if sources is None else
+                                         [(s["file"], s.get("provenance")) for s in sources]))
+    plot_sweep(summary, os.path.join(out_dir, "sweep.png"), provenance)
     return summary
 
 
-def plot_sweep(summary: Dict[str, dict], path: str) -> None:
-    """Lost / frozen / success [%] and velocity vs pedestrians, one column per scenario."""
+def plot_sweep(summary: Dict[str, dict], path: str, provenance: Optional[dict] = None) -> None:
+    """Lost / frozen / success [%] and velocity vs pedestrians, one column per scenario
+    (provenance: recorded in the PNG's text)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -460,13 +481,15 @@ def plot_sweep(summary: Dict[str, dict], path: str) -> None:
             ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, metadata=prov_mod.png_metadata(provenance) if provenance else None)
     plt.close(fig)
 
 
-def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: str) -> None:
+def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: str,
+                      provenance: Optional[dict] = None) -> None:
     """One example episode per outcome that occurred (the first in run order), on its map:
-    true path (solid), the localizer's estimate (dashed), recovery stretches in red."""
+    true path (solid), the localizer's estimate (dashed), recovery stretches in red
+    (provenance: recorded in the PNG's text)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -501,7 +524,7 @@ def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: st
         ax.tick_params(labelsize=7)
     axes[0][0].legend(fontsize=7, loc="upper right")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, metadata=prov_mod.png_metadata(provenance) if provenance else None)
     plt.close(fig)
 
 
@@ -588,6 +611,17 @@ def cpu_model() -> str:
     except OSError:
         pass
     return platform.processor()
+
+
+def partial_provenance(path: str) -> Optional[dict]:
+    """The provenance of the run that began a resume log (its first line; None for a log
+    written before provenance was recorded)."""
+    with open(path) as f:
+        try:
+            head = json.loads(f.readline())
+        except json.JSONDecodeError:
+            return None
+    return head.get("provenance") if isinstance(head, dict) else None
 
 
 def partial_line(key: str, row: dict, trajectory: np.ndarray) -> str:
@@ -683,12 +717,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     if model and not os.path.isfile(model):
         ap.error(f"model file {model} not found")
     progress = a.progress.lower() in ("1", "true", "yes")
+    # the code as the episodes start (the workers import it now; an edit during the run is not theirs)
+    provenance = prov_mod.provenance(None if argv is None else ["python", "-m", "rl2.bench", *argv])
     t0 = time.time()
     os.makedirs(a.out, exist_ok=True)
     partial = os.path.join(a.out, PARTIAL)
     sha, code = file_sha256(model or None), code_sha256()
     try:
         done = load_partial(partial, sha, code) if a.resume else {}
+        resumed_from = partial_provenance(partial) if done else None
     except ValueError as e:
         ap.error(str(e))
     keys = [spec_key(j) for j in jobs]
@@ -697,7 +734,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     if done:
         print(f"resuming: {len(jobs) - len(todo)} of {len(jobs)} episodes already in {partial}", flush=True)
     with open(partial, "w") as log:  # rewritten: what was kept (a torn last line is gone), then the rest
-        log.write(json.dumps({"model_sha256": sha, "code_sha256": code}) + "\n")
+        log.write(json.dumps({"model_sha256": sha, "code_sha256": code,
+                              "provenance": resumed_from or provenance}) + "\n")
         for k, (row, tr) in done.items():
             log.write(partial_line(k, row, tr))
         todo_jobs = [jobs[i] for i in todo]
@@ -712,12 +750,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     rows = [r for r, _ in results]
     trajs = [t for _, t in results]
     meta = {"command": "python -m rl2.bench " + " ".join(sys.argv[1:] if argv is None else argv),
-            "model": model, "seeds": f"{BENCH_SEED_BASE + a.first_episode}..{BENCH_SEED_BASE + a.first_episode + a.episodes - 1}",
+            "model": model, "model_sha256": sha, "code_sha256": code, "seeds": f"{BENCH_SEED_BASE + a.first_episode}..{BENCH_SEED_BASE + a.first_episode + a.episodes - 1}",
             "episodes": len(jobs), "resumed_episodes": len(jobs) - len(todo), "wall_s": round(wall, 1),
             "episodes_per_s": round(len(todo) / wall, 3) if wall > 0 else None,
             "executor": a.executor, "workers": a.workers, "cpus": os.cpu_count(),
             "machine": platform.machine(), "cpu": cpu_model(), "python": platform.python_version()}
-    write_outputs(a.out, rows, trajs, meta)
+    if done:  # the kept episodes' run (the same code_sha256: its resume check)
+        meta["resumed_from"] = resumed_from
+    write_outputs(a.out, rows, trajs, meta, provenance)
     with open(os.path.join(a.out, "table.md")) as f:
         print(f.read())
     print(f"{len(todo)} episodes in {wall:.0f} s: {len(todo) / max(wall, 1e-9):.2f} episodes/s "

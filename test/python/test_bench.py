@@ -103,6 +103,17 @@ def test_tiny_run_writes_table_csv_json_and_plots(tmp_path):
     assert set(cells) == {"baseline/supermarket/10", "baseline/supermarket/20"}
     z = np.load(out / "trajectories.npz")
     assert len(z.files) == 4 and z["ep_0"].shape[1] == 6
+    # every results file says where it came from (rl2.provenance), the CSV in its sidecar
+    prov = doc["provenance"]
+    assert prov["argv"][:3] == ["python", "-m", "rl2.bench"] and "--pedestrians 10,20" in prov["command"]
+    assert len(prov["code_fingerprint"]) == 64 and isinstance(prov["git_dirty"], bool) and prov["machine"]["cpu"]
+    assert json.loads((out / "summary.json").read_text())["provenance"] == prov
+    side = json.loads((out / "episodes.csv.provenance.json").read_text())
+    assert side["file"] == "episodes.csv" and side["provenance"] == prov and side["meta"]["seeds"]
+    assert doc["meta"]["model_sha256"] == "" and len(doc["meta"]["code_sha256"]) == 64  # the resume check's
+    assert f"code fingerprint {prov['code_fingerprint']}" in table and f"`{prov['command']}`" in table
+    from PIL import Image
+    assert json.loads(Image.open(out / "sweep.png").text["Comment"].split(" ", 2)[2]) == prov
     # the PNGs are images with content (not blank)
     import matplotlib.image as mpimg
     img = mpimg.imread(out / "sweep.png")
@@ -148,9 +159,11 @@ def test_resume_runs_only_the_missing_episodes_and_matches_a_full_run(tmp_path):
     assert bench.main(args + ["--episodes", "3", "--out", str(part), "--resume"]) == 0
     meta = json.loads((part / "episodes.json").read_text())["meta"]
     assert meta["resumed_episodes"] == 2 and meta["episodes"] == 3
+    assert "--episodes 2" in meta["resumed_from"]["command"]  # the kept episodes' run's provenance
     assert "torn" not in (part / bench.PARTIAL).read_text()
     assert bench.main(args + ["--episodes", "3", "--out", str(part), "--resume"]) == 0  # nothing left to run
-    assert json.loads((part / "episodes.json").read_text())["meta"]["resumed_episodes"] == 3
+    meta = json.loads((part / "episodes.json").read_text())["meta"]
+    assert meta["resumed_episodes"] == 3 and "--episodes 2" in meta["resumed_from"]["command"]
 
     def rows(d):
         return [{k: v for k, v in r.items() if k != "wall_s"} for r in json.loads((d / "episodes.json").read_text())["episodes"]]
