@@ -32,6 +32,9 @@ def test_runs_are_joined_without_running_anything(tmp_path):
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "ab.json").read_text())
     assert [m["command"] for m in doc["merged"]] == ["run a", ""]  # where the merged episodes came from
+    assert doc["provenance"]["argv"][0] == "scripts/evaluate_planner" and len(doc["provenance"]["code_fingerprint"]) == 64
+    assert [m["provenance"] for m in doc["merged"]] == [None, None]  # written before provenance was recorded
+    assert "no provenance" in r.stderr and "a.json" in r.stderr  # said, not refused
     s = doc["summary"]["corridor"]
     assert s["rl"]["episodes"] == 2 and s["rl"]["success"] == 0.5 and s["rl"]["collision"] == 0.5
     assert s["rl-crowd"]["success"] == 1.0 and abs(s["rl-crowd"]["speed"] - 0.8) < 1e-9
@@ -72,3 +75,20 @@ def test_shield_settings_are_checked_before_anything_runs():
         r = subprocess.run([sys.executable, SCRIPT, "--model", model, "--episodes", "1", *args],
                            capture_output=True, text=True)
         assert r.returncode == 2 and message in r.stderr, (args, r.stderr)
+
+
+def test_merged_files_keep_their_provenance_and_other_code_is_named(tmp_path):
+    a = write(tmp_path / "a.json", [episode("rl", 1, "success")])
+    r = run("--merge", a, "--out", str(tmp_path / "a2.json"))
+    assert r.returncode == 0, r.stderr
+    first = json.loads((tmp_path / "a2.json").read_text())  # now with this checkout's provenance
+    b = tmp_path / "b.json"
+    doc = {"provenance": dict(first["provenance"], code_fingerprint="f" * 64, git_commit="e" * 40),
+           "episodes": [asdict(episode("rl", 2, "collision"))]}
+    b.write_text(json.dumps(doc))
+    r = run("--merge", str(tmp_path / "a2.json"), "--merge", str(b), "--out", str(tmp_path / "ab.json"))
+    assert r.returncode == 0, r.stderr
+    assert "other code" in r.stderr and "b.json" in r.stderr and "f" * 12 in r.stderr and "a2.json:" not in r.stderr
+    out = json.loads((tmp_path / "ab.json").read_text())
+    assert [m["provenance"]["code_fingerprint"] for m in out["merged"]] == [first["provenance"]["code_fingerprint"],
+                                                                           "f" * 64]
