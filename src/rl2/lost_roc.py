@@ -198,6 +198,22 @@ def roc(traces: List[np.ndarray], base: Optional[SwitcherSettings] = None,
     return out
 
 
+def report(curves: Dict[str, List[Point]], episodes: int, meta: dict, provenance: dict,
+           loaded: bool = False, traces_provenance: Optional[dict] = None) -> dict:
+    """The ROC results file (scripts/lost_detector_report --json): the analysis' provenance
+    (rl2.provenance) at the top, the run's meta, the episode and lost counts, every curve's
+    points with their TPR / FPR and the sweeps' AUC. loaded: the traces were read from a file,
+    recorded by the run whose provenance is traces_provenance (None: a file from before
+    provenance was recorded); else this process recorded them and its provenance is theirs."""
+    out = {"provenance": provenance}
+    if loaded:
+        out["traces_provenance"] = traces_provenance
+    out.update({"meta": meta, "episodes": episodes, "lost": curves["combined"][0].lost if curves["combined"] else 0,
+                "curves": {k: [dict(p.__dict__, tpr=p.tpr, fpr=p.fpr) for p in v] for k, v in curves.items()},
+                "auc": {k: auc(v) for k, v in curves.items() if k != "combined"}})
+    return out
+
+
 def auc(points: List[Point]) -> float:
     """Area under the ROC polyline through (0, 0), the points and (1, 1)."""
     xy = sorted({(0.0, 0.0), (1.0, 1.0)} | {(p.fpr, p.tpr) for p in points

@@ -122,3 +122,35 @@ def test_alarm_fits_sort_alarms_by_the_truth_and_the_report_counts_vetoes():
     assert "vetoes 1 of 1 drift alarms, 1 of 3 jumps" in veto_report(rows, ratios=(1.25,), jump_step=5.0)
     with pytest.raises(ValueError, match="cannot read"):
         alarm_fits([{"alarms": "1.2/0.3/0.1"}])
+
+
+def test_the_roc_file_records_its_provenance_and_the_traces(tmp_path):
+    """scripts/lost_detector_report --load: the JSON (rl2.lost_roc.report) carries the analysis'
+    provenance and the recording run's; the plot and the printed report carry it too."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from conftest import REPO
+    from rl2.lost_roc import report
+    traces = [make_trace(jump_at=20.0), make_trace(), make_trace(cov_rise_at=30.0)]
+    recorded = {"code_fingerprint": "a" * 64, "git_commit": "1" * 40, "command": "lost_detector_report --save"}
+    meta = {"command": "x", "planner": "dwa", "pedestrians": 0, "provenance": recorded,
+            "episodes": [{"task": "corridor", "seed": i, "kidnap": None, "outcome": "success"} for i in range(3)]}
+    path = tmp_path / "traces.npz"
+    np.savez_compressed(path, meta=json.dumps(meta), **{f"trace_{i}": t for i, t in enumerate(traces)})
+    out, png = tmp_path / "roc.json", tmp_path / "roc.png"
+    r = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "lost_detector_report"), "--load", str(path),
+                        "--json", str(out), "--plot", str(png)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    assert doc["traces_provenance"] == recorded and doc["episodes"] == 3 and doc["lost"] == 1
+    assert doc["provenance"]["argv"][:3] == ["scripts/lost_detector_report", "--load", str(path)]
+    assert len(doc["provenance"]["code_fingerprint"]) == 64 and "provenance" not in doc["meta"]
+    assert f"code fingerprint {doc['provenance']['code_fingerprint']}" in r.stdout.splitlines()[-1]
+    from PIL import Image
+    assert json.loads(Image.open(png).text["Comment"].split(" ", 2)[2]) == doc["provenance"]
+    # traces recorded here: no traces_provenance of their own
+    own = report(roc(traces), 3, {}, {"code_fingerprint": "b" * 64})
+    assert own["provenance"]["code_fingerprint"] == "b" * 64 and "traces_provenance" not in own
+    assert report(roc(traces), 3, {}, {}, loaded=True)["traces_provenance"] is None
