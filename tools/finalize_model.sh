@@ -10,6 +10,10 @@
 # model.pt/model.json/imitation.csv by `python -m rl2.imitation`);
 # DWA_JSON is `scripts/evaluate_planner --planners dwa --episodes N --out DWA_JSON` (DWA does
 # not depend on the model, so it is run once). Needs the workspace sourced.
+# Provenance (rl2.provenance: commit, dirty tree, code fingerprint, command, machine): model.json
+# keeps the training's ("provenance", and each start's in "commands"), evaluate_planner adds the
+# evaluation's ("evaluation"/"provenance"; eval.json and regression.json carry their own) and
+# this script its own run under "finalize". A dirty tree is reported, not refused.
 set -euo pipefail
 RUN="${1:?run dir}"
 DWA="${2:?DWA evaluation JSON}"
@@ -29,9 +33,14 @@ for f in progress.csv imitation.csv; do
 done
 "$PY" -m rl2.policy --export "$OUT/model.pt"   # model.safetensors, for the C++ LocalPlanner nodelet
 cd "$REPO"
+# (models/ itself is dirty from here on: the new model is not committed yet; git_modified names it)
+if [ -n "$(git --no-optional-locks status --porcelain --untracked-files=no -- . ':!models' 2>/dev/null)" ]; then
+    echo "finalize_model: note: uncommitted changes outside models/; the evaluation's provenance records a dirty tree" >&2
+fi
 # rl: the actor alone (the paper's RL); rl-crowd: under the crowd shield, as move_base.launch
 # planner:=rl and rl2 run it
 "$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl,rl-crowd --episodes "$EPISODES" --jobs 2 \
     --merge "$DWA" --out models/ppo/eval.json --record-in models/ppo/model.json
 "$PY" scripts/evaluate_planner --model models/ppo/model.pt --planners rl --tasks open_crossing,supermarket \
     --episodes 5 --jobs 2 --out models/ppo/regression.json
+"$PY" -m rl2.provenance --into models/ppo/model.json --key finalize -- tools/finalize_model.sh "$@"

@@ -10,7 +10,8 @@ Every field of TrainConfig is a command-line flag (--horizon 128, --lr 3e-4, ...
 writes progress.csv (one row per update: env steps, env steps/s, episodes, success /
 collision / timeout rates, return, losses, curriculum stage), checkpoint.pt (model,
 optimizer, curriculum position, counters; loadable with weights_only=True),
-model.pt + model.json (the policy and how it was made) at the end, and TensorBoard
+model.pt + model.json (the policy and how it was made, with each start's rl2.provenance:
+commit, dirty tree, code fingerprint, command, machine) at the end, and TensorBoard
 scalars under tb/ when the tensorboard package is installed.
 """
 
@@ -34,6 +35,7 @@ import torch
 from rl2.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
 from rl2.policy import ActorCritic, PolicyConfig, export_safetensors, save
 from rl2.ppo import PPOConfig, compute_gae, ppo_update
+from rl2.provenance import provenance
 from rl2.rollout_policy import RolloutPolicy
 
 DEFAULT_CURRICULUM = [
@@ -227,7 +229,8 @@ class Trainer:
         if cfg.resume:
             self._load(cfg.resume)
         self.commands.append({"command": " ".join(["python", "-m", "rl2.train"] + list(argv or [])),
-                              "from_step": self.steps})
+                              "from_step": self.steps,  # and the code, command and machine of this start
+                              "provenance": provenance(["python", "-m", "rl2.train", *(argv or [])])})
         self.rollout = RolloutPolicy(self.model)  # synced with the model before every rollout
         self._build_envs()
 
@@ -351,7 +354,8 @@ class Trainer:
         if tb is not None:
             tb.close()
         self._save_checkpoint()
-        meta = {"command": self.commands[0]["command"], "commands": self.commands, "seed": cfg.seed,
+        meta = {"provenance": self.commands[-1]["provenance"],  # this run's (every start's is in commands)
+                "command": self.commands[0]["command"], "commands": self.commands, "seed": cfg.seed,
                 "env_steps": self.steps, "updates": self.updates, "episodes": self.episodes,
                 "wall_s": round(self.wall_before + time.time() - self.wall_start, 1),
                 "final_stage": self.stage_names[self.stage_idx], "config": asdict(cfg)}
@@ -393,7 +397,8 @@ def export_checkpoint(checkpoint: str, out_dir: str) -> dict:
     model = ActorCritic(PolicyConfig(frame_stride=int(cfg.get("frame_stride", 1))))
     model.load_state_dict(blob["model"])
     commands = json.loads(blob["commands"]) if "commands" in blob else [{"command": command_from_config(cfg), "from_step": 0}]
-    meta = {"command": commands[0]["command"], "commands": commands, "seed": cfg["seed"], "env_steps": int(blob["steps"]), "updates": int(blob["updates"]),
+    # provenance: the export's; the training's starts have theirs in commands (those that recorded it)
+    meta = {"provenance": provenance(), "command": commands[0]["command"], "commands": commands, "seed": cfg["seed"], "env_steps": int(blob["steps"]), "updates": int(blob["updates"]),
             "episodes": int(blob["episodes"]), "wall_s": round(float(blob["wall"]), 1),
             "stage": cfg["stages"].split(",")[int(blob["stage_idx"])], "finished": int(blob["steps"]) >= cfg["total_steps"],
             "config": cfg}

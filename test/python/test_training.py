@@ -1,6 +1,7 @@
 """The training environment, the Gymnasium wrapper and a short PPO smoke run."""
 
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -73,6 +74,8 @@ def test_ppo_smoke_run_improves_return(tmp_path):
     from rl2.train import export_checkpoint
     exported = export_checkpoint(str(out / "checkpoint.pt"), str(tmp_path / "exported"))
     assert exported["finished"] and exported["seed"] == 3
+    assert meta["provenance"]["argv"][:3] == ["python", "-m", "rl2.train"] and "--seed 3" in meta["provenance"]["command"]
+    assert json.load(open(tmp_path / "exported" / "model.json"))["provenance"] == exported["provenance"]
     import torch
     again = load(str(tmp_path / "exported" / "model.pt"))
     for a, b in zip(model.state_dict().values(), again.state_dict().values()):
@@ -93,6 +96,9 @@ def test_resume_overrides_given_flags_and_records_every_command(tmp_path):
     meta = json.load(open(out / "model.json"))
     assert meta["config"]["proximity_penalty"] == 1.5 and meta["config"]["seed"] == 5  # given flag wins, rest kept
     assert [c["from_step"] for c in meta["commands"]] == [0, 2048]
+    # each start records its provenance (rl2.provenance), the model.json the latest start's
+    assert [c["provenance"]["argv"][3] for c in meta["commands"]] == ["--total-steps", "--resume"]
+    assert meta["provenance"] == meta["commands"][-1]["provenance"] and len(meta["provenance"]["code_fingerprint"]) == 64
     assert "--proximity-penalty 1.5" in meta["commands"][1]["command"] and "--seed 5" in meta["command"]
     updates = [int(r[0]) for r in list(csv.reader(open(out / "progress.csv")))[1:]]
     assert updates == sorted(set(updates)) and 99 not in updates
