@@ -96,7 +96,8 @@ struct ShieldDecision {
 };
 
 /// v_samples x w_samples commands (v outer, w inner) reachable from (v0, w0) within
-/// `window` seconds, clipped to [0, max_v] x [-max_w, max_w]; row-major [n, 2].
+/// `window` seconds, clipped to [0, max_v] x [-max_w, max_w] (a measured velocity beyond a
+/// limit gives commands at the limit); row-major [n, 2].
 std::vector<double> candidateCommands(const ShieldRanking& r, double v0, double w0);
 
 /// Scores of rollouts (clearance [n, steps] row-major, end points ex, ey [n]) from `pose`

@@ -97,9 +97,12 @@ void CrowdShieldSettings::validate() const {
 
 std::vector<double> candidateCommands(const ShieldRanking& r, double v0, double w0) {
   if (!std::isfinite(v0) || !std::isfinite(w0)) bad("the measured velocity must be finite");
-  const auto v = linspace(std::max(0.0, v0 - r.acc_v * r.window), std::min(r.max_v, v0 + r.acc_v * r.window), r.v_samples);
-  const auto w =
-      linspace(std::max(-r.max_w, w0 - r.acc_w * r.window), std::min(r.max_w, w0 + r.acc_w * r.window), r.w_samples);
+  // the window around the measured velocity, inside the limits (a measured velocity beyond a
+  // limit - odometry noise - leaves the window at that limit, never beyond it)
+  const auto v = linspace(std::clamp(v0 - r.acc_v * r.window, 0.0, r.max_v),
+                          std::clamp(v0 + r.acc_v * r.window, 0.0, r.max_v), r.v_samples);
+  const auto w = linspace(std::clamp(w0 - r.acc_w * r.window, -r.max_w, r.max_w),
+                          std::clamp(w0 + r.acc_w * r.window, -r.max_w, r.max_w), r.w_samples);
   std::vector<double> out;
   out.reserve(v.size() * w.size() * 2);
   for (double vi : v) {

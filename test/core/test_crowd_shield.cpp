@@ -87,6 +87,13 @@ TEST(CrowdShield, CandidatesSpanTheDynamicWindowWithinTheLimits) {
   EXPECT_DOUBLE_EQ(e[e.size() - 2], 0.3);
   EXPECT_NEAR(e[1], 0.0, 1e-12);
   EXPECT_DOUBLE_EQ(e[13], 1.0);
+  // a measured velocity beyond the limits (noisy odometry: 1.44 m/s against v_max 1): every
+  // candidate stays within them
+  const auto fast = candidateCommands(r, 1.44, -2.0);
+  for (size_t i = 0; i < fast.size(); i += 2) {
+    EXPECT_DOUBLE_EQ(fast[i], 1.0);
+    EXPECT_DOUBLE_EQ(fast[i + 1], -1.0);
+  }
   r.v_samples = r.w_samples = 1;  // one sample: the window's low end
   const auto one = candidateCommands(r, 0.5, 0.2);
   ASSERT_EQ(one.size(), 2u);
