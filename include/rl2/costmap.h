@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "rl2/diff_drive.h"
 #include "rl2/occupancy_grid.h"
 #include "rl2/pose2d.h"
 #include "rl2/ray_caster.h"
@@ -26,7 +27,7 @@ constexpr uint8_t kUnknown = 255;
 }  // namespace cost
 
 struct CostmapSettings {
-  double inscribed_radius = 0.18;    ///< [m] robot radius (costmap_2d's inscribed radius)
+  double inscribed_radius = DiffDriveSettings{}.radius;  ///< [m] robot radius (costmap_2d's inscribed radius)
   double inflation_radius = 0.55;    ///< [m] costmap_2d inflation_radius
   double cost_scaling_factor = 10.0; ///< [1/m] costmap_2d cost_scaling_factor
   double obstacle_range = 2.5;       ///< [m] mark obstacles seen closer than this

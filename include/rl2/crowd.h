@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "rl2/diff_drive.h"
 #include "rl2/distance_field.h"
 #include "rl2/navigation_field.h"
 #include "rl2/ray_caster.h"
@@ -102,7 +103,8 @@ struct Pedestrian {
 
 /// A moving disc the crowd reacts to (a robot).
 struct Agent {
-  double x = 0, y = 0, vx = 0, vy = 0, radius = 0.18;
+  double x = 0, y = 0, vx = 0, vy = 0;
+  double radius = DiffDriveSettings{}.radius;  ///< [m]
 };
 
 class Crowd {

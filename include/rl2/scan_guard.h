@@ -18,10 +18,12 @@
 #include <cstddef>
 #include <vector>
 
+#include "rl2/diff_drive.h"
+
 namespace rl2 {
 
 struct ScanGuardSettings {
-  double radius = 0.18;   ///< [m] robot body radius
+  double radius = DiffDriveSettings{}.radius;  ///< [m] robot body radius
   double margin = 0.05;   ///< [m] clearance kept beyond the radius
   double acc_v = 1.0;     ///< [m/s^2] braking (= acceleration) limit
   double period = 0.1;    ///< [s] control period: the command runs this long before braking

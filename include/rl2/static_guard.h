@@ -18,6 +18,7 @@
 
 #include <memory>
 
+#include "rl2/diff_drive.h"
 #include "rl2/distance_field.h"
 #include "rl2/occupancy_grid.h"
 #include "rl2/pose2d.h"
@@ -25,7 +26,7 @@
 namespace rl2 {
 
 struct StaticGuardSettings {
-  double radius = 0.18;  ///< [m] robot body radius (the simulated Turtlebot's)
+  double radius = DiffDriveSettings{}.radius;  ///< [m] robot body radius
   double margin = 0.05;  ///< [m] clearance kept beyond the radius
   double acc_v = 1.0;    ///< [m/s^2] braking (= acceleration) limit
   double period = 0.1;   ///< [s] control period: the command runs this long before braking

@@ -64,9 +64,13 @@ from rl2 import _core
 
 @dataclass
 class CrowdShieldSettings:
-    horizon: float = 1.0          # [s] how far commands are rolled forward (in World dt steps)
-    margin: float = 0.0           # [m] the actor's command stands while its least predicted gap exceeds this
-    people_radius: float = 6.0    # [m] tracked people farther than this take no part
+    # (every default is the core's, rl2/crowd_shield.h CrowdShieldSettings: the one home)
+    horizon: float = _core.CrowdShieldSettings().horizon
+                                  # [s] how far commands are rolled forward (in World dt steps)
+    margin: float = _core.CrowdShieldSettings().margin
+                                  # [m] the actor's command stands while its least predicted gap exceeds this
+    people_radius: float = _core.CrowdShieldSettings().people_radius
+                                  # [m] tracked people farther than this take no part
     robot_regard: float = _core.CrowdShieldSettings().robot_regard
                                   # how much the predicted people mind the robot (x the crowd model's
                                   # robot_weight; rl2/crowd_shield.h): 1 as the model says, 0 not at all

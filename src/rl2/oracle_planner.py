@@ -82,7 +82,7 @@ class OraclePlanner:
     def __init__(self, settings: Optional[OracleSettings] = None):
         self.s = settings or OracleSettings()
         self.world = None
-        self.radius = 0.18
+        self.radius = _core.DiffDriveSettings().radius  # [m] the robot's
 
     def attach_world(self, world) -> None:
         self.world = world
