@@ -69,6 +69,7 @@ add_library(rl2_core
   src/core/controller.cpp
   src/core/control_log.cpp
   src/core/controller_params.cpp
+  src/core/localizer_params.cpp
   src/core/rl_planner.cpp
   src/core/safetensors.cpp)
 target_include_directories(rl2_core PUBLIC

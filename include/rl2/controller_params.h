@@ -19,19 +19,9 @@
 #include <vector>
 
 #include "rl2/controller.h"
+#include "rl2/param_reader.h"
 
 namespace rl2 {
-
-/// A source of named parameters; each get leaves `value` as it is when the name is not set.
-class ParamReader {
- public:
-  virtual ~ParamReader() = default;
-  virtual void get(const std::string& name, double* value) const = 0;
-  virtual void get(const std::string& name, bool* value) const = 0;
-  virtual void get(const std::string& name, std::string* value) const = 0;
-  /// The name as the user sees it in messages (e.g. the node's private namespace + name).
-  virtual std::string qualified(const std::string& name) const { return name; }
-};
 
 struct ControllerParams {
   ControllerSettings settings;

@@ -10,6 +10,7 @@
 #include "bindings.h"
 #include "rl2/controller.h"
 #include "rl2/controller_params.h"
+#include "rl2/localizer_params.h"
 #include "rl2/scan_guard.h"
 
 namespace {
@@ -62,6 +63,20 @@ class DictReader : public rl2::ParamReader {
       throw py::value_error("parameter " + name + " must be a number");
     }
     *value = v.cast<double>();
+  }
+  void get(const std::string& name, int* value) const override {
+    if (!d_.contains(name)) return;
+    const py::handle v = d_[py::str(name)];
+    if (py::isinstance<py::float_>(v)) {  // 500.0 from a command line is 500
+      const double x = v.cast<double>();
+      if (x != std::floor(x) || std::fabs(x) > 2e9) throw py::value_error("parameter " + name + " must be an integer");
+      *value = static_cast<int>(x);
+      return;
+    }
+    if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v)) {
+      throw py::value_error("parameter " + name + " must be an integer");
+    }
+    *value = v.cast<int>();
   }
   void get(const std::string& name, bool* value) const override {
     if (!d_.contains(name)) return;
@@ -254,6 +269,13 @@ void bindControl(py::module_& m) {
       "the LocalPlanner nodelet's parameters (a dict: name -> value) -> (ControllerSettings, final_approach), "
       "as the nodelet reads them (rl2/controller_params.h); names not given keep their defaults");
   m.attr("CONTROLLER_PARAM_NAMES") = rl2::controllerParamNames();
+  m.def(
+      "localizer_params",
+      [](const py::dict& params) { return valueErrors([&] { return rl2::localizerParams(DictReader(params)); }); },
+      py::arg("params"),
+      "amcl-named localizer parameters (a dict) -> ParticleFilterSettings, as the Localizer nodelet reads them "
+      "(rl2/localizer_params.h); names not given keep their defaults");
+  m.attr("LOCALIZER_PARAM_NAMES") = rl2::localizerParamNames();
 
   m.def(
       "effective_controller_settings",

@@ -14,57 +14,22 @@ from rl2 import _core
 
 CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config", "localizer.yaml")
 
-def _bool(value) -> bool:
-    if isinstance(value, bool):
-        return value
-    raise ValueError(f"expected true or false, got {value!r}")
-
-
-# amcl parameter name -> (settings path, type)
-_FIELDS = {
-    "min_particles": ("min_particles", int), "max_particles": ("max_particles", int),
-    "kld_err": ("kld_err", float), "kld_z": ("kld_z", float),
-    "update_min_d": ("update_min_d", float), "update_min_a": ("update_min_a", float),
-    "resample_interval": ("resample_interval", int),
-    "recovery_alpha_slow": ("recovery_alpha_slow", float), "recovery_alpha_fast": ("recovery_alpha_fast", float),
-    "recovery_per_beam": ("recovery_per_beam", _bool),
-    "odom_alpha1": ("odom.alpha1", float), "odom_alpha2": ("odom.alpha2", float),
-    "odom_alpha3": ("odom.alpha3", float), "odom_alpha4": ("odom.alpha4", float),
-    "laser_z_hit": ("laser.z_hit", float), "laser_z_rand": ("laser.z_rand", float),
-    "laser_sigma_hit": ("laser.sigma_hit", float), "laser_likelihood_max_dist": ("laser.likelihood_max_dist", float),
-    "laser_max_beams": ("laser_max_beams", int), "match_distance": ("match_distance", float),
-    "global_candidates": ("global_candidates", int), "initial_pose_snap": ("initial_pose_snap", float),
-    "seed": ("seed", int),
-    "do_beamskip": ("do_beamskip", _bool), "beam_skip_distance": ("beam_skip_distance", float),
-    "beam_skip_threshold": ("beam_skip_threshold", float),
-    "beam_skip_error_threshold": ("beam_skip_error_threshold", float),
-}
+# the node's own parameters (frames, tf, scan limits, initial pose), not the filter's
 _ROS_ONLY = {"transform_tolerance", "global_frame_id", "odom_frame_id", "base_frame_id", "tf_broadcast",
              "laser_max_range", "laser_min_range", "initial_pose_x", "initial_pose_y", "initial_pose_a",
              "initial_cov_xx", "initial_cov_yy", "initial_cov_aa", "use_initial_pose", "save_pose_rate", "session"}
 
 
 def settings_from_dict(d: dict, source: str = "<dict>") -> "_core.ParticleFilterSettings":
-    s = _core.ParticleFilterSettings()
-    for key, value in d.items():
-        if key in _ROS_ONLY:
-            continue
-        if key not in _FIELDS:
-            raise ValueError(f"{source}: unknown localizer parameter '{key}'")
-        path, typ = _FIELDS[key]
-        try:
-            value = typ(value)
-        except (TypeError, ValueError) as e:
-            raise ValueError(f"{source}: localizer parameter '{key}': {e}") from None
-        if "." in path:
-            group, field = path.split(".")
-            sub = getattr(s, group)
-            setattr(sub, field, value)
-            setattr(s, group, sub)
-        else:
-            setattr(s, path, value)
-    s.validate()
-    return s
+    """amcl-named parameters -> the filter's settings, by the map the Localizer nodelet reads
+    them with (rl2/localizer_params.h); unknown names and bad values are refused naming `source`."""
+    unknown = sorted(set(d) - _ROS_ONLY - set(_core.LOCALIZER_PARAM_NAMES))
+    if unknown:
+        raise ValueError(f"{source}: unknown localizer parameter '{unknown[0]}'")
+    try:
+        return _core.localizer_params({k: v for k, v in d.items() if k not in _ROS_ONLY})
+    except ValueError as e:
+        raise ValueError(f"{source}: localizer {e}") from None
 
 
 def load_settings(path: str = CONFIG, overrides: Optional[dict] = None) -> "_core.ParticleFilterSettings":

@@ -7,6 +7,7 @@
 
 #include "rl2/controller_params.h"
 #include "rl2/ros/conversions.h"
+#include "rl2/ros/ros_params.h"
 
 #include <algorithm>
 #include <cmath>
@@ -36,19 +37,6 @@ double positiveParam(ros::NodeHandle& pnh, const std::string& name, double fallb
   }
   return v;
 }
-
-/// The controller's parameters from the node's private namespace.
-class RosParams : public ParamReader {
- public:
-  explicit RosParams(const ros::NodeHandle& pnh) : pnh_(pnh) {}
-  void get(const std::string& name, double* value) const override { pnh_.getParam(name, *value); }
-  void get(const std::string& name, bool* value) const override { pnh_.getParam(name, *value); }
-  void get(const std::string& name, std::string* value) const override { pnh_.getParam(name, *value); }
-  std::string qualified(const std::string& name) const override { return pnh_.resolveName(name); }
-
- private:
-  ros::NodeHandle pnh_;
-};
 
 }  // namespace
 

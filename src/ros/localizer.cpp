@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rl2/localizer_params.h"
 #include "rl2/ros/conversions.h"
+#include "rl2/ros/ros_params.h"
 
 namespace rl2 {
 namespace ros_glue {
@@ -31,34 +33,8 @@ Pose2D fromTf(const tf2::Transform& t) {
 }  // namespace
 
 Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_) {
+  settings_ = localizerParams(RosParams(pnh));  // amcl names; throws std::invalid_argument naming the parameter
   ParticleFilterSettings& s = settings_;
-  s.min_particles = pnh.param("min_particles", s.min_particles);
-  s.max_particles = pnh.param("max_particles", s.max_particles);
-  s.kld_err = pnh.param("kld_err", s.kld_err);
-  s.kld_z = pnh.param("kld_z", s.kld_z);
-  s.update_min_d = pnh.param("update_min_d", s.update_min_d);
-  s.update_min_a = pnh.param("update_min_a", s.update_min_a);
-  s.resample_interval = pnh.param("resample_interval", s.resample_interval);
-  s.recovery_alpha_slow = pnh.param("recovery_alpha_slow", s.recovery_alpha_slow);
-  s.recovery_alpha_fast = pnh.param("recovery_alpha_fast", s.recovery_alpha_fast);
-  s.recovery_per_beam = pnh.param("recovery_per_beam", s.recovery_per_beam);
-  s.odom.alpha1 = pnh.param("odom_alpha1", s.odom.alpha1);
-  s.odom.alpha2 = pnh.param("odom_alpha2", s.odom.alpha2);
-  s.odom.alpha3 = pnh.param("odom_alpha3", s.odom.alpha3);
-  s.odom.alpha4 = pnh.param("odom_alpha4", s.odom.alpha4);
-  s.laser.z_hit = pnh.param("laser_z_hit", s.laser.z_hit);
-  s.laser.z_rand = pnh.param("laser_z_rand", s.laser.z_rand);
-  s.laser.sigma_hit = pnh.param("laser_sigma_hit", s.laser.sigma_hit);
-  s.laser.likelihood_max_dist = pnh.param("laser_likelihood_max_dist", s.laser.likelihood_max_dist);
-  s.laser_max_beams = pnh.param("laser_max_beams", s.laser_max_beams);
-  s.match_distance = pnh.param("match_distance", s.match_distance);
-  s.do_beamskip = pnh.param("do_beamskip", s.do_beamskip);
-  s.beam_skip_distance = pnh.param("beam_skip_distance", s.beam_skip_distance);
-  s.beam_skip_threshold = pnh.param("beam_skip_threshold", s.beam_skip_threshold);
-  s.beam_skip_error_threshold = pnh.param("beam_skip_error_threshold", s.beam_skip_error_threshold);
-  s.global_candidates = pnh.param("global_candidates", s.global_candidates);
-  s.initial_pose_snap = pnh.param("initial_pose_snap", s.initial_pose_snap);
-  s.seed = static_cast<uint64_t>(pnh.param("seed", 0));
   laser_max_range_ = pnh.param("laser_max_range", -1.0);
   laser_min_range_ = pnh.param("laser_min_range", -1.0);
   if (laser_max_range_ > 0) s.laser.range_max = laser_max_range_;

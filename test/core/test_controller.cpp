@@ -184,6 +184,9 @@ class MapParams : public ParamReader {
   void get(const std::string& n, double* v) const override {
     if (numbers.count(n)) *v = numbers.at(n);
   }
+  void get(const std::string& n, int* v) const override {
+    if (numbers.count(n)) *v = static_cast<int>(numbers.at(n));
+  }
   void get(const std::string& n, bool* v) const override {
     if (flags.count(n)) *v = flags.at(n);
   }
