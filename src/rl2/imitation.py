@@ -34,6 +34,8 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
+from rl2.provenance import provenance
+
 SEED_BASE = 500_000        # imitation episodes use seeds SEED_BASE + seed * SEEDS_PER_RUN + k (< 1e6: training)
 SEEDS_PER_RUN = 20_000
 
@@ -320,6 +322,7 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
                  "iterations": len(rows), "episodes": episodes, "samples": len(data.get("label", [])),
                  "wall_s": round(wall, 1)}
     record["imitation"] = imitation
+    record["provenance"] = provenance()  # this run's (the starting model's is in its own model.json)
     record.setdefault("commands", []).append({"command": command, "from_step": record.get("env_steps", 0)})
     if "wall_s" in record:
         record["wall_s_total"] = round(float(record["wall_s"]) + wall, 1)
