@@ -19,7 +19,7 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
   recovery points): the full system, as nav.launch method:=rl2 runs it;
 - rl2-noshield: rl2 without the crowd shield (the paper's (RL)^2: the actor + recovery);
 - rl-rotate: the RL actor with the baseline's rotate-in-place recovery;
-- rl-shield: the RL actor under rl2.safety_shield (speed cut when it could not stop short
+- rl-shield: the RL actor under the scan guard (rl2/scan_guard.h: speed cut when it could not stop short
   of what the scan sees), no recovery;
 - rl-crowd: the RL actor under the crowd shield, no recovery;
 - rl2-minmax, rl2-raw, rl2-nocritic: rl2-noshield with the critic values min-max scaled, raw,
@@ -67,7 +67,7 @@ METHODS: Dict[str, Tuple[str, str]] = {
     "rl2-noshield": ("rl", "rl2"),
     # the RL actor with the baseline's recovery (rotate in place), for rl2's side by side
     "rl-rotate": ("rl", "rotate"),
-    # the RL actor under the stopping-distance safety shield (rl2.safety_shield), no recovery
+    # the RL actor under the stopping-distance scan guard (rl2/scan_guard.h), no recovery
     "rl-shield": ("rl-shield", "none"),
     # the RL actor under the crowd-prediction shield (rl2.crowd_shield: lidar-tracked people
     # rolled forward with the crowd model), no recovery
