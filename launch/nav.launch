@@ -3,8 +3,8 @@
        nodelet manager: map server, ScanSimulator, Localizer, Costmap
        navigator (move_base action, /move_base_simple/goal), local_planner (rl / rl2),
        mode_switcher + recovery_selector (rl2), rviz (gui:=true).
-     method: baseline = Dijkstra + DWA + rotate in place when lost or stuck;
-             rl = Dijkstra + the RL actor, no recovery; rl2 = the actor under the crowd shield + (RL)^2 recovery
+     method: baseline = A* (grid) + DWA + rotate in place when lost or stuck;
+             rl = A* + the RL actor, no recovery; rl2 = the actor under the crowd shield + (RL)^2 recovery
      (the same combinations as python -m rl2.bench). -->
 <launch>
   <arg name="scenario" default="corridor" doc="corridor | supermarket | airport"/>

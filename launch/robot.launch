@@ -4,7 +4,7 @@
      nodelets, navigator (move_base action, /move_base_simple/goal), local planner,
      mode switcher and recovery selector (method:=rl2), rviz (gui:=true). Set the start
      pose with rviz's "2D Pose Estimate" (/initialpose) or the initial_pose_* args.
-     The RL actor was trained for a 360-beam, 0.3 m radius robot with v <= 1.0 m/s and
+     The RL actor was trained for a 360-beam, 0.18 m radius robot with v <= 1.0 m/s and
      |w| <= 1.0 rad/s; other scan layouts are resampled by angle. -->
 <launch>
   <arg name="map_file" doc="map_server YAML of the robot's environment"/>
