@@ -89,7 +89,6 @@ void CrowdShieldFilter::observe(const ControlInput& in) {
     shield_->reset();
     try {
       track();
-      observe_error_.clear();
     } catch (const std::invalid_argument& e) {
       observe_error_ = std::string("scan not tracked: ") + e.what();
       observed_t_ = -1e300;

@@ -176,6 +176,8 @@ class RlLocalPlanner:
         self.routes = []        # the scene's pedestrian routes, for the crowd shield's prediction
         self.world = None       # the in-process World, for a crowd shield's privileged knowledge only
         self._obs = None
+        lid = _core.LidarSettings()  # the simulated lidar's limits (Observation carries no range_min / max)
+        self._range_limits = (lid.range_min, lid.range_max)
 
     @property
     def guard(self):
@@ -229,12 +231,11 @@ class RlLocalPlanner:
 
     def compute(self, obs, subgoal, costmap) -> Tuple[float, float, str]:
         self._obs = obs
-        lid = _core.LidarSettings()
         pose = tuple(float(c) for c in obs.pose)
         v0, w0 = float(obs.velocity[0]), float(obs.velocity[1])
         ranges = np.asarray(obs.scan, dtype=np.float32).ravel()
         args = (float(obs.time), pose, v0, w0)
-        scan = (ranges, float(obs.angle_min), float(obs.angle_increment), lid.range_min, lid.range_max)
+        scan = (ranges, float(obs.angle_min), float(obs.angle_increment), *self._range_limits)
         actor = None
         if not self.policy.deterministic:  # a sampled action for this scan: the scan goes in first
             self.controller.observe(*args, *scan)
