@@ -13,7 +13,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(RL2_CATKIN_COMPONENTS
   roscpp rospy std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs
   move_base_msgs actionlib actionlib_msgs nodelet pluginlib tf2 tf2_ros tf2_geometry_msgs
-  laser_geometry pcl_conversions std_srvs dynamic_reconfigure)
+  laser_geometry pcl_conversions std_srvs dynamic_reconfigure map_msgs)
 find_package(catkin REQUIRED COMPONENTS ${RL2_CATKIN_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -24,9 +24,9 @@ find_package(pybind11 REQUIRED)
 
 catkin_python_setup()
 
-add_message_files(FILES Collision.msg Pedestrian.msg PedestrianArray.msg WorldState.msg)
-add_service_files(FILES ScoreGoals.srv)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+add_message_files(FILES Collision.msg CostmapCosts.msg LocalGoal.msg Pedestrian.msg PedestrianArray.msg WorldState.msg)
+add_service_files(FILES MakePlan.srv ScoreGoals.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs)
 generate_dynamic_reconfigure_options(cfg/ModeSwitcher.cfg cfg/RecoverySelector.cfg)
 
 catkin_package(
@@ -70,6 +70,7 @@ add_library(rl2_core
   src/core/control_log.cpp
   src/core/controller_params.cpp
   src/core/localizer_params.cpp
+  src/core/costmap_params.cpp
   src/core/rl_planner.cpp
   src/core/safetensors.cpp)
 target_include_directories(rl2_core PUBLIC
@@ -125,7 +126,7 @@ install(TARGETS rl2_core rl2_ros rl2_nodelets
 install(TARGETS map_server local_planner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(DIRECTORY include/rl2/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY launch config maps msg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch config maps msg srv DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 file(GLOB RL2_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
 if(RL2_SCRIPTS)

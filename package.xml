@@ -25,6 +25,7 @@
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>nav_msgs</depend>
+  <depend>map_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>move_base_msgs</depend>
   <depend>actionlib</depend>

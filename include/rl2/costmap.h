@@ -37,6 +37,23 @@ struct CostmapSettings {
   void validate() const;             ///< throws std::invalid_argument naming the bad field
 };
 
+/// [m] side of the rolling local costmap (move_base's local_costmap width = height); the
+/// navigator's `local_window` and the Costmap nodelet's `~local_window` default to it.
+constexpr double kDefaultLocalWindow = 6.0;
+
+/// An inclusive box of cells; empty when x1 < x0.
+struct CellBox {
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  bool empty() const { return x1 < x0 || y1 < y0; }
+  int width() const { return empty() ? 0 : x1 - x0 + 1; }
+  int height() const { return empty() ? 0 : y1 - y0 + 1; }
+  void add(int ax0, int ay0, int ax1, int ay1);  ///< grows to cover the box [ax0, ax1] x [ay0, ay1]
+};
+
+/// A cost as a nav_msgs/OccupancyGrid value, costmap_2d's translation: 0 free, 1..98
+/// inflation, 99 inscribed, 100 lethal, -1 unknown.
+int8_t occupancyOf(uint8_t cost);
+
 /// costmap_2d's inflation cost for a cell at distance d [m] from the nearest lethal cell.
 uint8_t inflationCost(double d, const CostmapSettings& s);
 
@@ -47,6 +64,12 @@ class Costmap {
   /// Rolling window of size_m x size_m centred on the robot, static layer sampled from
   /// `map` (which must outlive the costmap).
   Costmap(const OccupancyGrid& map, double size_m, const CostmapSettings& s);
+  /// A copy of another costmap's costs, received from the process that owns it (the
+  /// navigator plans on the Costmap nodelet's local window): no layers, so recentre,
+  /// updateWithScan and clearObstacles throw std::logic_error. `costs` is row-major,
+  /// width * height; throws std::invalid_argument on a size mismatch or a bad geometry.
+  static Costmap fromCosts(int width, int height, double resolution, double origin_x, double origin_y,
+                           std::vector<uint8_t> costs, const CostmapSettings& s = CostmapSettings{});
 
   /// Rolling windows: recentres on (x, y) (keeps obstacle marks that stay inside).
   void recentre(double x, double y);
@@ -71,17 +94,25 @@ class Costmap {
   const std::vector<uint8_t>& costs() const { return cost_; }
   /// As a nav_msgs/OccupancyGrid-style array: 0..100 (-1 unknown), costmap_2d's mapping.
   std::vector<int8_t> toOccupancy() const;
+  /// The cells whose cost may have changed since the last call (a recentred window: all of
+  /// it), and forgets them: what an incremental update (map_msgs/OccupancyGridUpdate) sends.
+  CellBox takeChanged();
+  /// True for a copy made by fromCosts.
+  bool isCopy() const { return map_ == nullptr; }
 
  private:
   void buildKernel();
   void sampleStatic();
   void reinflate(int x0, int y0, int x1, int y1);
+  void requireLayers(const char* what) const;
+  Costmap() = default;
 
-  const OccupancyGrid* map_;
+  const OccupancyGrid* map_ = nullptr;
   CostmapSettings s_;
-  bool rolling_;
-  int w_, h_;
-  double res_, ox_ = 0.0, oy_ = 0.0;
+  bool rolling_ = false;
+  int w_ = 0, h_ = 0;
+  double res_ = 0.0, ox_ = 0.0, oy_ = 0.0;
+  CellBox changed_;                // since the last takeChanged()
   std::vector<uint8_t> static_;    // lethal / unknown / free from the map
   std::vector<uint8_t> obstacle_;  // 1 = marked by a scan
   std::vector<uint8_t> cost_;      // master

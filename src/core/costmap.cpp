@@ -24,6 +24,50 @@ uint8_t inflationCost(double d, const CostmapSettings& s) {
   return static_cast<uint8_t>((cost::kInscribed - 1) * factor);
 }
 
+void CellBox::add(int ax0, int ay0, int ax1, int ay1) {
+  if (ax1 < ax0 || ay1 < ay0) return;
+  if (empty()) {
+    x0 = ax0, y0 = ay0, x1 = ax1, y1 = ay1;
+    return;
+  }
+  x0 = std::min(x0, ax0);
+  y0 = std::min(y0, ay0);
+  x1 = std::max(x1, ax1);
+  y1 = std::max(y1, ay1);
+}
+
+Costmap Costmap::fromCosts(int width, int height, double resolution, double origin_x, double origin_y,
+                           std::vector<uint8_t> costs, const CostmapSettings& s) {
+  s.validate();
+  if (width <= 0 || height <= 0) throw std::invalid_argument("costmap: a copy needs a positive width and height");
+  if (!(resolution > 0.0) || !std::isfinite(resolution)) throw std::invalid_argument("costmap: resolution must be positive");
+  if (!std::isfinite(origin_x) || !std::isfinite(origin_y)) throw std::invalid_argument("costmap: origin is not finite");
+  if (costs.size() != static_cast<size_t>(width) * height) {
+    throw std::invalid_argument("costmap: " + std::to_string(costs.size()) + " costs for " + std::to_string(width) +
+                                " x " + std::to_string(height) + " cells");
+  }
+  Costmap c;
+  c.s_ = s;
+  c.w_ = width;
+  c.h_ = height;
+  c.res_ = resolution;
+  c.ox_ = origin_x;
+  c.oy_ = origin_y;
+  c.cost_ = std::move(costs);
+  c.changed_.add(0, 0, width - 1, height - 1);
+  return c;
+}
+
+void Costmap::requireLayers(const char* what) const {
+  if (!map_) throw std::logic_error(std::string("costmap: ") + what + " on a copy of another costmap's costs");
+}
+
+CellBox Costmap::takeChanged() {
+  CellBox b = changed_;
+  changed_ = CellBox{};
+  return b;
+}
+
 Costmap::Costmap(const OccupancyGrid& map, const CostmapSettings& s)
     : map_(&map), s_(s), rolling_(false), w_(map.width()), h_(map.height()), res_(map.resolution()) {
   s_.validate();
@@ -94,6 +138,7 @@ void Costmap::sampleStatic() {
 }
 
 void Costmap::recentre(double x, double y) {
+  requireLayers("recentre");
   if (!rolling_) return;
   // Snap the origin to the map's cell grid so static cells line up exactly.
   const double mx = map_->origin().x, my = map_->origin().y;
@@ -117,11 +162,13 @@ void Costmap::recentre(double x, double y) {
 }
 
 void Costmap::clearObstacles() {
+  requireLayers("clearObstacles");
   std::fill(obstacle_.begin(), obstacle_.end(), 0);
   reinflate(0, 0, w_ - 1, h_ - 1);
 }
 
 void Costmap::updateWithScan(const Pose2D& sensor, const float* ranges, const ScanGeometry& geom) {
+  requireLayers("updateWithScan");
   int sx, sy;
   const bool inside = worldToCell(sensor.x, sensor.y, &sx, &sy);
   if (!inside || !sensor.isFinite()) return;
@@ -186,6 +233,7 @@ void Costmap::reinflate(int x0, int y0, int x1, int y1) {
   // reach them: lethal cells within a kernel radius of that.
   const int rx0 = std::max(0, x0 - kr_), ry0 = std::max(0, y0 - kr_);
   const int rx1 = std::min(w_ - 1, x1 + kr_), ry1 = std::min(h_ - 1, y1 + kr_);
+  changed_.add(rx0, ry0, rx1, ry1);
   for (int y = ry0; y <= ry1; ++y)
     for (int x = rx0; x <= rx1; ++x) {
       const size_t i = static_cast<size_t>(y) * w_ + x;
@@ -228,17 +276,18 @@ void Costmap::reinflate(int x0, int y0, int x1, int y1) {
     }
 }
 
+int8_t occupancyOf(uint8_t c) {
+  // costmap_2d's translation table for the published OccupancyGrid.
+  if (c == cost::kUnknown) return -1;
+  if (c == cost::kLethal) return 100;
+  if (c == cost::kInscribed) return 99;
+  if (c == cost::kFree) return 0;
+  return static_cast<int8_t>(1 + (97 * (c - 1)) / 251);
+}
+
 std::vector<int8_t> Costmap::toOccupancy() const {
   std::vector<int8_t> out(cost_.size());
-  for (size_t i = 0; i < cost_.size(); ++i) {
-    const uint8_t c = cost_[i];
-    // costmap_2d's translation table for the published OccupancyGrid.
-    if (c == cost::kUnknown) out[i] = -1;
-    else if (c == cost::kLethal) out[i] = 100;
-    else if (c == cost::kInscribed) out[i] = 99;
-    else if (c == 0) out[i] = 0;
-    else out[i] = static_cast<int8_t>(1 + (97 * (c - 1)) / 251);
-  }
+  for (size_t i = 0; i < cost_.size(); ++i) out[i] = occupancyOf(cost_[i]);
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include "bindings.h"
 #include "rl2/controller.h"
 #include "rl2/controller_params.h"
+#include "rl2/costmap_params.h"
 #include "rl2/localizer_params.h"
 #include "rl2/scan_guard.h"
 
@@ -276,6 +277,20 @@ void bindControl(py::module_& m) {
       "amcl-named localizer parameters (a dict) -> ParticleFilterSettings, as the Localizer nodelet reads them "
       "(rl2/localizer_params.h); names not given keep their defaults");
   m.attr("LOCALIZER_PARAM_NAMES") = rl2::localizerParamNames();
+  py::class_<rl2::CostmapServerSettings>(m, "CostmapServerSettings", "the Costmap nodelet's settings (rl2/costmap_params.h)")
+      .def(py::init<>())
+      .def_readwrite("costmap", &rl2::CostmapServerSettings::costmap)
+      .def_readwrite("planner", &rl2::CostmapServerSettings::planner)
+      .def_readwrite("local_window", &rl2::CostmapServerSettings::local_window)
+      .def_readwrite("publish_frequency", &rl2::CostmapServerSettings::publish_frequency)
+      .def_readwrite("global_frame", &rl2::CostmapServerSettings::global_frame);
+  m.def(
+      "costmap_server_params",
+      [](const py::dict& params) { return valueErrors([&] { return rl2::costmapServerParams(DictReader(params)); }); },
+      py::arg("params"),
+      "the Costmap nodelet's parameters (a dict with flat names: 'costmap/inflation_radius', 'local_window', ...) -> "
+      "CostmapServerSettings, as the nodelet reads them (rl2/costmap_params.h); names not given keep their defaults");
+  m.attr("COSTMAP_SERVER_PARAM_NAMES") = rl2::costmapServerParamNames();
 
   m.def(
       "effective_controller_settings",

@@ -4,6 +4,7 @@
 #include "bindings.h"
 #include "rl2/costmap.h"
 #include "rl2/dwa.h"
+#include "rl2/frames.h"
 #include "rl2/global_planner.h"
 
 namespace {
@@ -79,7 +80,40 @@ void bindNavigation(py::module_& m) {
       .def_property_readonly("origin", [](const rl2::Costmap& cm) { return py::make_tuple(cm.originX(), cm.originY()); })
       .def_property_readonly("resolution", &rl2::Costmap::resolution)
       .def_property_readonly("width", &rl2::Costmap::width)
-      .def_property_readonly("height", &rl2::Costmap::height);
+      .def_property_readonly("height", &rl2::Costmap::height)
+      .def_static(
+          "from_costs",
+          [](py::array_t<uint8_t, py::array::c_style | py::array::forcecast> costs, double resolution,
+             const py::sequence& origin, const rl2::CostmapSettings& s) {
+            if (costs.ndim() != 2) throw py::value_error("costs must be a [height, width] array");
+            if (py::len(origin) != 2) throw py::value_error("origin must be (x, y)");
+            std::vector<uint8_t> v(costs.data(), costs.data() + costs.size());
+            return valueErrors([&] {
+              return rl2::Costmap::fromCosts(static_cast<int>(costs.shape(1)), static_cast<int>(costs.shape(0)), resolution,
+                                             origin[0].cast<double>(), origin[1].cast<double>(), std::move(v), s);
+            });
+          },
+          py::arg("costs"), py::arg("resolution"), py::arg("origin"), py::arg("settings") = rl2::CostmapSettings(),
+          "a copy of another costmap's [height, width] costs (the Costmap nodelet's rl2/CostmapCosts message) to plan on: "
+          "no layers, so recentre / update_with_scan / clear_obstacles raise")
+      .def_property_readonly("is_copy", &rl2::Costmap::isCopy)
+      .def(
+          "take_changed",
+          [](rl2::Costmap& cm) -> py::object {
+            const rl2::CellBox b = cm.takeChanged();
+            if (b.empty()) return py::none();
+            return py::make_tuple(b.x0, b.y0, b.x1, b.y1);
+          },
+          "(x0, y0, x1, y1) inclusive cells whose cost may have changed since the last call (None: none), and forgets them");
+  m.attr("DEFAULT_LOCAL_WINDOW") = rl2::kDefaultLocalWindow;
+  {
+    py::dict frames;
+    frames["global"] = rl2::frames::kGlobal;
+    frames["odom"] = rl2::frames::kOdom;
+    frames["base"] = rl2::frames::kBase;
+    frames["scan"] = rl2::frames::kScan;
+    m.attr("FRAMES") = frames;  // rl2/frames.h: every node's frame defaults
+  }
 
   py::class_<rl2::PlannerSettings>(m, "PlannerSettings")
       .def(py::init<>())

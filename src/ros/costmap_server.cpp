@@ -1,52 +1,96 @@
 #include "rl2/ros/costmap_server.h"
 
 #include <geometry_msgs/PoseStamped.h>
+#include <map_msgs/OccupancyGridUpdate.h>
 #include <tf2/utils.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
+#include "rl2/CostmapCosts.h"
 #include "rl2/ros/conversions.h"
+#include "rl2/ros/ros_params.h"
 
 namespace rl2 {
 namespace ros_glue {
+namespace {
+
+/// The sections' keys must be names the nodelet knows (a typo would silently keep a default).
+void rejectUnknown(const ros::NodeHandle& pnh, const std::string& section) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(section, v)) return;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeStruct) {
+    throw std::invalid_argument("parameter " + pnh.resolveName(section) + " must be a dictionary");
+  }
+  const auto& names = costmapServerParamNames();
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    const std::string name = section + "/" + it->first;
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      throw std::invalid_argument("parameter " + pnh.resolveName(name) + " is not a costmap parameter");
+    }
+  }
+}
+
+}  // namespace
 
 CostmapServer::CostmapServer(ros::NodeHandle nh, ros::NodeHandle pnh) : tf_listener_(tf_buffer_) {
-  cs_.inscribed_radius = pnh.param("inscribed_radius", cs_.inscribed_radius);
-  cs_.inflation_radius = pnh.param("inflation_radius", cs_.inflation_radius);
-  cs_.cost_scaling_factor = pnh.param("cost_scaling_factor", cs_.cost_scaling_factor);
-  cs_.obstacle_range = pnh.param("obstacle_range", cs_.obstacle_range);
-  cs_.raytrace_range = pnh.param("raytrace_range", cs_.raytrace_range);
-  cs_.track_unknown_space = pnh.param("track_unknown_space", cs_.track_unknown_space);
-  cs_.validate();
-  ps_.use_astar = !pnh.param("use_dijkstra", !ps_.use_astar);
-  ps_.neutral_cost = pnh.param("neutral_cost", ps_.neutral_cost);
-  ps_.cost_factor = pnh.param("cost_factor", ps_.cost_factor);
-  ps_.allow_unknown = pnh.param("allow_unknown", ps_.allow_unknown);
-  ps_.default_tolerance = pnh.param("default_tolerance", ps_.default_tolerance);
-  planner_ = std::make_unique<GlobalPlanner>(ps_);
-  window_ = pnh.param("local_window", window_);
-  global_frame_ = pnh.param<std::string>("global_frame", "map");
-  const double rate = pnh.param("publish_frequency", 2.0);
+  for (const char* old : {"inflation_radius", "inscribed_radius", "cost_scaling_factor", "use_dijkstra"}) {
+    if (pnh.hasParam(old)) {
+      throw std::invalid_argument("parameter " + pnh.resolveName(old) + " is read from " +
+                                  pnh.resolveName(std::string(old) == "use_dijkstra" ? "global_planner/" : "costmap/") +
+                                  old + " (config/navigation.yaml)");
+    }
+  }
+  rejectUnknown(pnh, "costmap");
+  rejectUnknown(pnh, "global_planner");
+  s_ = costmapServerParams(RosParams(pnh));  // throws std::invalid_argument naming the parameter
+  planner_ = std::make_unique<GlobalPlanner>(s_.planner);
 
-  global_pub_ = pnh.advertise<nav_msgs::OccupancyGrid>("global_costmap", 1, true);
+  ros::AdvertiseOptions global_opts = ros::AdvertiseOptions::create<nav_msgs::OccupancyGrid>(
+      "global_costmap", 1, [this](const ros::SingleSubscriberPublisher& pub) { onGlobalConnect(pub); }, ros::SubscriberStatusCallback(),
+      ros::VoidConstPtr(), nullptr);
+  global_opts.latch = true;
+  global_pub_ = pnh.advertise(global_opts);
+  global_updates_pub_ = pnh.advertise<map_msgs::OccupancyGridUpdate>("global_costmap_updates", 10);
   local_pub_ = pnh.advertise<nav_msgs::OccupancyGrid>("local_costmap", 1);
+  local_costs_pub_ = pnh.advertise<rl2::CostmapCosts>("local_costmap_costs", 1);
   map_sub_ = nh.subscribe("map", 1, &CostmapServer::onMap, this);
-  scan_sub_ = nh.subscribe("scan", 2, &CostmapServer::onScan, this);
-  plan_srv_ = pnh.advertiseService("make_plan", &CostmapServer::onMakePlan, this);
-  if (rate > 0) timer_ = nh.createTimer(ros::Duration(1.0 / rate), &CostmapServer::onTimer, this);
+  scan_sub_ = nh.subscribe("scan", 2, &CostmapServer::onScan, this, ros::TransportHints().tcpNoDelay());
+  plan_srv_ = pnh.advertiseService("plan", &CostmapServer::onPlan, this);
+  make_plan_srv_ = pnh.advertiseService("make_plan", &CostmapServer::onMakePlan, this);
+  if (s_.publish_frequency > 0) timer_ = nh.createTimer(ros::Duration(1.0 / s_.publish_frequency), &CostmapServer::onTimer, this);
+  const CostmapSettings& c = s_.costmap;
+  ROS_INFO("rl2 costmap: inscribed %.2f m, inflation %.2f m (scaling %.1f), obstacles to %.1f m, clearing to %.1f m; "
+           "local window %.1f m; %s planner", c.inscribed_radius, c.inflation_radius, c.cost_scaling_factor,
+           c.obstacle_range, c.raytrace_range, s_.local_window, s_.planner.use_astar ? "A*" : "Dijkstra");
 }
 
 void CostmapServer::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   try {
-    map_ = std::make_shared<const OccupancyGrid>(fromMessage(*msg));
-    global_ = std::make_unique<Costmap>(*map_, cs_);
-    local_ = std::make_unique<Costmap>(*map_, window_, cs_);
+    auto map = std::make_shared<const OccupancyGrid>(fromMessage(*msg));
+    auto global = std::make_unique<Costmap>(*map, s_.costmap);
+    auto local = std::make_unique<Costmap>(*map, s_.local_window, s_.costmap);
+    map_ = std::move(map);  // the costmaps keep a pointer to it: replace all three together
+    global_ = std::move(global);
+    local_ = std::move(local);
   } catch (const std::exception& e) {
-    ROS_ERROR("rl2 costmap: cannot use the map: %s", e.what());
+    ROS_ERROR("rl2 costmap: cannot use the map (keeping the one before, if any): %s", e.what());
     return;
   }
+  global_->takeChanged();  // the whole costmap goes out now
   global_pub_.publish(toMessage(*global_, msg->header.stamp));
+}
+
+void CostmapServer::onGlobalConnect(const ros::SingleSubscriberPublisher& pub) {
+  // a late subscriber gets the costmap as it is now, not the latched one from the map's arrival
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (global_) pub.publish(toMessage(*global_, last_scan_stamp_.isZero() ? ros::Time::now() : last_scan_stamp_));
+}
+
+bool CostmapServer::localWanted() const {
+  return local_pub_.getNumSubscribers() > 0 || local_costs_pub_.getNumSubscribers() > 0;
 }
 
 void CostmapServer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
@@ -54,7 +98,7 @@ void CostmapServer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   if (!global_) return;
   geometry_msgs::TransformStamped t;
   try {
-    t = tf_buffer_.lookupTransform(global_frame_, msg->header.frame_id, msg->header.stamp, ros::Duration(0.1));
+    t = tf_buffer_.lookupTransform(s_.global_frame, msg->header.frame_id, msg->header.stamp, ros::Duration(0.1));
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(5.0, "rl2 costmap: no transform for the scan (%s)", e.what());
     return;
@@ -64,41 +108,82 @@ void CostmapServer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   g.beams = static_cast<int>(msg->ranges.size());
   g.angle_min = msg->angle_min;
   g.angle_increment = msg->angle_increment;
+  global_->updateWithScan(sensor, msg->ranges.data(), g);
+  last_scan_stamp_ = msg->header.stamp;
+  if (!localWanted()) return;  // nothing updated that nobody reads
   local_->recentre(sensor.x, sensor.y);
   local_->updateWithScan(sensor, msg->ranges.data(), g);
-  global_->updateWithScan(sensor, msg->ranges.data(), g);
+  ++local_updates_;
+  if (local_costs_pub_.getNumSubscribers() > 0) {
+    rl2::CostmapCosts m;
+    m.header.stamp = msg->header.stamp;
+    m.header.frame_id = s_.global_frame;
+    m.info.map_load_time = msg->header.stamp;
+    m.info.resolution = static_cast<float>(local_->resolution());
+    m.info.width = local_->width();
+    m.info.height = local_->height();
+    m.info.origin.position.x = local_->originX();
+    m.info.origin.position.y = local_->originY();
+    m.info.origin.orientation.w = 1.0;
+    m.costs = local_->costs();
+    local_costs_pub_.publish(m);
+  }
+}
+
+PlanResult CostmapServer::plan(double sx, double sy, double gx, double gy, double tolerance) {
+  if (!global_) {
+    PlanResult r;
+    r.error = "the costmap has no map yet";
+    return r;
+  }
+  return planner_->plan(*global_, sx, sy, gx, gy, tolerance);
+}
+
+nav_msgs::Path CostmapServer::toPath(const PlanResult& r) const {
+  nav_msgs::Path path;
+  path.header.frame_id = s_.global_frame;
+  path.header.stamp = ros::Time::now();
+  for (size_t i = 0; i + 1 < r.path.size(); i += 2) {
+    geometry_msgs::PoseStamped p;
+    p.header = path.header;
+    p.pose.position.x = r.path[i];
+    p.pose.position.y = r.path[i + 1];
+    p.pose.orientation.w = 1.0;
+    path.poses.push_back(p);
+  }
+  return path;
+}
+
+bool CostmapServer::onPlan(rl2::MakePlan::Request& req, rl2::MakePlan::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const PlanResult r = plan(req.start.x, req.start.y, req.goal.x, req.goal.y, req.tolerance);
+  res.ok = r.ok;
+  res.error = r.error;
+  res.plan = toPath(r);
+  return true;
 }
 
 bool CostmapServer::onMakePlan(nav_msgs::GetPlan::Request& req, nav_msgs::GetPlan::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
-  res.plan.header.frame_id = global_frame_;
-  res.plan.header.stamp = ros::Time::now();
-  if (!global_) {
-    ROS_WARN("rl2 costmap: make_plan before any map");
-    return false;
+  for (const auto* p : {&req.start, &req.goal}) {
+    if (!p->header.frame_id.empty() && p->header.frame_id != s_.global_frame) {
+      ROS_WARN("rl2 costmap: make_plan takes poses in %s, not %s", s_.global_frame.c_str(), p->header.frame_id.c_str());
+      res.plan.header.frame_id = s_.global_frame;
+      return true;  // empty plan, as move_base's make_plan
+    }
   }
   const auto& s = req.start.pose.position;
   const auto& g = req.goal.pose.position;
-  const PlanResult r = planner_->plan(*global_, s.x, s.y, g.x, g.y, req.tolerance > 0 ? req.tolerance : -1.0);
-  if (!r.ok) {
-    ROS_WARN("rl2 costmap: no plan: %s", r.error.c_str());
-    return true;  // empty plan, as move_base's make_plan
-  }
-  for (size_t i = 0; i + 1 < r.path.size(); i += 2) {
-    geometry_msgs::PoseStamped p;
-    p.header = res.plan.header;
-    p.pose.position.x = r.path[i];
-    p.pose.position.y = r.path[i + 1];
-    p.pose.orientation.w = 1.0;
-    res.plan.poses.push_back(p);
-  }
+  const PlanResult r = plan(s.x, s.y, g.x, g.y, req.tolerance > 0 ? req.tolerance : -1.0);
+  if (!r.ok) ROS_WARN("rl2 costmap: no plan: %s", r.error.c_str());
+  res.plan = toPath(r);  // empty on failure, as move_base's make_plan
   return true;
 }
 
 nav_msgs::OccupancyGrid CostmapServer::toMessage(const Costmap& cm, const ros::Time& stamp) const {
   nav_msgs::OccupancyGrid m;
   m.header.stamp = stamp;
-  m.header.frame_id = global_frame_;
+  m.header.frame_id = s_.global_frame;
   m.info.resolution = static_cast<float>(cm.resolution());
   m.info.width = cm.width();
   m.info.height = cm.height();
@@ -113,9 +198,23 @@ nav_msgs::OccupancyGrid CostmapServer::toMessage(const Costmap& cm, const ros::T
 void CostmapServer::onTimer(const ros::TimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!global_) return;
-  const ros::Time now = ros::Time::now();
-  if (local_pub_.getNumSubscribers() > 0) local_pub_.publish(toMessage(*local_, now));
-  if (global_pub_.getNumSubscribers() > 0) global_pub_.publish(toMessage(*global_, now));
+  const ros::Time stamp = last_scan_stamp_.isZero() ? ros::Time::now() : last_scan_stamp_;
+  if (local_pub_.getNumSubscribers() > 0 && local_updates_ > 0) local_pub_.publish(toMessage(*local_, stamp));
+  const CellBox box = global_->takeChanged();
+  if (box.empty() || global_updates_pub_.getNumSubscribers() == 0) return;
+  map_msgs::OccupancyGridUpdate u;
+  u.header.stamp = stamp;
+  u.header.frame_id = s_.global_frame;
+  u.x = box.x0;
+  u.y = box.y0;
+  u.width = box.width();
+  u.height = box.height();
+  u.data.resize(static_cast<size_t>(u.width) * u.height);
+  for (int y = 0; y < box.height(); ++y)
+    for (int x = 0; x < box.width(); ++x) {
+      u.data[static_cast<size_t>(y) * u.width + x] = occupancyOf(global_->cost(box.x0 + x, box.y0 + y));
+    }
+  global_updates_pub_.publish(u);
 }
 
 }  // namespace ros_glue

@@ -6,6 +6,7 @@
 #include <tf2/utils.h>
 
 #include "rl2/controller_params.h"
+#include "rl2/frames.h"
 #include "rl2/ros/conversions.h"
 #include "rl2/ros/ros_params.h"
 
@@ -48,8 +49,8 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   if (model_.empty()) throw std::invalid_argument("parameter " + pnh.resolveName("model") + " (policy .safetensors) is not set");
   const ControllerParams params = controllerParams(RosParams(pnh));  // throws std::invalid_argument naming the parameter
   controller_ = std::make_unique<Controller>(loadPlanner(model_, params.final_approach), params.settings);
-  base_frame_ = pnh.param<std::string>("base_frame", "base_footprint");
-  global_frame_ = pnh.param<std::string>("global_frame", "map");
+  base_frame_ = pnh.param<std::string>("base_frame", frames::kBase);
+  global_frame_ = pnh.param<std::string>("global_frame", frames::kGlobal);
   subgoal_timeout_ = positiveParam(pnh, "subgoal_timeout", subgoal_timeout_);
   scan_timeout_ = positiveParam(pnh, "scan_timeout", scan_timeout_);
   const std::string record = pnh.param<std::string>("record_inputs", "");
@@ -106,18 +107,25 @@ void LocalPlanner::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
   w_ = w;
 }
 
-void LocalPlanner::onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg) {
+void LocalPlanner::onSubgoal(const rl2::LocalGoal::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (std::isnan(msg->point.x) && std::isnan(msg->point.y)) {  // the navigator's "stop now"
+  if (msg->action == rl2::LocalGoal::STOP) {
     have_subgoal_ = false;
-    stop("the navigator ended the goal or is recovering");
+    stop("the navigator ended the goal or drives itself (recovery)");
     return;
   }
-  if (!std::isfinite(msg->point.x) || !std::isfinite(msg->point.y)) {
-    ROS_WARN_THROTTLE(2.0, "local_planner: sub-goal (%g, %g) is not finite; ignored", msg->point.x, msg->point.y);
+  if (msg->action != rl2::LocalGoal::FOLLOW) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: sub-goal action %d is neither STOP nor FOLLOW; stopping", msg->action);
+    have_subgoal_ = false;
+    stop("unknown sub-goal action");
     return;
   }
-  subgoal_ = *msg;
+  if (!std::isfinite(msg->target.x) || !std::isfinite(msg->target.y)) {
+    ROS_WARN_THROTTLE(2.0, "local_planner: sub-goal (%g, %g) is not finite; ignored", msg->target.x, msg->target.y);
+    return;
+  }
+  subgoal_.header = msg->header;
+  subgoal_.point = msg->target;
   subgoal_received_ = ros::Time::now();
   have_subgoal_ = true;
 }

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rl2/frames.h"
 #include "rl2/localizer_params.h"
 #include "rl2/ros/conversions.h"
 #include "rl2/ros/ros_params.h"
@@ -39,9 +40,9 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   laser_min_range_ = pnh.param("laser_min_range", -1.0);
   if (laser_max_range_ > 0) s.laser.range_max = laser_max_range_;
   s.validate();  // throws std::invalid_argument naming the parameter
-  global_frame_ = pnh.param<std::string>("global_frame_id", "map");
-  odom_frame_ = pnh.param<std::string>("odom_frame_id", "odom");
-  base_frame_ = pnh.param<std::string>("base_frame_id", "base_footprint");
+  global_frame_ = pnh.param<std::string>("global_frame_id", frames::kGlobal);
+  odom_frame_ = pnh.param<std::string>("odom_frame_id", frames::kOdom);
+  base_frame_ = pnh.param<std::string>("base_frame_id", frames::kBase);
   transform_tolerance_ = pnh.param("transform_tolerance", 0.1);
   tf_broadcast_ = pnh.param("tf_broadcast", true);
   initial_pose_ = Pose2D{pnh.param("initial_pose_x", 0.0), pnh.param("initial_pose_y", 0.0),

@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 
+#include "rl2/frames.h"
 #include "rl2/map_loader.h"
 #include "rl2/ros/conversions.h"
 
@@ -19,7 +20,7 @@ MapPublisher::MapPublisher(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   }
   MapMetadata meta;
   const OccupancyGrid grid = loadMap(yaml, &meta);  // throws MapLoadError naming the file
-  const std::string frame_id = pnh.param<std::string>("frame_id", "map");
+  const std::string frame_id = pnh.param<std::string>("frame_id", frames::kGlobal);
 
   map_resp_.map = toMessage(grid, frame_id);
   map_resp_.map.header.stamp = ros::Time::now();

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "rl2/frames.h"
 #include "rl2/map_loader.h"
 
 namespace rl2 {
@@ -22,7 +23,7 @@ ScanSimulator::ScanSimulator(ros::NodeHandle nh, ros::NodeHandle pnh) {
   caster_ = std::make_unique<RayCaster>(*grid_, lidar_.range_max);
   rng_.reseed(static_cast<uint64_t>(pnh.param("seed", 0)));
   robot_index_ = pnh.param("robot_index", 0);
-  frame_id_ = pnh.param<std::string>("frame_id", "base_scan");
+  frame_id_ = pnh.param<std::string>("frame_id", frames::kScan);
   scan_time_ = pnh.param("scan_time", 0.1);
 
   scan_.header.frame_id = frame_id_;

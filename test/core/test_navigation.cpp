@@ -103,6 +103,87 @@ TEST(Costmap, MarksAndClearsByRaytracing) {
   EXPECT_GT(local.originX(), 4.0);
 }
 
+TEST(Costmap, ChangedBoxCoversEveryChangedCell) {
+  // The incremental update (map_msgs/OccupancyGridUpdate) sends the box takeChanged returns:
+  // every cell whose cost differs from the last snapshot must lie in it, and a scan's box
+  // stays within the ray-trace range plus the inflation radius of the sensor.
+  OccupancyGrid g = room(240, 200, 0.05);  // 12 m x 10 m
+  CostmapSettings s;
+  Costmap global(g, s);
+  EXPECT_FALSE(global.takeChanged().empty());  // built: all of it
+  EXPECT_TRUE(global.takeChanged().empty());
+  Rng rng(7);
+  ScanGeometry geom;
+  std::vector<uint8_t> before = global.costs();
+  for (int k = 0; k < 40; ++k) {
+    const Pose2D pose{1.0 + 10.0 * rng.uniform(), 1.0 + 8.0 * rng.uniform(), 6.28 * rng.uniform()};
+    std::vector<float> scan(geom.beams);
+    for (float& r : scan) r = rng.uniform() < 0.3 ? std::numeric_limits<float>::infinity() : static_cast<float>(0.3 + 3.0 * rng.uniform());
+    global.updateWithScan(pose, scan.data(), geom);
+    const CellBox box = global.takeChanged();
+    const std::vector<uint8_t>& after = global.costs();
+    int changed = 0;
+    for (int y = 0; y < global.height(); ++y)
+      for (int x = 0; x < global.width(); ++x) {
+        const size_t i = static_cast<size_t>(y) * global.width() + x;
+        if (before[i] == after[i]) continue;
+        ++changed;
+        ASSERT_TRUE(!box.empty() && x >= box.x0 && x <= box.x1 && y >= box.y0 && y <= box.y1)
+            << "scan " << k << ": cell " << x << "," << y << " changed outside the box";
+      }
+    EXPECT_GT(changed, 0) << "scan " << k;
+    const double reach = std::max(s.raytrace_range, s.obstacle_range) + s.inflation_radius + 2 * 0.05;
+    int sx, sy;
+    ASSERT_TRUE(global.worldToCell(pose.x, pose.y, &sx, &sy));
+    EXPECT_LE(box.width(), 2 * reach / 0.05 + 1);
+    EXPECT_LE(std::abs(box.x0 - sx) * 0.05, reach);
+    EXPECT_LE(std::abs(box.y1 - sy) * 0.05, reach);
+    before = after;
+  }
+}
+
+TEST(Costmap, CopyOfCostsPlansAsTheOriginal) {
+  OccupancyGrid g = room(120, 80, 0.05);
+  for (int y = 0; y < 60; ++y) g.set(60, y, 100);
+  CostmapSettings s;
+  Costmap local(g, 4.0, s);
+  local.recentre(3.0, 2.0);
+  ScanGeometry geom;
+  std::vector<float> scan(geom.beams, std::numeric_limits<float>::infinity());
+  scan[170] = 1.2f;
+  local.updateWithScan(Pose2D{3.0, 2.0, 0.0}, scan.data(), geom);
+  const Costmap copy = Costmap::fromCosts(local.width(), local.height(), local.resolution(), local.originX(),
+                                          local.originY(), local.costs(), s);
+  EXPECT_TRUE(copy.isCopy());
+  EXPECT_FALSE(local.isCopy());
+  EXPECT_EQ(copy.costs(), local.costs());
+  for (double x = 1.0; x < 5.0; x += 0.13)
+    for (double y = 0.1; y < 3.9; y += 0.17) ASSERT_EQ(copy.costAt(x, y), local.costAt(x, y)) << x << "," << y;
+  GlobalPlanner a, b;
+  const PlanResult ra = a.plan(local, 1.5, 1.0, 4.5, 3.5), rb = b.plan(copy, 1.5, 1.0, 4.5, 3.5);
+  ASSERT_TRUE(ra.ok) << ra.error;
+  EXPECT_EQ(ra.path, rb.path);
+  EXPECT_EQ(ra.cost, rb.cost);
+  // a copy has no layers to update
+  Costmap c2 = copy;
+  EXPECT_THROW(c2.updateWithScan(Pose2D{3.0, 2.0, 0.0}, scan.data(), geom), std::logic_error);
+  EXPECT_THROW(c2.recentre(3.0, 2.0), std::logic_error);
+  EXPECT_THROW(c2.clearObstacles(), std::logic_error);
+  EXPECT_THROW(Costmap::fromCosts(10, 10, 0.05, 0, 0, std::vector<uint8_t>(99), s), std::invalid_argument);
+  EXPECT_THROW(Costmap::fromCosts(10, 10, 0.0, 0, 0, std::vector<uint8_t>(100), s), std::invalid_argument);
+  EXPECT_THROW(Costmap::fromCosts(10, 10, 0.05, NAN, 0, std::vector<uint8_t>(100), s), std::invalid_argument);
+}
+
+TEST(Costmap, OccupancyTranslationIsCostmap2ds) {
+  EXPECT_EQ(occupancyOf(cost::kFree), 0);
+  EXPECT_EQ(occupancyOf(1), 1);
+  EXPECT_EQ(occupancyOf(252), 98);
+  EXPECT_EQ(occupancyOf(cost::kInscribed), 99);
+  EXPECT_EQ(occupancyOf(cost::kLethal), 100);
+  EXPECT_EQ(occupancyOf(cost::kUnknown), -1);
+  for (int c = 1; c < 252; ++c) EXPECT_LE(occupancyOf(static_cast<uint8_t>(c)), occupancyOf(static_cast<uint8_t>(c + 1)));
+}
+
 TEST(GlobalPlanner, OptimalAgainstBruteForce) {
   Rng rng(2);
   PlannerSettings ps;

@@ -1,13 +1,21 @@
 /// @file costmap_server.h
-/// @brief ROS glue of the costmap and the global planner: keeps a global costmap (from
-/// `map`) and a rolling local one, both updated from `scan` (sensor pose from tf), and
-/// publishes them as nav_msgs/OccupancyGrid (costmap_2d's value mapping) on
-/// ~global_costmap / ~local_costmap; serves nav_msgs/GetPlan on ~make_plan (as move_base).
-/// Parameters (private): costmap_2d names (~inscribed_radius, ~inflation_radius,
-/// ~cost_scaling_factor, ~obstacle_range, ~raytrace_range, ~track_unknown_space),
-/// global_planner names (~use_dijkstra, ~neutral_cost, ~cost_factor, ~allow_unknown,
-/// ~default_tolerance), ~local_window [m] (6), ~publish_frequency [Hz] (2),
-/// ~global_frame (map).
+/// @brief The ROS graph's one owner of the costmaps and the global planner (the Costmap
+/// nodelet): a global costmap over `map` and a rolling local window, both updated from
+/// `scan` (sensor pose from tf at the scan's stamp), as move_base's costmap_2d instances.
+///
+/// Published (private names):
+///   ~global_costmap          nav_msgs/OccupancyGrid, costmap_2d's 0..100 values; latched, and
+///                            sent whole to every new subscriber (rviz)
+///   ~global_costmap_updates  map_msgs/OccupancyGridUpdate: the cells changed since the last
+///                            one, at ~publish_frequency (rviz's Map display reads it)
+///   ~local_costmap           nav_msgs/OccupancyGrid of the window, at ~publish_frequency
+///   ~local_costmap_costs     rl2/CostmapCosts, the window's exact costs after every scan: the
+///                            navigator's DWA plans on it
+/// The local window is only updated while someone subscribes to one of its two topics.
+/// Services: ~plan (rl2/MakePlan: a plan or the reason there is none; the navigator's global
+/// planner) and ~make_plan (nav_msgs/GetPlan, as move_base's; empty plan on failure).
+/// Parameters: rl2/costmap_params.h (config/navigation.yaml's costmap/ and global_planner/
+/// sections, local_window, publish_frequency, global_frame).
 #pragma once
 
 #include <nav_msgs/GetPlan.h>
@@ -21,7 +29,9 @@
 #include <mutex>
 #include <string>
 
+#include "rl2/MakePlan.h"
 #include "rl2/costmap.h"
+#include "rl2/costmap_params.h"
 #include "rl2/global_planner.h"
 
 namespace rl2 {
@@ -34,23 +44,27 @@ class CostmapServer {
  private:
   void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg);
   void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void onGlobalConnect(const ros::SingleSubscriberPublisher& pub);
+  bool onPlan(rl2::MakePlan::Request& req, rl2::MakePlan::Response& res);
   bool onMakePlan(nav_msgs::GetPlan::Request& req, nav_msgs::GetPlan::Response& res);
   void onTimer(const ros::TimerEvent&);
+  bool localWanted() const;
+  PlanResult plan(double sx, double sy, double gx, double gy, double tolerance);
+  nav_msgs::Path toPath(const PlanResult& r) const;
   nav_msgs::OccupancyGrid toMessage(const Costmap& cm, const ros::Time& stamp) const;
 
-  CostmapSettings cs_;
-  PlannerSettings ps_;
-  double window_ = 6.0;
-  std::string global_frame_;
+  CostmapServerSettings s_;
   std::mutex mutex_;
   std::shared_ptr<const OccupancyGrid> map_;
   std::unique_ptr<Costmap> global_, local_;
   std::unique_ptr<GlobalPlanner> planner_;
+  ros::Time last_scan_stamp_;
+  long local_updates_ = 0;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Subscriber map_sub_, scan_sub_;
-  ros::Publisher global_pub_, local_pub_;
-  ros::ServiceServer plan_srv_;
+  ros::Publisher global_pub_, global_updates_pub_, local_pub_, local_costs_pub_;
+  ros::ServiceServer plan_srv_, make_plan_srv_;
   ros::Timer timer_;
 };
 

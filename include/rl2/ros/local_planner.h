@@ -13,14 +13,14 @@
 /// serialization) or as the node `rosrun rl2 local_planner`.
 ///
 /// Topics: scan (sensor_msgs/LaserScan), odom (nav_msgs/Odometry: measured v, w), subgoal
-/// (geometry_msgs/PointStamped in any frame tf knows; NaN x and y = stop now), map
+/// (rl2/LocalGoal from the navigator: FOLLOW a target in any frame tf knows, or STOP now), map
 /// (nav_msgs/OccupancyGrid, for the static guard and the crowd shield) -> cmd_vel
 /// (geometry_msgs/Twist); ~cmd_stamped (geometry_msgs/TwistStamped: the same command stamped
 /// with the scan it answers, published while subscribed). Service ~score_goals
 /// (rl2/ScoreGoals): critic values of candidate goals for the latest observation.
 /// Parameters: ~model (required; the launch files pass models/ppo/model.safetensors, the
-/// export of a .pt checkpoint by `python -m rl2.policy --export`), ~base_frame
-/// (base_footprint), ~global_frame (map), ~subgoal_timeout [s] (0.5), ~scan_timeout [s] (0.5:
+/// export of a .pt checkpoint by `python -m rl2.policy --export`), ~base_frame and
+/// ~global_frame (defaults: rl2/frames.h), ~subgoal_timeout [s] (0.5), ~scan_timeout [s] (0.5:
 /// without a scan for that long a zero command is published, within 0.05 s), ~record_inputs
 /// (a file: every scan's controller input and command, rl2/control_log.h; "" = off), and the
 /// controller's parameters (rl2/controller_params.h: robot limits, final_approach,
@@ -34,6 +34,8 @@
 #pragma once
 
 #include <geometry_msgs/PointStamped.h>
+
+#include "rl2/LocalGoal.h"
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/callback_queue.h>
@@ -63,7 +65,7 @@ class LocalPlanner {
  private:
   void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
-  void onSubgoal(const geometry_msgs::PointStamped::ConstPtr& msg);
+  void onSubgoal(const rl2::LocalGoal::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent&);
   void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg);
   /// The controller's input for `scan` (call with mutex_ held): poses at the scan's stamp
