@@ -2,4 +2,7 @@
 from catkin_pkg.python_setup import generate_distutils_setup
 from setuptools import setup
 
-setup(**generate_distutils_setup(packages=["rl2"], package_dir={"": "src"}))
+# rl2: the package (rl2.provenance; rl2._core comes from the build); its subpackages by job:
+# nav (run time), sim (simulation), learn (learning), eval (evaluation).
+setup(**generate_distutils_setup(packages=["rl2", "rl2.nav", "rl2.sim", "rl2.learn", "rl2.eval"],
+                                 package_dir={"": "src"}))

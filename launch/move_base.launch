@@ -2,7 +2,7 @@
      /move_base_simple/goal), parameters from config/navigation.yaml. -->
 <launch>
   <arg name="planner" default="dwa" doc="dwa | rl (the RL actor: the LocalPlanner nodelet)"/>
-  <arg name="model" default="$(find rl2)/models/ppo/model.safetensors" doc="RL policy for planner:=rl (the safetensors export of a .pt checkpoint: python -m rl2.policy --export)"/>
+  <arg name="model" default="$(find rl2)/models/ppo/model.safetensors" doc="RL policy for planner:=rl (the safetensors export of a .pt checkpoint: python -m rl2.learn.policy --export)"/>
   <arg name="recovery" default="rotate" doc="rotate | rl2 (needs planner:=rl: the critic) | none"/>
   <arg name="crowd_shield" default="true" doc="planner:=rl: the actor's commands through the crowd-prediction shield (rl2/crowd_shield.h); nav.launch / robot.launch set it false for method:=rl (the paper's RL: the actor alone)"/>
   <arg name="map_file" default="" doc="map YAML for the recovery-point cache (empty: computed from /map)"/>

@@ -5,7 +5,7 @@
        mode_switcher + recovery_selector (rl2), rviz (gui:=true).
      method: baseline = A* (grid) + DWA + rotate in place when lost or stuck;
              rl = A* + the RL actor, no recovery; rl2 = the actor under the crowd shield + (RL)^2 recovery
-     (the same combinations as python -m rl2.bench). -->
+     (the same combinations as python -m rl2.eval.bench). -->
 <launch>
   <arg name="scenario" default="corridor" doc="corridor | supermarket | airport"/>
   <arg name="method" default="rl2" doc="baseline | rl | rl2"/>

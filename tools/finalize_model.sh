@@ -6,8 +6,8 @@
 #
 #   tools/finalize_model.sh RUN_DIR DWA_JSON [EPISODES]
 #
-# RUN_DIR holds model.pt/model.json/progress.csv written by `python -m rl2.train` (or
-# model.pt/model.json/imitation.csv by `python -m rl2.imitation`);
+# RUN_DIR holds model.pt/model.json/progress.csv written by `python -m rl2.learn.train` (or
+# model.pt/model.json/imitation.csv by `python -m rl2.learn.imitation`);
 # DWA_JSON is `scripts/evaluate_planner --planners dwa --episodes N --out DWA_JSON` (DWA does
 # not depend on the model, so it is run once). Needs the workspace sourced.
 # Provenance (rl2.provenance: commit, dirty tree, code fingerprint, command, machine): model.json
@@ -23,15 +23,15 @@ OUT="$REPO/models/ppo"
 PY="${PYTHON:-python3}"
 export OPENBLAS_NUM_THREADS=1
 
-[ -f "$RUN/model.pt" ] || { echo "no $RUN/model.pt (is the run finished? else: python -m rl2.train --export $RUN/checkpoint.pt $RUN)" >&2; exit 2; }
+[ -f "$RUN/model.pt" ] || { echo "no $RUN/model.pt (is the run finished? else: python -m rl2.learn.train --export $RUN/checkpoint.pt $RUN)" >&2; exit 2; }
 mkdir -p "$OUT"
 cp "$RUN/model.pt" "$RUN/model.json" "$OUT/"
-# progress.csv: PPO updates (rl2.train); imitation.csv: DAgger iterations (rl2.imitation, a
+# progress.csv: PPO updates (rl2.learn.train); imitation.csv: DAgger iterations (rl2.learn.imitation, a
 # fine-tune of a PPO model whose progress.csv stays)
 for f in progress.csv imitation.csv; do
     if [ -f "$RUN/$f" ]; then cp "$RUN/$f" "$OUT/"; fi
 done
-"$PY" -m rl2.policy --export "$OUT/model.pt"   # model.safetensors, for the C++ LocalPlanner nodelet
+"$PY" -m rl2.learn.policy --export "$OUT/model.pt"  # model.safetensors, for the C++ LocalPlanner nodelet
 cd "$REPO"
 # (models/ itself is dirty from here on: the new model is not committed yet; git_modified names it)
 if [ -n "$(git --no-optional-locks status --porcelain --untracked-files=no -- . ':!models' 2>/dev/null)" ]; then

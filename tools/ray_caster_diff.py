@@ -20,7 +20,7 @@ KINDS = ("random", "heading0", "corner")
 
 def cast(n_per_kind):
     from rl2 import _core
-    from rl2.scenario import load_scenario
+    from rl2.sim.scenario import load_scenario
     out = {}
     levels = [lv for lv in ("scalar", "avx2", "avx512") if _core.set_simd_level(lv) == lv]
     for scene in ("corridor", "supermarket", "airport"):

@@ -14,17 +14,17 @@ provenance() gives
   are in the fingerprint and listed in untracked;
 - code_fingerprint: sha256 over the covered files as they are in the working tree (so it
   also sees uncommitted changes): every file git would commit (tracked, or untracked and
-  not ignored) under include/, src/, scripts/, config/, maps/, cfg/ and CMakeLists.txt,
-  and the weights under models/ (*.pt, *.safetensors; not models/'s model.json, eval.json
-  or CSVs, which are results). Each file enters as its path relative to the repository
+  not ignored) under include/, src/, scripts/, tools/ (the studies), config/, maps/, cfg/
+  and CMakeLists.txt, and the weights under models/ (*.pt, *.safetensors; not models/'s
+  model.json, eval.json or CSVs, which are results). Each file enters as its path relative to the repository
   root and the sha256 of its bytes, in sorted path order; a deleted file drops out. Not
-  covered: the build (compiled libraries: rl2.bench's code_sha256 hashes those for its
+  covered: the build (compiled libraries: rl2.eval.bench's code_sha256 hashes those for its
   resume log), a --model outside models/ (writers record its sha256 apart), data read from
   ../shared/data, installed packages (their versions are in machine). Outside git the
   same paths are walked (hidden names, __pycache__ and *.pyc left out);
 - command: the full command line as a shell-quoted string, argv the same as a list, cwd
   the directory it ran in (relative to the repository root when inside it);
-  `python -m rl2.bench ...` is written as such whatever the interpreter's path, a script
+  `python -m rl2.eval.bench ...` is written as such whatever the interpreter's path, a script
   inside the repository by its path from the root (scripts/bench_report ...);
 - machine: hostname, CPU model, logical and usable cores, architecture, OS, Python, numpy
   and torch versions (read from the package metadata: torch is not imported);
@@ -50,10 +50,11 @@ import socket
 import subprocess
 import sys
 from datetime import datetime, timezone
+from importlib.metadata import PackageNotFoundError, version
 from typing import Dict, List, Optional, Sequence, Tuple
 
 VERSION = 1  # of this dictionary's layout
-COVERED = ("include", "src", "scripts", "config", "maps", "cfg", "CMakeLists.txt")  # every file under these
+COVERED = ("include", "src", "scripts", "tools", "config", "maps", "cfg", "CMakeLists.txt")  # every file under these
 MODEL_DIR = "models"  # only the weights under it (the rest are results)
 MODEL_WEIGHTS = (".pt", ".safetensors")
 MAX_LISTED = 20  # git_modified / untracked list at most this many paths
@@ -131,6 +132,17 @@ def _file_digest(path: str) -> Optional[str]:
     return h.hexdigest()
 
 
+def file_sha256(path: Optional[str]) -> str:
+    """The sha256 of a file's bytes ("" for no path): a model a results file names."""
+    if not path:
+        return ""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
 def code_fingerprint(root: Optional[str] = None, files: Optional[Sequence[str]] = None) -> Optional[str]:
     """sha256 over the covered files of the working tree at `root` (default: this checkout;
     None when there is none): each file's relative path and content digest, in path order."""
@@ -205,7 +217,6 @@ def _version(package: str) -> Optional[str]:
     if mod is not None and isinstance(getattr(mod, "__version__", None), str):
         return str(mod.__version__)  # a plain str (torch's is a TorchVersion, which torch.load(weights_only) refuses)
     try:
-        from importlib.metadata import PackageNotFoundError, version
         return version(package)
     except (ImportError, PackageNotFoundError, ValueError):
         return None

@@ -1,4 +1,4 @@
-"""rl2.bench: episode specs, determinism, statistics, the table and the plots from a tiny run."""
+"""rl2.eval.bench: episode specs, determinism, statistics, the table and the plots from a tiny run."""
 
 import json
 import math
@@ -7,8 +7,9 @@ import os
 import numpy as np
 import pytest
 
-from rl2 import bench
-from rl2.bench import BENCH_SEED_BASE, Spec, init_worker, markdown_table, run_spec, specs, summarize
+from rl2.eval import bench
+from rl2.eval.bench import BENCH_SEED_BASE, Spec, init_worker, markdown_table, run_spec, specs, summarize
+from rl2.sim.episode import PfLocalization
 
 
 def test_specs_share_seeds_across_methods_and_densities_and_reject_bad_input():
@@ -105,7 +106,7 @@ def test_tiny_run_writes_table_csv_json_and_plots(tmp_path):
     assert len(z.files) == 4 and z["ep_0"].shape[1] == 6
     # every results file says where it came from (rl2.provenance), the CSV in its sidecar
     prov = doc["provenance"]
-    assert prov["argv"][:3] == ["python", "-m", "rl2.bench"] and "--pedestrians 10,20" in prov["command"]
+    assert prov["argv"][:3] == ["python", "-m", "rl2.eval.bench"] and "--pedestrians 10,20" in prov["command"]
     assert len(prov["code_fingerprint"]) == 64 and isinstance(prov["git_dirty"], bool) and prov["machine"]["cpu"]
     assert json.loads((out / "summary.json").read_text())["provenance"] == prov
     side = json.loads((out / "episodes.csv.provenance.json").read_text())
@@ -186,13 +187,12 @@ def test_eta_c_override_reaches_the_switcher_and_is_part_of_the_episode_key(monk
     a, b = bench.specs(["baseline"], ["corridor"], [10], 1)[0], bench.specs(["baseline"], ["corridor"], [10], 1, eta_c=0.4)[0]
     assert bench.spec_key(a) != bench.spec_key(b)  # a resume log never mixes the two
     seen = []
-    from rl2 import evaluation
-    real = evaluation.run_episode
+    real = bench.run_episode  # the episode run_spec calls
 
     def spy(*args, **kw):
         seen.append(kw.get("switcher_settings"))
         return real(*args, **kw)
-    monkeypatch.setattr(evaluation, "run_episode", spy)
+    monkeypatch.setattr(bench, "run_episode", spy)
     bench.init_worker(None)
     bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 3.0, None, 0.4))
     assert seen[-1] is not None and seen[-1].eta_c == 0.4
@@ -213,13 +213,12 @@ def test_switcher_overrides_reach_the_switcher_and_are_part_of_the_episode_key(m
     both = bench.switcher_settings(0.4, low.switcher)
     assert (both.eta, both.eta_c, both.eta_rc) == (1.5, 0.4, 0.08)
     seen = []
-    from rl2 import evaluation
-    real = evaluation.run_episode
+    real = bench.run_episode  # the episode run_spec calls
 
     def spy(*args, **kw):
         seen.append(kw.get("switcher_settings"))
         return real(*args, **kw)
-    monkeypatch.setattr(evaluation, "run_episode", spy)
+    monkeypatch.setattr(bench, "run_episode", spy)
     bench.init_worker(None)
     bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 3.0, switcher=(("eta", 1.5),)))
     assert seen[-1] is not None and seen[-1].eta == 1.5 and seen[-1].eta_c == 0.2
@@ -285,14 +284,13 @@ def test_localizer_overrides_reach_the_filter_and_are_part_of_the_episode_key(mo
     a = bench.specs(["baseline"], ["corridor"], [10], 1)[0]
     b = bench.specs(["baseline"], ["corridor"], [10], 1, localizer={"do_beamskip": False})[0]
     assert bench.spec_key(a) != bench.spec_key(b) and b.localizer == (("do_beamskip", False),)
-    from rl2 import evaluation
     seen = []
-    real = evaluation.PfLocalization.__init__
+    real = PfLocalization.__init__
 
     def spy(self, *args, **kw):
         real(self, *args, **kw)
         seen.append(self.settings.do_beamskip)
-    monkeypatch.setattr(evaluation.PfLocalization, "__init__", spy)
+    monkeypatch.setattr(PfLocalization, "__init__", spy)
     bench.init_worker(None)
     bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0, localizer=b.localizer))
     bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0))
@@ -300,16 +298,22 @@ def test_localizer_overrides_reach_the_filter_and_are_part_of_the_episode_key(mo
 
 
 def test_code_fingerprint_covers_the_parameter_files(tmp_path, monkeypatch):
-    """A changed config/*.yaml (a localizer parameter) must change the resume fingerprint."""
+    """A changed config/*.yaml (a localizer parameter) or module of any subpackage must change the
+    resume fingerprint."""
     import shutil
     pkg = tmp_path / "src" / "rl2"
-    shutil.copytree(os.path.dirname(bench.__file__), pkg, ignore=shutil.ignore_patterns("__pycache__", "*.so"))
-    shutil.copytree(os.path.join(os.path.dirname(bench.__file__), "..", "..", "config"), tmp_path / "config")
-    monkeypatch.setattr(bench, "__file__", str(pkg / "bench.py"))
+    src = os.path.dirname(os.path.dirname(bench.__file__))  # the package, every subpackage
+    shutil.copytree(src, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.so"))
+    shutil.copytree(os.path.join(src, "..", "..", "config"), tmp_path / "config")
+    monkeypatch.setattr(bench, "__file__", str(pkg / "eval" / "bench.py"))
     before = bench.code_sha256()
     with open(tmp_path / "config" / "localizer.yaml", "a") as f:
         f.write("\nbeam_skip_distance: 0.4\n")
-    assert bench.code_sha256() != before
+    changed = bench.code_sha256()
+    assert changed != before
+    with open(pkg / "nav" / "navigator.py", "a") as f:  # a subpackage's module
+        f.write("\n# changed\n")
+    assert bench.code_sha256() != changed
 
 
 def test_code_fingerprint_covers_the_core_library(tmp_path):

@@ -16,9 +16,9 @@ def row(method, peds, seed, outcome, speed=0.5):
 
 
 def prov(code="c", commit="1"):
-    """A run's provenance as rl2.bench records it beside its episodes.csv (rl2.provenance)."""
+    """A run's provenance as rl2.eval.bench records it beside its episodes.csv (rl2.provenance)."""
     return {"code_fingerprint": code * 64, "git_commit": commit * 40, "git_dirty": False,
-            "command": "python -m rl2.bench", "machine": {"cpu": "CPU", "hostname": "h"}}
+            "command": "python -m rl2.eval.bench", "machine": {"cpu": "CPU", "hostname": "h"}}
 
 
 def run(tmp_path, *files, provenances=None, args=()):

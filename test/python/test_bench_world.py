@@ -1,4 +1,4 @@
-"""scripts/bench_world runs and prints every section (a smoke run, not a timing test)."""
+"""tools/studies/bench_world runs and prints every section (a smoke run, not a timing test)."""
 
 import os
 import subprocess
@@ -8,8 +8,9 @@ from conftest import REPO
 
 
 def test_bench_world_quick():
-    out = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "bench_world"), "--quick", "--pedestrians", "50"],
-                         capture_output=True, text=True, timeout=300)
+    script = os.path.join(REPO, "tools", "studies", "bench_world")
+    out = subprocess.run([sys.executable, script, "--quick", "--pedestrians", "50"], capture_output=True, text=True,
+                         timeout=300)
     assert out.returncode == 0, out.stderr
     for section in ("# map ray casting", "# full scan", "# World step", "# memory of an airport World"):
         assert section in out.stdout

@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from rl2.cmd_watchdog import CmdWatchdog
+from rl2.nav.cmd_watchdog import CmdWatchdog
 
 
 def test_watchdog_stops_after_timeout():

@@ -1,4 +1,4 @@
-"""scripts/collision_report: the circumstances of a planner's collisions, where they happen and
+"""tools/studies/collision_report: the circumstances of a planner's collisions, where they happen and
 which way the people hit wanted to go."""
 
 import os
@@ -8,7 +8,7 @@ import sys
 
 from conftest import REPO
 
-SCRIPT = os.path.join(REPO, "scripts", "collision_report")
+SCRIPT = os.path.join(REPO, "tools", "studies", "collision_report")
 
 
 def test_where_and_which_way_of_dwa_corridor_collisions():

@@ -82,7 +82,7 @@ def test_grid_from_an_occupancy_grid_message():
     import math
     from types import SimpleNamespace as NS
 
-    from rl2.map_message import grid_from_message, yaw_of
+    from rl2.nav.map_message import grid_from_message, yaw_of
     q = NS(x=0.0, y=0.0, z=math.sin(0.25), w=math.cos(0.25))  # yaw 0.5 rad
     assert yaw_of(q) == pytest.approx(0.5)
     info = NS(width=4, height=3, resolution=0.1, origin=NS(position=NS(x=1.0, y=-2.0), orientation=q))

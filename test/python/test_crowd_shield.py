@@ -1,4 +1,4 @@
-"""rl2.crowd_shield and the core pieces under it (PeopleTracker, CrowdPredictor): people
+"""rl2.nav.crowd_shield and the core pieces under it (PeopleTracker, CrowdPredictor): people
 from scans, their predicted reaction, and the actor's command replaced only when it would
 touch someone."""
 
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from rl2 import _core
-from rl2.crowd_shield import CrowdShield, CrowdShieldSettings
-from rl2.navigator import Observation
+from rl2.nav.crowd_shield import CrowdShield, CrowdShieldSettings
+from rl2.nav.navigator import Observation
 
 
 def room():
@@ -38,7 +38,8 @@ def walk(people, t):
 
 def test_tracker_follows_people_in_a_world():
     # the corridor scene: tracked people near the robot against the World's own
-    from rl2.evaluation import EVAL_SEED_BASE, Task, _scenario_episode
+    from rl2.eval.evaluation import EVAL_SEED_BASE
+    from rl2.sim.episode import Task, _scenario_episode
     grid, flows, start, _, settings = _scenario_episode(Task("corridor", 100, 240.0), EVAL_SEED_BASE)
     world = _core.World(grid, settings, flows, 100, np.array([start], dtype=float), 3)
     lid = settings.lidar
@@ -257,7 +258,8 @@ def test_tracker_states_corrected_by_the_truth():
 
 
 def corridor_world(seed=5, steps=30):
-    from rl2.evaluation import EVAL_SEED_BASE, Task, _scenario_episode
+    from rl2.eval.evaluation import EVAL_SEED_BASE
+    from rl2.sim.episode import Task, _scenario_episode
     grid, flows, start, _, settings = _scenario_episode(Task("corridor", 100, 240.0), EVAL_SEED_BASE + seed)
     world = _core.World(grid, settings, flows, 100, np.array([start], dtype=float), seed)
     for _ in range(steps):
@@ -317,7 +319,8 @@ def test_routes_guess_who_walks_a_route():
 
 def test_study_planners_build_and_read_the_world():
     import os
-    from rl2.evaluation import CROWD_STUDY, EVAL_SEED_BASE, MODEL_PLANNERS, Task, planner_factories, run_episode
+    from rl2.eval.evaluation import CROWD_STUDY, EVAL_SEED_BASE, MODEL_PLANNERS, planner_factories
+    from rl2.sim.episode import Task, run_episode
     model = os.path.join(os.path.dirname(__file__), "..", "..", "models", "ppo", "model.pt")
     made = planner_factories(model)
     assert set(MODEL_PLANNERS) <= set(made) and all(f"rl-crowd:{k}" in made for k in CROWD_STUDY)

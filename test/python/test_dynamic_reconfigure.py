@@ -10,8 +10,8 @@ from dataclasses import asdict
 
 import pytest
 
-from rl2.mode_switcher import SwitcherSettings
-from rl2.recovery_selector import SelectorSettings
+from rl2.nav.mode_switcher import SwitcherSettings
+from rl2.nav.recovery_selector import SelectorSettings
 
 CFG_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "cfg")
 SETTINGS = {"ModeSwitcher.cfg": SwitcherSettings, "RecoverySelector.cfg": SelectorSettings}

@@ -1,9 +1,9 @@
-"""rl2.episode_ends on hand-made episodes: the last true position decides the place."""
+"""rl2.eval.episode_ends on hand-made episodes: the last true position decides the place."""
 
 import numpy as np
 import pytest
 
-from rl2.episode_ends import count_ends, format_ends, place_of
+from rl2.eval.episode_ends import count_ends, format_ends, place_of
 
 START, GOAL = (4.5, 6.0), (59.0, 6.0)
 

@@ -7,7 +7,7 @@ import sys
 from dataclasses import asdict
 
 from conftest import REPO
-from rl2.evaluation import EpisodeResult
+from rl2.sim.episode import EpisodeResult
 
 SCRIPT = os.path.join(REPO, "scripts", "evaluate_planner")
 

@@ -6,8 +6,8 @@ import math
 import numpy as np
 
 from rl2 import _core
-from rl2.evaluation import (EVAL_SEED_BASE, EpisodeResult, Task, _open_crossing, planner_factories, run_episode,
-                            summarize)
+from rl2.eval.evaluation import EVAL_SEED_BASE, planner_factories, summarize
+from rl2.sim.episode import EpisodeResult, Task, _open_crossing, run_episode
 
 
 def test_open_crossing_is_12_m_across_free_space():

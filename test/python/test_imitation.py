@@ -1,4 +1,4 @@
-"""rl2.imitation: DAgger from the privileged oracle (collector, fit, a tiny run)."""
+"""rl2.learn.imitation: DAgger from the privileged oracle (collector, fit, a tiny run)."""
 
 import json
 import os
@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 import torch
 
-from rl2.evaluation import Task, run_episode
-from rl2.imitation import Collector, ImitationConfig, fit, mse, run
-from rl2.oracle_planner import OraclePlanner
-from rl2.policy import ActorCritic, load
-from rl2.rl_planner import DEFAULT_MODEL, RlPolicy
+from rl2.learn.imitation import Collector, ImitationConfig, fit, mse, run
+from rl2.learn.oracle_planner import OraclePlanner
+from rl2.learn.policy import ActorCritic, load
+from rl2.learn.rl_policy import DEFAULT_MODEL, RlPolicy
+from rl2.sim.episode import Task, run_episode
 
 
 class Recorder(OraclePlanner):
@@ -48,7 +48,7 @@ def test_collector_labels_every_cycle_with_the_oracles_command():
 
 def test_beta_picks_who_drives():
     # beta 0: the episode is the student's (same path as the plain RL planner); beta 1: the oracle's
-    from rl2.rl_planner import RlLocalPlanner
+    from rl2.nav.rl_planner import RlLocalPlanner
     _, _, _, traj0 = collect(beta=0.0)
     plain = []
     run_episode(Task("open_crossing", 20, 3.0), 123, "rl", lambda: RlLocalPlanner(RlPolicy(load(DEFAULT_MODEL))),
@@ -103,7 +103,7 @@ def test_a_tiny_run_writes_a_loadable_model_and_its_record(tmp_path):
     out = str(tmp_path / "dagger")
     cfg = ImitationConfig(init=DEFAULT_MODEL, out=out, iterations=2, episodes=2, tasks="open_crossing+supermarket",
                           max_time=2.0, workers=1, threads=1)
-    record = run(cfg, "python -m rl2.imitation (test)", log=lambda *_: None)
+    record = run(cfg, "python -m rl2.learn.imitation (test)", log=lambda *_: None)
     model = load(os.path.join(out, "model.pt"))   # weights_only
     init = load(DEFAULT_MODEL)
     for k, v in init.critic.state_dict().items():
@@ -113,7 +113,7 @@ def test_a_tiny_run_writes_a_loadable_model_and_its_record(tmp_path):
         saved = json.load(f)
     assert saved == json.loads(json.dumps(record))
     assert saved["imitation"]["iterations"] == 2 and saved["imitation"]["episodes"] == 4
-    assert saved["commands"][-1]["command"] == "python -m rl2.imitation (test)"
+    assert saved["commands"][-1]["command"] == "python -m rl2.learn.imitation (test)"
     assert "evaluation" not in saved  # the starting model's evaluation does not describe this one
     rows = open(os.path.join(out, "imitation.csv")).read().splitlines()
     assert len(rows) == 3 and rows[0].startswith("iteration,beta")
@@ -131,7 +131,7 @@ def test_bad_configs_are_refused(kw, match):
 
 
 def test_the_world_model_teacher_labels_episodes():
-    from rl2.imitation import _episode, _init_worker
+    from rl2.learn.imitation import _episode, _init_worker
     _init_worker(DEFAULT_MODEL)
     name, outcome, arrays = _episode(("open_crossing", 50, 3.0, 123, DEFAULT_MODEL, 1.0, False, "oracle-world"))
     assert name == "open_crossing" and len(arrays["label"]) == 30  # 3 s at 10 Hz

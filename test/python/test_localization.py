@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from rl2 import _core
-from rl2.localization import Tracker, load_settings, settings_from_dict
-from rl2.world import World
+from rl2.nav.localization import Tracker, load_settings, settings_from_dict
+from rl2.sim.world import World
 
 
 def test_config_loads_and_maps_amcl_names():

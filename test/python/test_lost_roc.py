@@ -1,10 +1,10 @@
-"""rl2.lost_roc: ground-truth lost time, switcher replay and ROC on synthetic traces."""
+"""rl2.eval.lost_roc: ground-truth lost time, switcher replay and ROC on synthetic traces."""
 
 import numpy as np
 import pytest
 
-from rl2.lost_roc import alarms, as_array, auc, explain, lost_time, operating_point, roc
-from rl2.mode_switcher import SwitcherSettings
+from rl2.eval.lost_roc import alarms, as_array, auc, explain, lost_time, operating_point, roc
+from rl2.nav.mode_switcher import SwitcherSettings
 
 
 def make_trace(T=60.0, dt=0.5, jump_at=None, jump=(5.0, 0.0), cov=0.02, cov_rise_at=None, match=0.8):
@@ -111,7 +111,7 @@ def test_bad_traces_are_rejected():
 
 
 def test_alarm_fits_sort_alarms_by_the_truth_and_the_report_counts_vetoes():
-    from rl2.lost_roc import alarm_fits, veto_report
+    from rl2.eval.lost_roc import alarm_fits, veto_report
     rows = [{"alarms": "1.41/0.05/1.57/0.08v;0.37/2.10/0.09/2.05"}, {"alarms": ""},
             {"alarms": "1.51/4.00/0.11/3.98;1.12/1.90/0.16/1.90;0.9/0.2/0.3/0.1"}, {"other": 1}]
     fits = alarm_fits(rows)
@@ -125,14 +125,14 @@ def test_alarm_fits_sort_alarms_by_the_truth_and_the_report_counts_vetoes():
 
 
 def test_the_roc_file_records_its_provenance_and_the_traces(tmp_path):
-    """scripts/lost_detector_report --load: the JSON (rl2.lost_roc.report) carries the analysis'
+    """tools/studies/lost_detector_report --load: the JSON (rl2.eval.lost_roc.report) carries the analysis'
     provenance and the recording run's; the plot and the printed report carry it too."""
     import json
     import os
     import subprocess
     import sys
     from conftest import REPO
-    from rl2.lost_roc import report
+    from rl2.eval.lost_roc import report
     traces = [make_trace(jump_at=20.0), make_trace(), make_trace(cov_rise_at=30.0)]
     recorded = {"code_fingerprint": "a" * 64, "git_commit": "1" * 40, "command": "lost_detector_report --save"}
     meta = {"command": "x", "planner": "dwa", "pedestrians": 0, "provenance": recorded,
@@ -140,12 +140,13 @@ def test_the_roc_file_records_its_provenance_and_the_traces(tmp_path):
     path = tmp_path / "traces.npz"
     np.savez_compressed(path, meta=json.dumps(meta), **{f"trace_{i}": t for i, t in enumerate(traces)})
     out, png = tmp_path / "roc.json", tmp_path / "roc.png"
-    r = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "lost_detector_report"), "--load", str(path),
-                        "--json", str(out), "--plot", str(png)], capture_output=True, text=True)
+    script = os.path.join(REPO, "tools", "studies", "lost_detector_report")
+    r = subprocess.run([sys.executable, script, "--load", str(path), "--json", str(out), "--plot", str(png)],
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     doc = json.loads(out.read_text())
     assert doc["traces_provenance"] == recorded and doc["episodes"] == 3 and doc["lost"] == 1
-    assert doc["provenance"]["argv"][:3] == ["scripts/lost_detector_report", "--load", str(path)]
+    assert doc["provenance"]["argv"][:3] == ["tools/studies/lost_detector_report", "--load", str(path)]
     assert len(doc["provenance"]["code_fingerprint"]) == 64 and "provenance" not in doc["meta"]
     assert f"code fingerprint {doc['provenance']['code_fingerprint']}" in r.stdout.splitlines()[-1]
     from PIL import Image

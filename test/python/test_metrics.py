@@ -1,11 +1,11 @@
-"""rl2.metrics: the paper's lost / frozen windows and Wilson intervals."""
+"""rl2.sim.metrics: the paper's lost / frozen windows and Wilson intervals."""
 
 import math
 
 import numpy as np
 import pytest
 
-from rl2.metrics import HeldFor, wilson
+from rl2.sim.metrics import HeldFor, wilson
 
 
 def first_true(duration, excursion, dt=0.1, T=30.0, start=5.0):
@@ -58,7 +58,7 @@ def test_wilson_interval_reference_values():
 
 
 def test_contact_circumstances_sectors_closing_speed_and_crowd():
-    from rl2.metrics import contact_circumstances
+    from rl2.sim.metrics import contact_circumstances
     # Robot at the origin facing +y at 0.5 m/s; a person 0.4 m to its left (-x) walking
     # toward it (+x) at 1 m/s: a side contact, closing at 1 m/s (the robot's motion is
     # perpendicular to the gap).

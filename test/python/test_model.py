@@ -8,8 +8,9 @@ import os
 import pytest
 import torch
 
-from rl2.evaluation import EpisodeResult, default_tasks, planner_factories, run_episode
-from rl2.policy import load
+from rl2.eval.evaluation import planner_factories
+from rl2.learn.policy import load
+from rl2.sim.episode import EpisodeResult, default_tasks, run_episode
 
 MODEL_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "models", "ppo")
 MODEL = os.path.join(MODEL_DIR, "model.pt")
@@ -22,6 +23,7 @@ def test_model_loads_with_weights_only_and_is_documented():
     assert sum(p.numel() for p in model.parameters()) > 1_000_000
     with open(os.path.join(MODEL_DIR, "model.json")) as f:
         meta = json.load(f)
+    # the committed model's record: trained before the package split (rl2.train is now rl2.learn.train)
     assert meta["command"].startswith("python -m rl2.train") and "--seed" in meta["command"]
     assert meta["env_steps"] > 1_000_000 and 0 < meta["wall_s"] <= 2 * 3600 + 60
     assert "evaluation" in meta and "open_crossing" in meta["evaluation"]["summary"]
@@ -51,11 +53,11 @@ def test_regression_evaluation_reproduces_recorded_outcomes():
 
 def test_committed_safetensors_export_holds_the_checkpoints_weights():
     # the C++ LocalPlanner nodelet loads models/ppo/model.safetensors: it must be model.pt's
-    # network exactly (regenerate: python -m rl2.policy --export models/ppo/model.pt)
+    # network exactly (regenerate: python -m rl2.learn.policy --export models/ppo/model.pt)
     import numpy as np
 
     from rl2 import _core
-    from rl2.observation import PolicyConfig
+    from rl2.nav.observation import PolicyConfig
     from dataclasses import asdict
     model = load(os.path.join(MODEL_DIR, "model.pt"))
     tensors, meta = _core.read_safetensors(os.path.join(MODEL_DIR, "model.safetensors"))

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from rl2 import _core
-from rl2.localization import Tracker
-from rl2.navigator import Navigator, NavigatorSettings, Observation, Status
-from rl2.scenario import load_scenario
-from rl2.world import World
+from rl2.nav.localization import Tracker
+from rl2.nav.navigator import Navigator, NavigatorSettings, Observation, Status
+from rl2.sim.scenario import load_scenario
+from rl2.sim.world import World
 
 
 def drive(world, nav, steps, tracker=None):
@@ -34,7 +34,7 @@ def dwa_for(world):
 
 
 def test_reaches_goal_in_empty_supermarket_with_localizer():
-    from rl2.navigator import DwaLocalPlanner
+    from rl2.nav.navigator import DwaLocalPlanner
     w = World.from_scenario("supermarket", pedestrians=0, seed=1)
     nav = Navigator(w.scenario.grid, local_planner=DwaLocalPlanner(dwa_for(w)))
     goal = w.scenario.goal.center
@@ -194,7 +194,7 @@ def test_settings_validation():
 
 
 def test_rl2_recovery_drives_to_the_selected_point_and_returns_to_the_goal():
-    from rl2.recovery_selector import RecoveryTargetSelector
+    from rl2.nav.recovery_selector import RecoveryTargetSelector
     grid = load_scenario("supermarket", pedestrians=0).grid
     points = np.array([[5.0, 5.0], [20.0, 15.0], [35.0, 25.0]])
     # a critic that only likes the middle point

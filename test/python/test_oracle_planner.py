@@ -1,4 +1,4 @@
-"""rl2.oracle_planner: the privileged reference planner on hand-made situations."""
+"""rl2.learn.oracle_planner: the privileged reference planner on hand-made situations."""
 
 import math
 from types import SimpleNamespace
@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from rl2 import _core
-from rl2.evaluation import Task, planner_factories, run_episode
-from rl2.navigator import Observation
-from rl2.oracle_planner import OraclePlanner, OracleSettings
+from rl2.eval.evaluation import planner_factories
+from rl2.learn.oracle_planner import OraclePlanner, OracleSettings
+from rl2.nav.navigator import Observation
+from rl2.sim.episode import Task, run_episode
 
 
 class FakeWorld:
@@ -84,7 +85,7 @@ def test_episodes_give_the_planner_the_world():
 
 
 def test_world_model_scores_candidates_by_the_worlds_own_rollout():
-    from rl2.evaluation import _open_crossing
+    from rl2.sim.episode import _open_crossing
     grid, flows, start, goal = _open_crossing(10_000_001, 0)
     world = _core.World(grid, _core.WorldSettings(), flows, 0, np.array([start], dtype=float), 1)
     # 0.6 m from the room's west wall, facing it
@@ -113,7 +114,7 @@ def test_world_model_oracle_crosses_the_open_area():
 
 
 def test_vetoed_actor_keeps_a_safe_command_and_replaces_a_contact():
-    from rl2.oracle_planner import VetoedActor
+    from rl2.learn.oracle_planner import VetoedActor
 
     class Actor:  # stands in for RlLocalPlanner: always full speed ahead
         def compute(self, obs, subgoal, costmap):

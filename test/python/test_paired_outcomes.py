@@ -1,4 +1,4 @@
-"""scripts/paired_outcomes compares two benchmark runs seed by seed."""
+"""tools/studies/paired_outcomes compares two benchmark runs seed by seed."""
 
 import os
 import subprocess
@@ -6,7 +6,7 @@ import sys
 
 from conftest import REPO
 
-SCRIPT = os.path.join(REPO, "scripts", "paired_outcomes")
+SCRIPT = os.path.join(REPO, "tools", "studies", "paired_outcomes")
 HEAD = "method,scenario,pedestrians,seed,outcome,time\n"
 
 

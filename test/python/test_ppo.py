@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import torch
 
-from rl2.policy import ActorCritic, PolicyConfig, goal_in_robot_frame, load, preprocess_scans, save
-from rl2.ppo import compute_gae
+from rl2.learn.policy import ActorCritic, PolicyConfig, goal_in_robot_frame, load, preprocess_scans, save
+from rl2.learn.ppo import compute_gae
 
 
 def test_gae_hand_computed():

@@ -18,7 +18,7 @@ from rl2 import provenance as P
 def test_fields_are_present_and_typed():
     P.provenance()  # warm (the first git call of a process, the page cache)
     t0 = time.perf_counter()
-    p = P.provenance(["python", "-m", "rl2.bench", "--episodes", "100", "--out", "runs/a b"])
+    p = P.provenance(["python", "-m", "rl2.eval.bench", "--episodes", "100", "--out", "runs/a b"])
     assert time.perf_counter() - t0 < 1.0
     assert p["repo_root"] == os.path.realpath(REPO)
     head = subprocess.run(["git", "-C", REPO, "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
@@ -26,8 +26,8 @@ def test_fields_are_present_and_typed():
     assert isinstance(p["git_dirty"], bool) and isinstance(p["git_modified"], list)
     assert p["git_dirty"] == bool(p["git_modified"])
     assert re.fullmatch(r"[0-9a-f]{64}", p["code_fingerprint"])
-    assert p["argv"] == ["python", "-m", "rl2.bench", "--episodes", "100", "--out", "runs/a b"]
-    assert p["command"] == "python -m rl2.bench --episodes 100 --out 'runs/a b'"  # shell-quoted
+    assert p["argv"] == ["python", "-m", "rl2.eval.bench", "--episodes", "100", "--out", "runs/a b"]
+    assert p["command"] == "python -m rl2.eval.bench --episodes 100 --out 'runs/a b'"  # shell-quoted
     m = p["machine"]
     assert m["hostname"] and m["cpu"] and m["logical_cpus"] >= 1 and 1 <= m["usable_cpus"] <= m["logical_cpus"]
     assert m["python"].count(".") == 2 and m["numpy"] and m["os"] and m["arch"]
@@ -44,10 +44,10 @@ def test_no_torch_and_no_ros_import():
 
 def test_command_line_reconstructs_module_and_script_runs(monkeypatch):
     main = types.ModuleType("__main__")
-    main.__spec__ = types.SimpleNamespace(name="rl2.bench")
+    main.__spec__ = types.SimpleNamespace(name="rl2.eval.bench")
     monkeypatch.setitem(sys.modules, "__main__", main)
-    monkeypatch.setattr(sys, "argv", ["/some/where/src/rl2/bench.py", "--episodes", "3"])
-    assert P.command_line() == ["python", "-m", "rl2.bench", "--episodes", "3"]
+    monkeypatch.setattr(sys, "argv", ["/some/where/src/rl2/eval/bench.py", "--episodes", "3"])
+    assert P.command_line() == ["python", "-m", "rl2.eval.bench", "--episodes", "3"]
     main.__spec__ = types.SimpleNamespace(name="pytest.__main__")
     assert P.command_line()[:3] == ["python", "-m", "pytest"]
     main.__spec__ = None
@@ -69,7 +69,8 @@ def fake_repo(tmp_path):
     root = tmp_path / "repo"
     files = {"package.xml": "<package/>", "CMakeLists.txt": "project(x)", "src/rl2/a.py": "A = 1\n",
              "include/x.h": "int x;", "config/c.yaml": "k: 1\n", "maps/m.yaml": "res: 0.1\n",
-             "scripts/s": "#!/bin/sh\n", "cfg/C.cfg": "gen\n", "docs/d.md": "doc\n", "README.md": "readme\n",
+             "scripts/s": "#!/bin/sh\n", "tools/studies/r": "#!/bin/sh\n", "cfg/C.cfg": "gen\n", "docs/d.md": "doc\n",
+             "README.md": "readme\n",
              "test/t.py": "t\n", "models/ppo/model.pt": "weights", "models/ppo/model.safetensors": "st",
              "models/ppo/model.json": "{}", "models/ppo/eval.json": "{}", ".gitignore": "/runs/\n*.pyc\n"}
     for rel, text in files.items():
@@ -85,7 +86,8 @@ def test_fingerprint_follows_the_covered_files_only(fake_repo):
     root = str(fake_repo)
     files, untracked = P.covered_files(root)
     assert files == ["CMakeLists.txt", "cfg/C.cfg", "config/c.yaml", "include/x.h", "maps/m.yaml",
-                     "models/ppo/model.pt", "models/ppo/model.safetensors", "scripts/s", "src/rl2/a.py"]
+                     "models/ppo/model.pt", "models/ppo/model.safetensors", "scripts/s", "src/rl2/a.py",
+                     "tools/studies/r"]
     assert untracked == []
     base = P.code_fingerprint(root)
     assert P.code_fingerprint(root) == base  # deterministic
@@ -98,8 +100,8 @@ def test_fingerprint_follows_the_covered_files_only(fake_repo):
     (fake_repo / "src" / "rl2" / "a.pyc").write_bytes(b"\0")
     assert P.code_fingerprint(root) == base
     # covered: each kind of file, a new untracked one, a deleted one
-    for rel in ("src/rl2/a.py", "include/x.h", "config/c.yaml", "maps/m.yaml", "scripts/s", "cfg/C.cfg",
-                "CMakeLists.txt", "models/ppo/model.pt", "models/ppo/model.safetensors"):
+    for rel in ("src/rl2/a.py", "include/x.h", "config/c.yaml", "maps/m.yaml", "scripts/s", "tools/studies/r",
+                "cfg/C.cfg", "CMakeLists.txt", "models/ppo/model.pt", "models/ppo/model.safetensors"):
         before = P.code_fingerprint(root)
         with open(fake_repo / rel, "a") as f:
             f.write(" ")
@@ -184,9 +186,9 @@ def test_records_of_joined_files_point_at_their_sources(tmp_path):
 
 
 def test_markdown_footer_and_png_metadata():
-    p = P.provenance(["python", "-m", "rl2.bench"])
+    p = P.provenance(["python", "-m", "rl2.eval.bench"])
     footer = P.markdown_footer(p)
-    assert p["git_commit"] in footer and p["code_fingerprint"] in footer and "`python -m rl2.bench`" in footer
+    assert p["git_commit"] in footer and p["code_fingerprint"] in footer and "`python -m rl2.eval.bench`" in footer
     assert ("dirty tree" if p["git_dirty"] else "clean tree") in footer
     two = P.markdown_footer(p, [("a.csv", p), ("old.csv", None)])
     assert "Source a.csv: code " in two and "Source old.csv: no provenance." in two

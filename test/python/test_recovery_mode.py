@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from rl2.mode_switcher import PAPER_ETA, ModeSwitcher, SwitcherSettings, compose, inverse
-from rl2.recovery_selector import SelectorSettings, distance_term, normalize_critic, select
+from rl2.nav.mode_switcher import PAPER_ETA, ModeSwitcher, SwitcherSettings, compose, inverse
+from rl2.nav.recovery_selector import SelectorSettings, distance_term, normalize_critic, select
 
 POINTS = np.array([[0.0, 0.0], [10.0, 0.0], [20.0, 0.0]])
 GOAL = (20.0, 0.0)
@@ -242,7 +242,7 @@ def test_veto_keeps_a_localizer_the_scan_agrees_with_against_drifted_odometry():
         sw.trust(good(0.0), odom(0.0))
     assert stream(plain, 0, 30, odom, good, lambda t: 0.01, match=0.2, score_fn=fit) == [(19.3, "recovery")]
     assert plain.vetoes == 0 and plain.restart_pose is not None  # the paper's rule restarts at the prediction
-    # judged with the veto off too (for rl2.lost_roc.veto_report): the scan fit the localizer
+    # judged with the veto off too (for rl2.eval.lost_roc.veto_report): the scan fit the localizer
     assert len(plain.alarm_fits) == 1 and not plain.alarm_fits[0].vetoed
     assert plain.alarm_fits[0].at_pose > 10 * plain.alarm_fits[0].at_predicted
     assert plain.alarm_fits[0].max_step < 0.05  # drift creeps (0.008 m per update here)

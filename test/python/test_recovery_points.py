@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from rl2 import _core
-from rl2.map_drawing import FREE, OCCUPIED, MapCanvas
-from rl2.recovery_points import (RecoveryPointSettings, cache_path, compute_recovery_points, load_settings,
-                                 recovery_points_for_map)
+from rl2.nav.recovery_points import (RecoveryPointSettings, cache_path, compute_recovery_points, load_settings,
+                                     recovery_points_for_map)
+from rl2.sim.map_drawing import FREE, OCCUPIED, MapCanvas
 
 
 def room_with_boxes(boxes):
@@ -110,7 +110,7 @@ def test_bad_parameters_and_maps():
 def test_committed_caches_are_current(name):
     """maps/<name>.recovery.yaml must be what the current code and config/recovery.yaml give."""
     import yaml
-    from rl2.recovery_points import map_digest
+    from rl2.nav.recovery_points import map_digest
     path = os.path.join(os.path.dirname(__file__), "..", "..", "maps", f"{name}.yaml")
     with open(cache_path(path)) as f:
         cached = yaml.safe_load(f)

@@ -1,7 +1,7 @@
 """Issue 7's in-process bar: with the localizer kidnapped (told, with confidence, that the
 robot is 4 m from where it is, 10 s into the episode), rl2 re-localizes through recovery in
 >= 80 % of 102 seeded episodes (34 per scenario map, 100 pedestrians, the committed model).
-The same episodes as `python -m rl2.bench --methods rl2 --episodes 34 --kidnap 10,4
+The same episodes as `python -m rl2.eval.bench --methods rl2 --episodes 34 --kidnap 10,4
 --max-time 120` (README: 101 of 102, rotate in place 92 of 102 on the same seeds). ~90 s on
 two cores. And a kidnap under the paper's 3 m deviation threshold: 2 m in the supermarket,
 where a filter left 2 m off sits in the wrong aisle (README: 33 of 34 with rl2's eta 1.5 m,
@@ -14,13 +14,13 @@ import os
 import numpy as np
 
 from rl2 import _core
-from rl2.evaluation import PfLocalization
-from rl2.mode_switcher import ModeSwitcher, SwitcherSettings
-from rl2.scenario import load_scenario
+from rl2.nav.mode_switcher import ModeSwitcher, SwitcherSettings
+from rl2.sim.episode import PfLocalization
+from rl2.sim.scenario import load_scenario
 
-from rl2 import bench
-from rl2.metrics import wilson
-from rl2.rl_planner import DEFAULT_MODEL
+from rl2.eval import bench
+from rl2.learn.rl_policy import DEFAULT_MODEL
+from rl2.sim.metrics import wilson
 
 
 def test_rl2_relocalizes_after_a_kidnap_in_at_least_80_percent_of_102_episodes():

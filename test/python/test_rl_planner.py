@@ -7,11 +7,12 @@ import numpy as np
 import pytest
 import torch
 
-from rl2.navigator import ExternalLocalPlanner, Observation
-from rl2.observation import preprocess_scans
-from rl2.policy import ActorCritic, PolicyConfig
 from rl2 import _core
-from rl2.rl_planner import DEFAULT_MODEL, RlLocalPlanner, RlPolicy
+from rl2.learn.policy import ActorCritic, PolicyConfig
+from rl2.learn.rl_policy import DEFAULT_MODEL, RlPolicy
+from rl2.nav.navigator import ExternalLocalPlanner, Observation
+from rl2.nav.observation import preprocess_scans
+from rl2.nav.rl_planner import RlLocalPlanner
 
 
 @pytest.fixture
@@ -148,7 +149,7 @@ def test_local_planner_plugin_uses_the_robot_frame(policy):
 
 
 def test_safetensors_export_round_trip_and_bad_files(policy, tmp_path):
-    from rl2.policy import export_safetensors
+    from rl2.learn.policy import export_safetensors
     path = str(tmp_path / "p.safetensors")
     export_safetensors(policy.model, path)
     other = RlPolicy.from_file(path)
@@ -178,7 +179,7 @@ def test_safetensors_export_round_trip_and_bad_files(policy, tmp_path):
 
 
 def test_training_and_run_time_scan_normalization_agree(policy):
-    # training normalizes batches (rl2.observation.preprocess_scans -> _core.normalize_scans),
+    # training normalizes batches (rl2.nav.observation.preprocess_scans -> _core.normalize_scans),
     # the run-time planner one scan at a time; both against a numpy reference
     rng = np.random.default_rng(9)
     r = rng.uniform(-1, 9, (4, 3, 360)).astype(np.float32)
@@ -198,8 +199,8 @@ def test_training_and_run_time_scan_normalization_agree(policy):
 def test_frame_stride_training_and_run_time_stack_the_same_scans(tmp_path):
     """With frame_stride 3 the network sees scans t-6, t-3, t: the training env and the
     run-time planner (also after a safetensors round trip) stack the same ones."""
-    from rl2.crowd_env import CrowdNavEnv, StageConfig
-    from rl2.policy import export_safetensors
+    from rl2.learn.crowd_env import CrowdNavEnv, StageConfig
+    from rl2.learn.policy import export_safetensors
     torch.manual_seed(0)
     cfg = PolicyConfig(frame_stride=3)
     pol = RlPolicy(ActorCritic(cfg))
@@ -221,7 +222,7 @@ def test_frame_stride_training_and_run_time_stack_the_same_scans(tmp_path):
         expect = preprocess_scans(np.stack([raw[max(0, len(raw) - 1 - j)] for j in (6, 3, 0)]), 6.0)
         assert np.allclose(obs["scans"][0], expect)
         assert np.allclose(pol.frames, expect) and np.allclose(exported.frames, expect)
-    from rl2.rollout_policy import network_weights
+    from rl2.learn.rollout_policy import network_weights
     s = _core.RlPlannerSettings()
     s.frame_stride = 0
     with pytest.raises(ValueError, match="frame_stride must be >= 1"):
@@ -229,7 +230,7 @@ def test_frame_stride_training_and_run_time_stack_the_same_scans(tmp_path):
 
 
 def test_policy_config_checks_its_fields_and_counts_the_history():
-    from rl2.observation import PolicyConfig
+    from rl2.nav.observation import PolicyConfig
     assert PolicyConfig().history == 3 and PolicyConfig(frame_stride=3).history == 7
     assert PolicyConfig(frames=4, frame_stride=2).history == 7
     for bad in ({"frame_stride": 0}, {"frames": 0}, {"v_max": 0.0}, {"max_range": -1.0}):
@@ -243,7 +244,7 @@ def test_the_committed_model_stacks_consecutive_scans():
 
 
 def test_static_guard_holds_the_actor_short_of_a_mapped_wall(policy):
-    from rl2.navigator import Navigator
+    from rl2.nav.navigator import Navigator
     data = np.zeros((80, 160), np.int8)
     data[:, 100:] = 100  # a wall from x = 5 m
     grid = _core.OccupancyGrid(data, 0.05, (0.0, 0.0, 0.0))

@@ -1,12 +1,12 @@
-"""The rollout half of the actor-critic on the C++ core (rl2.rollout_policy) against the
+"""The rollout half of the actor-critic on the C++ core (rl2.learn.rollout_policy) against the
 torch model it snapshots, and the threaded rollout collection."""
 
 import numpy as np
 import pytest
 import torch
 
-from rl2.policy import ActorCritic, PolicyConfig
-from rl2.rollout_policy import RolloutPolicy
+from rl2.learn.policy import ActorCritic, PolicyConfig
+from rl2.learn.rollout_policy import RolloutPolicy
 
 
 def _batch(n, rng, cfg=PolicyConfig()):
@@ -88,7 +88,7 @@ def test_sync_takes_new_weights_and_bad_batches_are_refused(model):
 def test_threaded_rollout_is_the_single_threaded_one(tmp_path):
     """Each world samples from its own generator, so the rollout does not depend on how
     the worlds are spread over threads."""
-    from rl2.train import Trainer, TrainConfig
+    from rl2.learn.train import Trainer, TrainConfig
     batches = []
     for threads in (1, 2):
         cfg = TrainConfig(stages="trivial", worlds=3, horizon=24, rollout_threads=threads, seed=9,
@@ -105,7 +105,7 @@ def test_threaded_rollout_is_the_single_threaded_one(tmp_path):
 
 
 def test_train_config_refuses_bad_fields():
-    from rl2.train import TrainConfig
+    from rl2.learn.train import TrainConfig
     with pytest.raises(ValueError, match="rollout_threads must be >= 1"):
         TrainConfig(rollout_threads=0)
     with pytest.raises(ValueError, match="gamma must be in"):

@@ -1,11 +1,11 @@
-"""rl2.rviz_check: blank views and missing displays are caught; a full view passes."""
+"""rl2.eval.rviz_check: blank views and missing displays are caught; a full view passes."""
 
 import os
 
 import numpy as np
 import pytest
 
-from rl2.rviz_check import analyse, check, load, main
+from rl2.eval.rviz_check import analyse, check, load, main
 
 DEMO_SHOT = os.path.join(os.path.dirname(__file__), "..", "..", "docs", "demo_rviz.png")
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from rl2 import _core
-from rl2.scenario import ScenarioError, load_scenario
-from rl2.world import World
+from rl2.sim.scenario import ScenarioError, load_scenario
+from rl2.sim.world import World
 
 GOOD = """
 name: t

@@ -1,4 +1,4 @@
-"""scripts/tracker_report --errors: the tracker against the simulated people, by track age."""
+"""tools/studies/tracker_report --errors: the tracker against the simulated people, by track age."""
 
 import os
 import subprocess
@@ -6,7 +6,7 @@ import sys
 
 from conftest import REPO
 
-SCRIPT = os.path.join(REPO, "scripts", "tracker_report")
+SCRIPT = os.path.join(REPO, "tools", "studies", "tracker_report")
 
 
 def test_errors_table_by_track_age():

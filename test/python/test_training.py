@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from rl2.crowd_env import CrowdNavEnv, StageConfig
+from rl2.learn.crowd_env import CrowdNavEnv, StageConfig
 
 
 def test_env_shapes_rewards_and_resets():
@@ -46,7 +46,7 @@ def test_progress_reward_is_positive_toward_goal():
 def test_gymnasium_wrapper():
     from gymnasium.utils.env_checker import check_env
 
-    from rl2.gym_env import CrowdNavGymEnv
+    from rl2.learn.gym_env import CrowdNavGymEnv
     env = CrowdNavGymEnv(StageConfig(robots=1, pedestrians=5, max_steps=30))
     check_env(env, skip_render_check=True)
     obs, _ = env.reset(seed=0)
@@ -57,8 +57,8 @@ def test_gymnasium_wrapper():
 
 
 def test_ppo_smoke_run_improves_return(tmp_path):
-    from rl2.policy import load
-    from rl2.train import main
+    from rl2.learn.policy import load
+    from rl2.learn.train import main
     out = tmp_path / "run"
     assert main(["--total-steps", "40000", "--stages", "trivial", "--out", str(out), "--progress", "false",
                  "--seed", "3"]) == 0
@@ -69,12 +69,12 @@ def test_ppo_smoke_run_improves_return(tmp_path):
     model = load(str(out / "model.pt"))  # weights_only=True
     assert model.cfg.beams == 360
     meta = __import__("json").load(open(out / "model.json"))
-    assert meta["seed"] == 3 and meta["env_steps"] >= 40000 and "rl2.train" in meta["command"]
+    assert meta["seed"] == 3 and meta["env_steps"] >= 40000 and "rl2.learn.train" in meta["command"]
     # A checkpoint exports to a loadable model with its provenance.
-    from rl2.train import export_checkpoint
+    from rl2.learn.train import export_checkpoint
     exported = export_checkpoint(str(out / "checkpoint.pt"), str(tmp_path / "exported"))
     assert exported["finished"] and exported["seed"] == 3
-    assert meta["provenance"]["argv"][:3] == ["python", "-m", "rl2.train"] and "--seed 3" in meta["provenance"]["command"]
+    assert meta["provenance"]["argv"][:3] == ["python", "-m", "rl2.learn.train"] and "--seed 3" in meta["provenance"]["command"]
     assert json.load(open(tmp_path / "exported" / "model.json"))["provenance"] == exported["provenance"]
     import torch
     again = load(str(tmp_path / "exported" / "model.pt"))
@@ -84,7 +84,7 @@ def test_ppo_smoke_run_improves_return(tmp_path):
 
 def test_resume_overrides_given_flags_and_records_every_command(tmp_path):
     import json
-    from rl2.train import main
+    from rl2.learn.train import main
     out = tmp_path / "run"
     base = ["--stages", "trivial", "--worlds", "1", "--out", str(out), "--progress", "false", "--seed", "5"]
     assert main(["--total-steps", "2048"] + base) == 0
@@ -111,7 +111,7 @@ def test_resume_without_total_steps_keeps_the_checkpoints(tmp_path):
     """Resuming with only --resume continues to the checkpoint's total_steps (it used to
     take the flag's default and stop at once)."""
     import json
-    from rl2.train import main
+    from rl2.learn.train import main
     out = tmp_path / "run"
     base = ["--stages", "trivial", "--worlds", "1", "--out", str(out), "--progress", "false"]
     assert main(["--total-steps", "4096", "--max-hours", "0.0001"] + base) == 0  # stops after the first update

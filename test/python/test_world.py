@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from rl2 import _core
-from rl2.scenario import load_scenario
-from rl2.world import World, step_many
+from rl2.sim.scenario import load_scenario
+from rl2.sim.world import World, step_many
 
 
 def run(world, steps, cmd=(0.0, 0.0)):

@@ -111,7 +111,7 @@ class CrowdShieldTest(unittest.TestCase):
         # (named to run after the encounter, whose scans it replays)
         import rospkg
         from rl2 import _core
-        from rl2.control_log import read, replay
+        from rl2.nav.control_log import read, replay
         params = rospy.get_param("/local_planner")
         path = params["record_inputs"]
         wait_until(lambda: sum(1 for r in read(path) if r.kind == "C") >= 50, 30, "50 recorded commands")

@@ -23,8 +23,8 @@ from std_msgs.msg import Float32, Float32MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from rl2 import _core
-from rl2.recovery_points import compute_recovery_points, load_settings, recovery_points_for_map
-from rl2.recovery_selector import SelectorSettings, select
+from rl2.nav.recovery_points import compute_recovery_points, load_settings, recovery_points_for_map
+from rl2.nav.recovery_selector import SelectorSettings, select
 from rl2.srv import ScoreGoals, ScoreGoalsResponse
 from wait_util import wait_until
 

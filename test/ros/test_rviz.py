@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """rostest: rviz (nav.rviz) under the test's X display shows the expected displays while
-the robot drives a goal; the screenshot is checked by rl2.rviz_check (blank view or a
+the robot drives a goal; the screenshot is checked by rl2.eval.rviz_check (blank view or a
 missing display fails)."""
 
 import os
@@ -13,7 +13,7 @@ import rospy
 import rostest
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 
-from rl2.rviz_check import analyse, check, load
+from rl2.eval.rviz_check import analyse, check, load
 
 
 class RvizTest(unittest.TestCase):

@@ -1,10 +1,10 @@
 """The benchmark: the paper's table (and density sweep) for baseline, rl and rl2.
 
-    python -m rl2.bench --episodes 100 --workers 2 --out runs/bench            (the table, 100 pedestrians)
-    python -m rl2.bench --sweep --episodes 100 --workers 2 --out runs/sweep    (100/150/200/250)
+    python -m rl2.eval.bench --episodes 100 --workers 2 --out runs/bench         (the table, 100 pedestrians)
+    python -m rl2.eval.bench --sweep --episodes 100 --workers 2 --out runs/sweep  (100/150/200/250)
     rosrun rl2 bench ...                                                       (the same)
 
-Every episode is rl2.evaluation.run_episode — the C++ World, the particle filter and the
+Every episode is rl2.sim.episode.run_episode — the C++ World, the particle filter and the
 mode switcher in the loop, the Navigator (costmap, Dijkstra global planner, sub-goals,
 recoveries) and the local planner — the same components the ROS graph runs. Methods:
 
@@ -25,7 +25,7 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
 - rl2-minmax, rl2-raw, rl2-nocritic: rl2-noshield with the critic values min-max scaled, raw,
   or left out of the selection (the normalization ablation).
 
-Metrics (rl2.metrics, the paper's Table I): lost (estimate > 3.0 m from the truth for all
+Metrics (rl2.sim.metrics, the paper's Table I): lost (estimate > 3.0 m from the truth for all
 of 10 s), frozen (forward speed < 0.2 m/s for all of 10 s), success (within 0.5 m of the
 goal), velocity (mean speed of the successful runs); each episode ends at its first
 outcome, with collision, wrong_place (believed arrived elsewhere), aborted and timeout as
@@ -50,14 +50,26 @@ import math
 import os
 import platform
 import sys
+import tempfile
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
+from multiprocessing import Pool
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
+import yaml
 
+from rl2 import _core
 from rl2 import provenance as prov_mod
-from rl2.metrics import wilson
+from rl2.eval.evaluation import planner_factories
+from rl2.learn.rl_policy import DEFAULT_MODEL
+from rl2.nav.crowd_shield import CrowdShieldSettings
+from rl2.nav.localization import load_settings
+from rl2.nav.mode_switcher import SwitcherSettings
+from rl2.provenance import file_sha256
+from rl2.sim.episode import Task, kidnap_for, run_episode
+from rl2.sim.metrics import wilson
+from rl2.sim.scenario import load_scenario
 
 METHODS: Dict[str, Tuple[str, str]] = {
     # the paper's three: move_base-like baseline, the actor, and rl2's full system (the actor
@@ -69,7 +81,7 @@ METHODS: Dict[str, Tuple[str, str]] = {
     "rl-rotate": ("rl", "rotate"),
     # the RL actor under the stopping-distance scan guard (rl2/scan_guard.h), no recovery
     "rl-shield": ("rl-shield", "none"),
-    # the RL actor under the crowd-prediction shield (rl2.crowd_shield: lidar-tracked people
+    # the RL actor under the crowd-prediction shield (rl2.nav.crowd_shield: lidar-tracked people
     # rolled forward with the crowd model), no recovery
     "rl-crowd": ("rl-crowd", "none"),
     # ablations of the recovery-point selector's critic term (rl2 uses "share"), without the shield
@@ -115,7 +127,6 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
         raise ValueError(f"eta_c must be positive, got {eta_c}")
     overrides = tuple(sorted((localizer or {}).items()))
     if overrides:
-        from rl2.localization import load_settings
         load_settings(overrides=dict(overrides))  # unknown names and bad values fail here, not in a worker
     sw = tuple(sorted((switcher or {}).items()))
     if sw:
@@ -135,7 +146,6 @@ SHIELDED = "rl-crowd"  # the planner of the methods with the crowd shield (rl2, 
 
 
 def _tracker_fields() -> Tuple[str, ...]:
-    from rl2 import _core
     t = _core.PeopleTrackerSettings()
     return tuple(n for n in dir(t) if not n.startswith("_") and not callable(getattr(t, n)))
 
@@ -156,12 +166,11 @@ def _typed(name: str, value, default):
 
 
 def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
-    """The crowd shield's settings of an episode: rl2.crowd_shield.CrowdShieldSettings' defaults
+    """The crowd shield's settings of an episode: rl2.nav.crowd_shield.CrowdShieldSettings' defaults
     with `overrides` (name, value) among its plain fields, the ranking's shallow_contact_first and
     the people tracker's fields as "tracker.<field>" (typed as their defaults); None when there is
     nothing to change.
     Raises ValueError for an unknown name or a bad value."""
-    from rl2.crowd_shield import CrowdShieldSettings
     if not overrides:
         return None
     known = ("horizon", "margin", "people_radius", "robot_regard", "heading_spread", "knowledge",
@@ -199,8 +208,6 @@ def switcher_settings(eta_c: Optional[float], overrides: Sequence[Tuple[str, flo
     """The mode switcher's settings of an episode: SwitcherSettings' defaults (the paper's
     Table I) with `overrides` (name, value) and eta_c; None when there is nothing to change.
     Raises ValueError for an unknown name or a bad value."""
-    from dataclasses import fields
-    from rl2.mode_switcher import SwitcherSettings
     if eta_c is None and not overrides:
         return None
     known = {f.name for f in fields(SwitcherSettings)}
@@ -224,7 +231,6 @@ _FACTORIES: Dict[str, object] = {}
 def init_worker(model: Optional[str]) -> None:
     """Loads the planners once per worker process."""
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    from rl2.evaluation import planner_factories
     _FACTORIES.clear()
     _FACTORIES.update(planner_factories(model))
 
@@ -232,7 +238,6 @@ def init_worker(model: Optional[str]) -> None:
 def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     """One episode: its row (outcome and measures) and its trajectory (every
     `trajectory_every`-th control cycle: t, true x, y, estimated x, y, in recovery)."""
-    from rl2.evaluation import Task, kidnap_for, run_episode
     planner, recovery = METHODS[spec.method]
     if planner not in _FACTORIES:
         raise RuntimeError(f"method {spec.method} needs the RL model (--model)")
@@ -267,7 +272,6 @@ def _run_indexed(job):
 
 def run_process(jobs: List[Spec], workers: int, model: Optional[str], progress: bool = True):
     """Runs the episodes on `workers` local processes; yields (index, row, trajectory)."""
-    from multiprocessing import Pool
     bar = _bar(len(jobs), progress)
     if workers <= 1:
         init_worker(model)
@@ -292,7 +296,6 @@ def run_ray(jobs: List[Spec], address: str, model: Optional[str], progress: bool
 
     @ray.remote(num_cpus=1)
     def episodes(model_bytes, batch):
-        import tempfile
         if "ready" not in _FACTORIES:
             path = None
             if model_bytes:
@@ -493,7 +496,6 @@ def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: st
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from rl2.scenario import load_scenario
     examples = []
     for o in OUTCOMES:
         for r, tr in zip(rows, trajectories):
@@ -535,7 +537,6 @@ PARTIAL = "episodes.partial.jsonl"  # in --out: one line per finished episode, f
 
 def parse_assignments(text: str) -> dict:
     """"a=1,b=false" -> {"a": 1, "b": False} (values read as YAML scalars)."""
-    import yaml
     out = {}
     for item in (t.strip() for t in text.split(",")):
         if not item:
@@ -555,26 +556,18 @@ def spec_key(spec: Spec) -> str:
     return json.dumps(d, sort_keys=True)
 
 
-def file_sha256(path: Optional[str]) -> str:
-    if not path:
-        return ""
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 def code_sha256() -> str:
     """A fingerprint of the code that runs the episodes: the rl2 Python package, the
     compiled module and the core libraries it loaded (rl2_libraries), and the parameter files the episodes read (config/*.yaml, scenarios
     included). A resume log written by other code is refused: a behaviour change (a
     planner fix, a localizer parameter) would otherwise mix two versions' episodes in one
     table."""
-    from rl2 import _core
-    pkg = os.path.dirname(os.path.abspath(__file__))
+    pkg = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # src/rl2: every subpackage
     config = os.path.join(pkg, "..", "..", "config")
-    files = [os.path.join(pkg, f) for f in sorted(os.listdir(pkg)) if f.endswith(".py")]
+    files = []
+    for root, dirs, names in os.walk(pkg):
+        dirs[:] = sorted(d for d in dirs if d != "__pycache__")
+        files += [os.path.join(root, f) for f in sorted(names) if f.endswith(".py")]
     for root, dirs, names in os.walk(config):
         dirs.sort()
         files += [os.path.join(root, f) for f in sorted(names) if f.endswith(".yaml")]
@@ -677,9 +670,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--eta-c", type=float, default=None,
                     help="[m^2] the mode switcher's covariance threshold (default: its own, the paper's 0.2)")
     ap.add_argument("--switcher-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
-                    help="mode switcher settings over its defaults (rl2.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
+                    help="mode switcher settings over its defaults (rl2.nav.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
     ap.add_argument("--shield-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
-                    help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.crowd_shield.CrowdShieldSettings: "
+                    help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.nav.crowd_shield.CrowdShieldSettings: "
                          "horizon, margin, people_radius, robot_regard, heading_spread, knowledge, the ranking's "
                          "shallow_contact_first and the people tracker's tracker.<field> (rl2/people_tracker.h); "
                          "e.g. robot_regard=1 or tracker.fit_bodies=true)")
@@ -712,13 +705,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         ap.error("--workers must be >= 1")
     model = a.model
     if not model and any(METHODS[m][0].startswith("rl") for m in methods):
-        from rl2.rl_planner import DEFAULT_MODEL
         model = DEFAULT_MODEL
     if model and not os.path.isfile(model):
         ap.error(f"model file {model} not found")
     progress = a.progress.lower() in ("1", "true", "yes")
     # the code as the episodes start (the workers import it now; an edit during the run is not theirs)
-    provenance = prov_mod.provenance(None if argv is None else ["python", "-m", "rl2.bench", *argv])
+    provenance = prov_mod.provenance(None if argv is None else ["python", "-m", "rl2.eval.bench", *argv])
     t0 = time.time()
     os.makedirs(a.out, exist_ok=True)
     partial = os.path.join(a.out, PARTIAL)
@@ -749,7 +741,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     wall = time.time() - t0
     rows = [r for r, _ in results]
     trajs = [t for _, t in results]
-    meta = {"command": "python -m rl2.bench " + " ".join(sys.argv[1:] if argv is None else argv),
+    meta = {"command": "python -m rl2.eval.bench " + " ".join(sys.argv[1:] if argv is None else argv),
             "model": model, "model_sha256": sha, "code_sha256": code, "seeds": f"{BENCH_SEED_BASE + a.first_episode}..{BENCH_SEED_BASE + a.first_episode + a.episodes - 1}",
             "episodes": len(jobs), "resumed_episodes": len(jobs) - len(todo), "wall_s": round(wall, 1),
             "episodes_per_s": round(len(todo) / wall, 3) if wall > 0 else None,

@@ -1,4 +1,4 @@
-"""Where benchmark episodes end: each episode's last true position (python -m rl2.bench
+"""Where benchmark episodes end: each episode's last true position (python -m rl2.eval.bench
 writes the trajectories) placed near the scenario's start region, near its goal region, or
 in between, counted per method and outcome. It shows where a method collides or freezes
 (in the corridor: at its ends, where the start and goal lie and the crowd turns back)."""

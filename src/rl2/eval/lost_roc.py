@@ -1,7 +1,7 @@
 """How well the mode switcher detects a lost localizer: ground truth, replay, ROC.
 
 An episode's trace is what the switcher saw at every localizer update plus the truth (rows
-of rl2.evaluation.run_episode(..., trace=[]): t, odom pose, estimate, cov_xx, cov_yy,
+of rl2.sim.episode.run_episode(..., trace=[]): t, odom pose, estimate, cov_xx, cov_yy,
 match score, true x, y). With recovery "none" the switcher does not change what the robot
 does, so one recorded episode can be replayed through switchers with any thresholds.
 
@@ -30,8 +30,8 @@ from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from rl2.metrics import HeldFor
-from rl2.mode_switcher import PAPER_ETA, ModeSwitcher, SwitcherSettings
+from rl2.nav.mode_switcher import PAPER_ETA, ModeSwitcher, SwitcherSettings
+from rl2.sim.metrics import HeldFor
 
 COLUMNS = ("t", "odom_x", "odom_y", "odom_yaw", "x", "y", "yaw", "cov_xx", "cov_yy", "match", "true_x", "true_y")
 
@@ -200,7 +200,7 @@ def roc(traces: List[np.ndarray], base: Optional[SwitcherSettings] = None,
 
 def report(curves: Dict[str, List[Point]], episodes: int, meta: dict, provenance: dict,
            loaded: bool = False, traces_provenance: Optional[dict] = None) -> dict:
-    """The ROC results file (scripts/lost_detector_report --json): the analysis' provenance
+    """The ROC results file (tools/studies/lost_detector_report --json): the analysis' provenance
     (rl2.provenance) at the top, the run's meta, the episode and lost counts, every curve's
     points with their TPR / FPR and the sweeps' AUC. loaded: the traces were read from a file,
     recorded by the run whose provenance is traces_provenance (None: a file from before
@@ -226,7 +226,7 @@ def auc(points: List[Point]) -> float:
 
 def alarm_fits(rows: Iterable[dict], right: float = 0.5, wrong: float = 1.0) -> Dict[str, List[Tuple[float, float]]]:
     """(fit ratio, largest one-update step [m]) of the deviation alarms in benchmark rows
-    (their `alarms` column, rl2.evaluation.EpisodeResult.alarms; the fit ratio is the
+    (their `alarms` column, rl2.sim.episode.EpisodeResult.alarms; the fit ratio is the
     localizer's / the odometry prediction's scan likelihood), by what the truth says: "drift"
     where the localizer was right (error < `right` m) and the prediction wrong (> `wrong` m),
     "jump" the other way round, "other" for the rest (both right or both wrong)."""

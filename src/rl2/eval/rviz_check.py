@@ -1,7 +1,7 @@
 """Checks an rviz screenshot (config/rviz/nav.rviz colours) for a blank view and for the
 displays it must show, by counting pixels of each display's colour in the 3D view.
 
-    python3 -m rl2.rviz_check shot.png [--require map,pedestrians,plan,scan]
+    python3 -m rl2.eval.rviz_check shot.png [--require map,pedestrians,plan,scan]
 
 Colours (nav.rviz): the map's free space is light grey, pedestrians orange cylinders,
 the global plan cyan, the scan yellow, the particles red, the chosen recovery point

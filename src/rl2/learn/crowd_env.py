@@ -20,10 +20,10 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from rl2 import _core
-from rl2.map_drawing import FREE, OCCUPIED, MapCanvas
-from rl2.observation import PolicyConfig, goal_in_robot_frame, preprocess_scans
-from rl2.sampling import sample_points
-from rl2.scenario import load_scenario
+from rl2.nav.observation import PolicyConfig, goal_in_robot_frame, preprocess_scans
+from rl2.sim.arena import make_arena
+from rl2.sim.sampling import sample_points
+from rl2.sim.scenario import load_scenario
 
 
 @dataclass
@@ -49,18 +49,6 @@ class StageConfig:
     arena_size: float = 16.0    # [m] side of the generated arena
     arena_boxes: int = 8
     arena_flows: int = 4        # ping-pong pedestrian flows between random spots of the arena
-
-
-def make_arena(size: float, boxes: int, rng: np.random.Generator) -> "_core.OccupancyGrid":
-    """A square room with random boxes, as an OccupancyGrid (0.05 m cells)."""
-    c = MapCanvas(size + 1.0, size + 1.0, fill=OCCUPIED)
-    c.rect(0.5, 0.5, size + 0.5, size + 0.5, FREE)
-    for _ in range(boxes):
-        w, h = rng.uniform(0.4, 1.6, size=2)
-        x, y = rng.uniform(2.0, size - 1.0, size=2)
-        c.rect(x, y, x + w, y + h, OCCUPIED)
-    data = np.where(c.image[::-1] == OCCUPIED, 100, 0).astype(np.int8)
-    return _core.OccupancyGrid(np.ascontiguousarray(data), c.resolution, (0.0, 0.0, 0.0))
 
 
 @dataclass

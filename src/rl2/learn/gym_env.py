@@ -2,7 +2,7 @@
 own RL code (rl2's own trainer uses the vectorized CrowdNavEnv directly).
 
     import gymnasium as gym
-    from rl2.gym_env import CrowdNavGymEnv
+    from rl2.learn.gym_env import CrowdNavGymEnv
     env = CrowdNavGymEnv(stage=StageConfig(robots=1, pedestrians=30))
     obs, info = env.reset(seed=0)
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
@@ -19,8 +19,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rl2.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
-from rl2.observation import PolicyConfig
+from rl2.learn.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
+from rl2.nav.observation import PolicyConfig
 
 
 class CrowdNavGymEnv(gym.Env):

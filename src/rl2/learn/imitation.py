@@ -1,9 +1,9 @@
 """Fine-tunes the RL actor by imitation (DAgger, Ross et al. 2011) of a privileged teacher.
 
-The teacher is a privileged rl2.oracle_planner.OraclePlanner (`teacher`): it reads the
+The teacher is a privileged rl2.learn.oracle_planner.OraclePlanner (`teacher`): it reads the
 people's true positions and velocities, which the actor has to infer from its three scans,
 and with oracle-world also rolls the World's own crowd model forward for each command. Each iteration plays
-`episodes` evaluation-style episodes (rl2.evaluation.run_episode: one robot, the navigator's
+`episodes` evaluation-style episodes (rl2.sim.episode.run_episode: one robot, the navigator's
 sub-goals, ground-truth localization) on training seeds, executes the teacher's command
 with probability beta (halved every iteration) and the student's otherwise, and records
 what the student saw (scans, goal, velocity) with the teacher's command as the label; the
@@ -13,7 +13,7 @@ selector keeps its critic). In the `self_taught` tasks the label is the starting
 own command (the oracle is greedy and stalls at the supermarket's shelf corners), so the
 student keeps what it did there.
 
-    python -m rl2.imitation --init models/ppo/model.pt --out runs/dagger --seed 1
+    python -m rl2.learn.imitation --init models/ppo/model.pt --out runs/dagger --seed 1
 
 Writes OUT/model.pt (loadable with weights_only=True), OUT/model.json (the starting
 model's record plus this run under "imitation", its command appended to "commands") and
@@ -33,8 +33,16 @@ from multiprocessing import get_context
 from typing import Dict, List, Optional
 
 import numpy as np
+import torch
 
-from rl2.provenance import provenance
+from rl2.learn.oracle_planner import TEACHERS
+from rl2.learn.policy import load, save
+from rl2.learn.rl_policy import RlPolicy
+from rl2.learn.train import parse_config
+from rl2.nav.observation import goal_in_robot_frame
+from rl2.nav.rl_planner import RlLocalPlanner
+from rl2.provenance import file_sha256, provenance
+from rl2.sim.episode import Task, default_tasks, run_episode
 
 SEED_BASE = 500_000        # imitation episodes use seeds SEED_BASE + seed * SEEDS_PER_RUN + k (< 1e6: training)
 SEEDS_PER_RUN = 20_000
@@ -43,7 +51,7 @@ SEEDS_PER_RUN = 20_000
 @dataclass
 class ImitationConfig:
     init: str = "models/ppo/model.pt"
-    """Actor-critic to start from (a checkpoint written by rl2.train)."""
+    """Actor-critic to start from (a checkpoint written by rl2.learn.train)."""
     out: str = "runs/dagger"
     """Output folder (model.pt, model.json, imitation.csv)."""
     seed: int = 1
@@ -53,9 +61,9 @@ class ImitationConfig:
     episodes: int = 160
     """Episodes per iteration, over the task mix in turn."""
     tasks: str = "corridor+corridor+open_crossing+airport+supermarket"
-    """'+'-joined task mix (rl2.evaluation task names; repeat one to weight it)."""
+    """'+'-joined task mix (rl2.sim.episode task names; repeat one to weight it)."""
     teacher: str = "oracle"
-    """The privileged teacher (rl2.oracle_planner.TEACHERS): oracle (people at constant velocity,
+    """The privileged teacher (rl2.learn.oracle_planner.TEACHERS): oracle (people at constant velocity,
     0.5 s) or oracle-world (the World's own crowd model in the loop, 1 s; slower to label)."""
     self_taught: str = "supermarket"
     """'+'-joined tasks labelled by the starting actor's own command instead of the oracle."""
@@ -83,8 +91,6 @@ class ImitationConfig:
     """Stop before an iteration that would end after this much wall time (0 = no limit)."""
 
     def validate(self) -> None:
-        from rl2.evaluation import default_tasks
-        from rl2.oracle_planner import TEACHERS
         if self.teacher not in TEACHERS:
             raise ValueError(f"unknown teacher {self.teacher!r} (known: {', '.join(sorted(TEACHERS))})")
         known = {t.name for t in default_tasks()}
@@ -122,13 +128,12 @@ class ImitationConfig:
 
 
 class Collector:
-    """rl2.navigator.LocalPlanner that drives with the student (or, with probability beta,
+    """rl2.nav.navigator.LocalPlanner that drives with the student (or, with probability beta,
     the teacher) and records every control cycle's student input with the teacher's command."""
     name = "dagger"
 
     def __init__(self, student, teacher, beta: float, rng: np.random.Generator):
-        from rl2.rl_planner import RlLocalPlanner
-        self.student = student      # rl2.rl_planner.RlPolicy (deterministic)
+        self.student = student      # rl2.learn.rl_policy.RlPolicy (deterministic)
         # the student's own command comes from the deployed planner around it (actor + static
         # guard once the navigator hands over its map); the labels stay the teacher's
         self.driver = RlLocalPlanner(student)
@@ -152,7 +157,6 @@ class Collector:
         pass
 
     def compute(self, obs, subgoal, costmap):
-        from rl2.observation import goal_in_robot_frame
         own = self.driver.compute(obs, subgoal, costmap)[:2]  # pushes the scan into the student's history
         goal = goal_in_robot_frame(np.asarray(obs.pose, dtype=float), np.asarray(subgoal, dtype=float))[0]
         if self.privileged:
@@ -180,8 +184,6 @@ _worker: dict = {}
 
 
 def _init_worker(init_path: str) -> None:
-    import torch
-    from rl2.policy import load
     torch.set_num_threads(1)
     _worker["reference"] = load(init_path)
 
@@ -189,10 +191,6 @@ def _init_worker(init_path: str) -> None:
 def _episode(job):
     """(task name, pedestrians, max_time, seed, student weights path, beta, self_taught, teacher)
     -> (outcome, arrays)."""
-    from rl2.evaluation import Task, run_episode
-    from rl2.oracle_planner import TEACHERS
-    from rl2.policy import load
-    from rl2.rl_planner import RlPolicy
     name, peds, max_time, seed, student_path, beta, self_taught, teacher_name = job
     student = RlPolicy(load(student_path))
     teacher = RlPolicy(_worker["reference"], final_approach=False) if self_taught else TEACHERS[teacher_name]()
@@ -216,7 +214,6 @@ def fit(model, data: Dict[str, np.ndarray], epochs: int, minibatch: int, opt, ge
     """Fits the actor's mean command to data["label"] in `epochs` passes, each over all data
     or, with samples > 0, over that many samples drawn from it (without replacement); returns
     the last pass's mean loss (squared error per unit of each limit)."""
-    import torch
     scans = torch.from_numpy(data["scans"])
     goal, vel, label = (torch.from_numpy(data[k]) for k in ("goal", "vel", "label"))
     n = len(label)
@@ -242,15 +239,11 @@ def fit(model, data: Dict[str, np.ndarray], epochs: int, minibatch: int, opt, ge
 
 def mse(model, data: Dict[str, np.ndarray]) -> float:
     """The fit's loss on data without changing the model."""
-    import torch
     with torch.no_grad():
         return float(_loss(model, *(torch.from_numpy(data[k]) for k in ("scans", "goal", "vel", "label"))))
 
 
 def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
-    import torch
-    from rl2.bench import file_sha256
-    from rl2.policy import load, save
     cfg.validate()
     if not os.path.isfile(cfg.init):
         raise FileNotFoundError(f"starting model {cfg.init!r} does not exist")
@@ -336,7 +329,6 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
 
 
 def parse_args(argv: List[str]) -> ImitationConfig:
-    from rl2.train import parse_config
     return parse_config(ImitationConfig, argv, __doc__)
 
 
@@ -345,9 +337,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     cfg = parse_args(argv)
     try:
-        run(cfg, "python -m rl2.imitation " + " ".join(shlex.quote(a) for a in argv))
+        run(cfg, "python -m rl2.learn.imitation " + " ".join(shlex.quote(a) for a in argv))
     except (ValueError, FileNotFoundError) as e:
-        print(f"rl2.imitation: {e}", file=sys.stderr)
+        print(f"rl2.learn.imitation: {e}", file=sys.stderr)
         return 2
     return 0
 

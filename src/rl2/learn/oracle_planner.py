@@ -76,7 +76,7 @@ def rank_rollouts(s: OracleSettings, pose, subgoal, clear: np.ndarray, ex: np.nd
 
 
 class OraclePlanner:
-    """rl2.navigator.LocalPlanner with perfect knowledge of the crowd (see the module doc)."""
+    """rl2.nav.navigator.LocalPlanner with perfect knowledge of the crowd (see the module doc)."""
     name = "oracle"
 
     def __init__(self, settings: Optional[OracleSettings] = None):
@@ -157,12 +157,12 @@ class VetoedActor:
     """A privileged reference for the actor: its command stands unless, rolled 1 s ahead on a
     copy of the World's crowd (world_model_oracle's rollout), it would touch someone; then the
     world-model oracle's choice goes out. What the actor could reach with a perfect one-second
-    prediction of the crowd (rl2.crowd_shield is the same rule with what the lidar shows).
+    prediction of the crowd (rl2.nav.crowd_shield is the same rule with what the lidar shows).
     Evaluation only (`scripts/evaluate_planner --planners rl-vetoed`)."""
     name = "rl-vetoed"
 
     def __init__(self, actor, oracle: Optional[OraclePlanner] = None):
-        self.actor = actor            # an rl2.rl_planner.RlLocalPlanner
+        self.actor = actor        # an rl2.nav.rl_planner.RlLocalPlanner
         self.oracle = oracle or world_model_oracle()
         self.vetoes = 0
 

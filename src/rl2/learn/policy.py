@@ -20,7 +20,7 @@ from dataclasses import asdict
 import torch
 from torch import nn
 
-from rl2.observation import PolicyConfig, goal_in_robot_frame, preprocess_scans  # noqa: F401 (re-exported)
+from rl2.nav.observation import PolicyConfig, goal_in_robot_frame, preprocess_scans  # noqa: F401 (re-exported)
 
 
 class _Tower(nn.Module):
@@ -151,7 +151,7 @@ def load(path: str) -> ActorCritic:
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description="Export a policy checkpoint (.pt) to safetensors for the C++ LocalPlanner "
-                                            "nodelet: python -m rl2.policy --export models/ppo/model.pt")
+                                            "nodelet: python -m rl2.learn.policy --export models/ppo/model.pt")
     p.add_argument("--export", required=True, metavar="MODEL.pt")
     p.add_argument("--out", default="", help="default: the checkpoint's path with .safetensors")
     a = p.parse_args(argv)

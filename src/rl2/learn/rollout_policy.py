@@ -4,7 +4,7 @@ estimates for a batch of observations, without torch.
 Collecting a rollout evaluates the network on a few dozen observations per step, where
 torch spends most of its time dispatching small operators (on the project's AMD VM
 ~13-19 ms for 32 observations, more than the worlds' step). rl2._core.PolicyBatch does
-the same arithmetic (the layers and weights of rl2.policy's ActorCritic, laid out for an
+the same arithmetic (the layers and weights of rl2.learn.policy's ActorCritic, laid out for an
 AVX2/FMA kernel; rl2/policy_batch.h) and releases the GIL, so worlds can be stepped on
 several threads. Sampling and log-probabilities are
 the torch model's, in numpy:
@@ -24,7 +24,7 @@ from typing import Tuple
 import numpy as np
 
 from rl2 import _core
-from rl2.observation import PolicyConfig
+from rl2.nav.observation import PolicyConfig
 
 _LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
 

@@ -1,10 +1,10 @@
 """PPO training of the RL local planner in the in-process crowd world.
 
-    python -m rl2.train --seed 1 --total-steps 20000000 --max-hours 2 --worlds 4 --out runs/ppo1
+    python -m rl2.learn.train --seed 1 --total-steps 20000000 --max-hours 2 --worlds 4 --out runs/ppo1
                                                                             (or: rosrun rl2 train ...)
-    python -m rl2.train --resume runs/ppo1/checkpoint.pt                    (continue a run; flags
+    python -m rl2.learn.train --resume runs/ppo1/checkpoint.pt              (continue a run; flags
                                                                             given here override its config)
-    python -m rl2.train --export runs/ppo1/checkpoint.pt models/ppo1        (model.pt + model.json now)
+    python -m rl2.learn.train --export runs/ppo1/checkpoint.pt models/ppo1  (model.pt + model.json now)
 
 Every field of TrainConfig is a command-line flag (--horizon 128, --lr 3e-4, ...). A run
 writes progress.csv (one row per update: env steps, env steps/s, episodes, success /
@@ -32,11 +32,11 @@ from typing import List, Optional
 import numpy as np
 import torch
 
-from rl2.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
-from rl2.policy import ActorCritic, PolicyConfig, export_safetensors, save
-from rl2.ppo import PPOConfig, compute_gae, ppo_update
+from rl2.learn.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
+from rl2.learn.policy import ActorCritic, PolicyConfig, export_safetensors, save
+from rl2.learn.ppo import PPOConfig, compute_gae, ppo_update
+from rl2.learn.rollout_policy import RolloutPolicy
 from rl2.provenance import provenance
-from rl2.rollout_policy import RolloutPolicy
 
 DEFAULT_CURRICULUM = [
     # A trivial task for smoke tests: short hops in an empty room.
@@ -107,7 +107,7 @@ class TrainConfig:
     """torch intra-op threads for the PPO update."""
     rollout_threads: int = 2
     """Threads collecting the rollouts, each stepping its share of the worlds with the C++
-    network (rl2.rollout_policy; both it and the world release the GIL). The rollout is
+    network (rl2.learn.rollout_policy; both it and the world release the GIL). The rollout is
     the same for any number: each world samples with its own random generator."""
     progress: bool = True
     """Show a tqdm progress bar."""
@@ -228,9 +228,9 @@ class Trainer:
         os.makedirs(cfg.out, exist_ok=True)
         if cfg.resume:
             self._load(cfg.resume)
-        self.commands.append({"command": " ".join(["python", "-m", "rl2.train"] + list(argv or [])),
+        self.commands.append({"command": " ".join(["python", "-m", "rl2.learn.train"] + list(argv or [])),
                               "from_step": self.steps,  # and the code, command and machine of this start
-                              "provenance": provenance(["python", "-m", "rl2.train", *(argv or [])])})
+                              "provenance": provenance(["python", "-m", "rl2.learn.train", *(argv or [])])})
         self.rollout = RolloutPolicy(self.model)  # synced with the model before every rollout
         self._build_envs()
 
@@ -382,7 +382,7 @@ def trim_progress(path: str, updates: int) -> None:
 
 def command_from_config(cfg: dict) -> str:
     """The command line that gives this config (the flags that differ from the defaults)."""
-    parts = ["python", "-m", "rl2.train"]
+    parts = ["python", "-m", "rl2.learn.train"]
     for f in fields(TrainConfig):
         if f.name in cfg and (cfg[f.name] != f.default or f.name == "seed") and f.name != "resume":
             v = cfg[f.name]
@@ -414,7 +414,7 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--export"]:
         if len(argv) != 3:
-            print("usage: python -m rl2.train --export RUN/checkpoint.pt OUT_DIR", file=sys.stderr)
+            print("usage: python -m rl2.learn.train --export RUN/checkpoint.pt OUT_DIR", file=sys.stderr)
             return 2
         print(json.dumps({k: v for k, v in export_checkpoint(argv[1], argv[2]).items() if k != "config"}))
         return 0

@@ -2,7 +2,7 @@
 unless, rolled forward among the people the lidar shows, it would touch someone. The work is
 done by the C++ core's rl2._core.CrowdShield (rl2/crowd_shield.h), a filter of the
 controller (rl2/controller.h) that the ROS LocalPlanner nodelet (~crowd_shield) and
-rl2.rl_planner.RlLocalPlanner run; this module holds its settings as the benchmark names them,
+rl2.nav.rl_planner.RlLocalPlanner run; this module holds its settings as the benchmark names them,
 the shield on its own (CrowdShield, for tests and studies) and the evaluation's privileged
 variants (the people a controller's shield is handed instead of the tracker's).
 
@@ -20,7 +20,7 @@ w_samples commands reachable within `ranking.window` seconds (rl2._core.ShieldRa
 best by rl2._core.rank_rollouts (no predicted contact first, then progress toward the
 sub-goal plus clearance; below them the later contact first, and with
 ranking.shallow_contact_first the shallower of contacts at the same step), the rule of the
-privileged reference planner (rl2.oracle_planner) with what the robot sees instead of the
+privileged reference planner (rl2.learn.oracle_planner) with what the robot sees instead of the
 simulator's state. It sees only what the lidar sees
 (occluded people are not there, tracks coast `tracker.coast` seconds). Where people go it does
 not see: by default it assumes each walks on along its heading at that speed (knowledge
@@ -28,7 +28,7 @@ not see: by default it assumes each walks on along its heading at that speed (kn
 
 What the prediction knows about the people is `knowledge` = "<states>" or "<states>+<intent>",
 so that one rule can be measured with more and more of the truth (the crowd-prediction study in
-README.md; all but "tracked" are privileged, evaluation only like rl2.oracle_planner, and need
+README.md; all but "tracked" are privileged, evaluation only like rl2.learn.oracle_planner, and need
 attach_world):
   states  "tracked": the PeopleTracker's (what a robot has); "truepos" / "truevel": the
           tracker's people, each within MATCH_RADIUS of a simulated person given that person's
@@ -235,7 +235,7 @@ class CrowdShield:
         return seen
 
     def filter(self, obs, subgoal, v_cmd: float, w_cmd: float) -> Tuple[float, float, str]:
-        """obs: rl2.navigator.Observation (pose, velocity, scan, its angles, time)."""
+        """obs: rl2.nav.navigator.Observation (pose, velocity, scan, its angles, time)."""
         lid = self.world.lidar
         t, pose = float(obs.time), tuple(float(c) for c in obs.pose)
         self.core.observe(t, pose, np.asarray(obs.scan, dtype=np.float32), float(obs.angle_min),

@@ -12,7 +12,7 @@ import yaml
 
 from rl2 import _core
 
-CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config", "localizer.yaml")
+CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "config", "localizer.yaml")
 
 # the node's own parameters (frames, tf, scan limits, initial pose), not the filter's
 _ROS_ONLY = {"transform_tolerance", "global_frame_id", "odom_frame_id", "base_frame_id", "tf_broadcast",

@@ -38,11 +38,11 @@ from being vetoed.)
 
 Defaults: eta_c 0.2 and eta_rc 0.08 are the paper's Table I; eta is 1.5 m, not the paper's
 3.0 (PAPER_ETA): a localizer put 2 m off (a kidnap under 3 m) mostly stays 1.5-3 m off
-without help, and with eta 3.0 nothing tells it so (python -m rl2.bench --methods rl2
+without help, and with eta 3.0 nothing tells it so (python -m rl2.eval.bench --methods rl2
 --kidnap 10,2 --episodes 34: re-localized 71 of 102 with 3.0, 101 of 102 with 1.5), while
 in the benchmark's episodes without a kidnap 1.5 m changes next to nothing (README, "Mode
 switcher"). veto_ratio 1.25 and jump_step 0.5 m (rl2's; the paper has no veto): at the
-deviation alarms of the benchmark's 4 m and 2 m kidnap runs (scripts/veto_report) the 305
+deviation alarms of the benchmark's 4 m and 2 m kidnap runs (tools/studies/veto_report) the 305
 jumps had fit ratios 0.02-1.51 and one-update steps of 1.7-38 m, the 39 drift alarms of
 those runs and of the 100-pedestrian table ratios 1.41-15.4 and steps <= 0.08 m (README,
 "Veto measured").

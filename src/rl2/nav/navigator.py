@@ -20,7 +20,7 @@ from typing import Callable, Optional, Protocol, Sequence, Tuple
 import numpy as np
 
 from rl2 import _core
-from rl2.observation import scan_problem
+from rl2.nav.observation import scan_problem
 
 
 class Status(Enum):

@@ -10,7 +10,7 @@ v_cp_i = N_i / sum_k N_k (N = corners of the cluster).
 Results are cached beside the map as `<map>.recovery.yaml` with the parameters used and a
 digest of the map; a changed map or parameter recomputes them.
 
-    from rl2.recovery_points import RecoveryPointSettings, recovery_points_for_map
+    from rl2.nav.recovery_points import RecoveryPointSettings, recovery_points_for_map
     rp = recovery_points_for_map("maps/supermarket.yaml")
     rp.points   # [K, 2] map frame [m];  rp.weights  # [K], sum 1;  rp.counts  # corners per cluster
 """
@@ -31,7 +31,7 @@ from sklearn.cluster import KMeans
 
 from rl2 import _core
 
-_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 DEFAULT_CONFIG = os.path.join(_PACKAGE_DIR, "config", "recovery.yaml")
 
 
@@ -198,7 +198,7 @@ def recovery_points_for_map(map_yaml: str, settings: Optional[RecoveryPointSetti
            "centroids": [[round(float(x), 3), round(float(y), 3)] for x, y in rp.centroids]}
     try:
         with open(path + ".tmp", "w") as f:
-            f.write("# Candidate recovery points (rl2.recovery_points); regenerated when the map or the\n"
+            f.write("# Candidate recovery points (rl2.nav.recovery_points); regenerated when the map or the\n"
                     "# parameters change. points/centroids [m, map frame], weights = counts / sum.\n")
             yaml.safe_dump(doc, f, sort_keys=False, default_flow_style=None)
         os.replace(path + ".tmp", path)

@@ -96,7 +96,7 @@ def select(critic_values: np.ndarray, weights: np.ndarray, points: np.ndarray, g
 class RecoveryTargetSelector:
     """The navigator's `recovery_target` for recovery rl2: candidate points + weights, and
     a critic scorer `score(goals_in_robot_frame [K, 2], velocity) -> [K]` (e.g.
-    rl2.rl_planner.RlPolicy.score_goals, or the LocalPlanner nodelet's ~score_goals service, the same C++ planner).
+    rl2.learn.rl_policy.RlPolicy.score_goals, or the LocalPlanner nodelet's ~score_goals service, the same C++ planner).
     `last` keeps the latest Selection (for publishing the scores)."""
 
     def __init__(self, points: np.ndarray, weights: np.ndarray, score, settings: Optional[SelectorSettings] = None):

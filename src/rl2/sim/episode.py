@@ -1,7 +1,9 @@
-"""In-process evaluation of local planners (RL and DWA side by side, same episodes).
+"""One in-process navigation episode (run_episode): the run-time stack in the simulated World,
+as the evaluation (rl2.eval.evaluation), the benchmark (rl2.eval.bench) and DAgger's data
+collection (rl2.learn.imitation) run it.
 
 Each episode is one robot in a fresh World built from the episode's seed, driven by
-rl2.navigator.Navigator (global plan, sub-goals, recovery) with the chosen local planner
+rl2.nav.navigator.Navigator (global plan, sub-goals, recovery) with the chosen local planner
 and ground-truth localization, at the simulator's 10 Hz. Both planners see the same
 initial world (same seed); the worlds then differ as the pedestrians react to the robot.
 
@@ -23,19 +25,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
 from rl2 import _core
-from rl2.crowd_env import make_arena
-from rl2.metrics import R_ARRIVE, HeldFor
-from rl2.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inverse
-from rl2.navigator import DwaLocalPlanner, Navigator, NavigatorSettings, Observation, Status
-from rl2.sampling import sample_points
-from rl2.scenario import load_scenario, sample_free_points
-
-EVAL_SEED_BASE = 10_000_000  # episode seeds start here; training worlds use seeds < 1e6
+from rl2.nav.localization import load_settings as localizer_settings
+from rl2.nav.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inverse
+from rl2.nav.navigator import Navigator, NavigatorSettings, Observation, Status
+from rl2.nav.recovery_points import load_settings as point_settings, recovery_points_for_map
+from rl2.nav.recovery_selector import NORMALIZATIONS, RecoveryTargetSelector, SelectorSettings
+from rl2.sim.arena import make_arena
+from rl2.sim.metrics import R_ARRIVE, HeldFor
+from rl2.sim.sampling import sample_points
+from rl2.sim.scenario import load_scenario, sample_free_points
 
 
 @dataclass
@@ -70,7 +73,7 @@ class EpisodeResult:
     alarms: str = ""        # every deviation alarm the veto judged, ";"-separated: fit ratio (localizer's /
                             # prediction's likelihood) / localizer error / prediction error [m] (by the
                             # truth) / largest one-update step since the fix [m], "v" appended where
-                            # vetoed (rl2.lost_roc.alarm_fits reads it)
+                            # vetoed (rl2.eval.lost_roc.alarm_fits reads it)
 
 
 def _open_crossing(seed: int, pedestrians: int):
@@ -113,8 +116,7 @@ class PfLocalization:
     odometry from the last update (amcl's map -> odom transform)."""
 
     def __init__(self, grid, lidar, true_pose, odom_pose, initial_cov=(0.1, 0.1, 0.05), overrides=None):
-        from rl2.localization import load_settings
-        self.settings = load_settings(overrides=overrides)
+        self.settings = localizer_settings(overrides=overrides)
         self.pf = _core.ParticleFilter(grid, self.settings)
         self.grid = grid
         self.lidar = lidar
@@ -168,7 +170,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     the localizer is told, with confidence, that the robot is (dx, dy) from where it is.
     trace (pf only): a list that gets one row per localizer update, (t, odom x, y, yaw,
     estimate x, y, yaw, cov_xx, cov_yy, match score, true x, y): what the mode switcher saw
-    and the truth (rl2.lost_roc replays it). trajectory: a list that gets one row per
+    and the truth (rl2.eval.lost_roc replays it). trajectory: a list that gets one row per
     control cycle, (t, true x, y, estimated x, y, 1 if in recovery else 0). switcher_settings:
     the mode switcher's (pf only; None: its defaults). localizer_overrides: localizer
     parameters (amcl names) over config/localizer.yaml (pf only)."""
@@ -186,8 +188,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     ns = nav_settings or NavigatorSettings()
     ns = NavigatorSettings(**{**asdict(ns), "recovery": recovery})
     planner = make_planner()
-    if hasattr(planner, "attach_world"):  # read only by privileged references (rl2.oracle_planner,
-        planner.attach_world(world)         # rl2.crowd_shield's "true..." knowledge)
+    if hasattr(planner, "attach_world"):  # read only by privileged references (rl2.learn.oracle_planner,
+        planner.attach_world(world)         # rl2.nav.crowd_shield's "true..." knowledge)
     if hasattr(planner, "set_routes"):  # the scene's pedestrian routes, known like its map
         planner.set_routes(flows)
     target = None
@@ -326,110 +328,12 @@ def _rl2_target(task: Task, grid, planner, variant: str = "share"):
     """The (RL)^2 recovery target for a scenario map: its cached recovery points and the
     planner's critic (the RL planner's policy; without one, the critic term is zero).
     variant: the critic normalization (share | minmax | none) or nocritic (w_rl = 0)."""
-    from rl2.recovery_points import load_settings as point_settings, recovery_points_for_map
-    from rl2.recovery_selector import NORMALIZATIONS, RecoveryTargetSelector, SelectorSettings
     if variant not in NORMALIZATIONS + ("nocritic",):
         raise ValueError(f"recovery rl2:{variant}: use one of {NORMALIZATIONS + ('nocritic',)}")
     settings = SelectorSettings(w_rl=0.0) if variant == "nocritic" else SelectorSettings(normalization=variant)
-    from rl2.scenario import load_scenario as _load
     if task.name == "open_crossing":
         raise ValueError("recovery rl2 needs a scenario map (its recovery points)")
-    rp = recovery_points_for_map(_load(task.name).map_yaml, point_settings())
+    rp = recovery_points_for_map(load_scenario(task.name).map_yaml, point_settings())
     policy = getattr(planner, "policy", None)
     score = policy.score_goals if policy is not None else (lambda g, v: np.zeros(len(g)))
     return RecoveryTargetSelector(rp.points, rp.weights, score, settings)
-
-
-def summarize(results: List[EpisodeResult]) -> Dict[str, Dict[str, Dict[str, float]]]:
-    """{task: {planner: {episodes, success, collision, frozen, lost, wrong_place, aborted,
-    timeout, speed, collision_by_pedestrian, relocalized, relocalized_after, recoveries}}}."""
-    out: Dict[str, Dict[str, Dict[str, float]]] = {}
-    for r in results:
-        out.setdefault(r.task, {}).setdefault(r.planner, {"_list": []})["_list"].append(r)
-    for task, by_planner in out.items():
-        for planner, d in by_planner.items():
-            rs = d.pop("_list")
-            n = len(rs)
-            d["episodes"] = n
-            for k in ("success", "collision", "frozen", "lost", "wrong_place", "aborted", "timeout"):
-                d[k] = sum(r.outcome == k for r in rs) / n
-            d["collision_by_pedestrian"] = sum(r.outcome == "collision" and not r.by_robot for r in rs) / n
-            # kidnapped episodes: re-localized (error < 0.5 m back in normal mode) and how fast
-            back = [r.relocalized_after for r in rs if r.relocalized_after >= 0]
-            d["relocalized"] = len(back) / n
-            d["relocalized_after"] = float(np.median(back)) if back else float("nan")
-            d["recoveries"] = float(np.mean([r.recoveries for r in rs]))
-            ok = [r.speed for r in rs if r.outcome == "success"]
-            d["speed"] = float(np.mean(ok)) if ok else float("nan")
-    return out
-
-
-def dwa_settings() -> "_core.DwaSettings":
-    """DWA with the same limits as the RL actor and the simulated robot (1.0 m/s, 1.0 rad/s,
-    1.0 m/s^2, 3.0 rad/s^2), so the comparison is about the planners, not the limits."""
-    s = _core.DwaSettings()
-    s.max_vel_x, s.max_vel_theta, s.min_vel_theta = 1.0, 1.0, -1.0
-    s.acc_lim_x, s.acc_lim_theta = 1.0, 3.0
-    return s
-
-
-# The crowd shield with more and more of the truth about people (rl2.crowd_shield's knowledge;
-# the crowd-prediction study in README.md): "rl-crowd:<knowledge>" ("rl-crowd" is "tracked+speed")
-CROWD_STUDY = ("tracked", "tracked+routes", "tracked+intent", "truepos+speed", "truevel+speed", "truestate+speed",
-               "visible+speed",
-               "true", "true+speed", "true+routes", "true+dir", "true+v0", "true+intent")
-MODEL_PLANNERS = ("rl", "rl-shield", "rl-crowd", *(f"rl-crowd:{k}" for k in CROWD_STUDY), "rl-vetoed")
-# the planners planner_factories builds from a model
-
-
-def planner_names() -> Tuple[str, ...]:
-    """Every planner planner_factories can build (the MODEL_PLANNERS only with a model)."""
-    from rl2.oracle_planner import TEACHERS
-    return ("dwa", *TEACHERS, *MODEL_PLANNERS)
-
-
-def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], object]]:
-    from rl2.oracle_planner import TEACHERS
-    # oracle, oracle-world: privileged references (the latter with the World's crowd model in the loop)
-    out: Dict[str, Callable[[], object]] = {"dwa": lambda: DwaLocalPlanner(dwa_settings()), **TEACHERS}
-    if model_path:
-        import torch
-        from rl2.policy import load
-        from rl2.rl_planner import RlLocalPlanner, RlPolicy
-        # One observation per call: intra-op threads only add overhead (and spin against
-        # other processes), so episodes run torch on one thread.
-        torch.set_num_threads(1)
-        model = load(model_path)
-        out["rl"] = lambda: RlLocalPlanner(RlPolicy(model))
-        # the actor under the stopping-distance scan guard (rl2/scan_guard.h), for comparison
-        out["rl-shield"] = lambda: RlLocalPlanner(RlPolicy(model), scan_guard=True)
-        # the actor under the crowd-prediction shield (rl2.crowd_shield: tracked people rolled 1 s ahead)
-        from rl2.crowd_shield import CrowdShieldSettings
-        out["rl-crowd"] = (lambda settings=None:  # settings: CrowdShieldSettings (None: the defaults)
-                           RlLocalPlanner(RlPolicy(model), crowd_shield=settings or CrowdShieldSettings()))
-        for k in CROWD_STUDY:  # the same with more of the truth (study only; all but "tracked..." read the World)
-            out[f"rl-crowd:{k}"] = (lambda k=k: RlLocalPlanner(RlPolicy(model),
-                                                               crowd_shield=CrowdShieldSettings(knowledge=k)))
-        # privileged reference: the same rule with the World's own crowd model (rl2.oracle_planner.VetoedActor)
-        from rl2.oracle_planner import VetoedActor
-        out["rl-vetoed"] = lambda: VetoedActor(RlLocalPlanner(RlPolicy(model)))
-    return out
-
-
-def as_dicts(results: List[EpisodeResult]) -> List[dict]:
-    return [asdict(r) for r in results]
-
-
-def keep_latest(groups: Sequence[Sequence], key: Callable) -> Tuple[List[list], List[list]]:
-    """Runs joined with replacement (scripts/evaluate_planner and scripts/bench_report
-    --replace): groups are the runs' records, oldest first; a cell key(record) found in a later
-    group leaves that cell's records of every earlier group out. Returns (the records kept of
-    each group, the cells left out of each group, sorted), both in the groups' order."""
-    later, kept, dropped = set(), [], []
-    for group in reversed(groups):
-        mine = {key(r) for r in group}
-        gone = mine & later
-        kept.append([r for r in group if key(r) not in gone])
-        dropped.append(sorted(gone))
-        later |= mine
-    return kept[::-1], dropped[::-1]

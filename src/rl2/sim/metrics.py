@@ -5,7 +5,7 @@
 - success: the navigator believes it arrived and the true position is within R_ARRIVE 0.5 m;
 both are "a condition held for a whole window", judged at the simulator's samples
 (HeldFor). Wilson score intervals for the rates; the circumstances of a contact with a
-person (scripts/collision_report).
+person (tools/studies/collision_report).
 """
 
 from __future__ import annotations

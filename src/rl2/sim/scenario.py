@@ -19,9 +19,9 @@ import numpy as np
 import yaml
 
 from rl2 import _core
-from rl2.sampling import sample_points
+from rl2.sim.sampling import sample_points
 
-PACKAGE_DIR = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+PACKAGE_DIR = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", ".."))
 SCENARIO_DIR = os.path.join(PACKAGE_DIR, "config", "scenarios")
 MAP_DIR = os.path.join(PACKAGE_DIR, "maps")
 MAX_PEDESTRIANS = 300

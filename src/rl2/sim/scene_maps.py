@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Callable, Dict
 
-from rl2.map_drawing import FREE, OCCUPIED, MapCanvas
+from rl2.sim.map_drawing import FREE, OCCUPIED, MapCanvas
 
 WALL = 0.3  # [m] wall thickness
 

@@ -1,6 +1,6 @@
 """The ROS-free crowd world in Python: a thin layer over the C++ `_core.World`.
 
-    from rl2.world import World
+    from rl2.sim.world import World
     w = World.from_scenario("airport", num_robots=1, seed=0)
     out = w.step([[0.5, 0.0]])     # (v [m/s], w [rad/s]) per robot
     out.scans                      # [R, 360] float32, REP 117 (+inf = nothing in range)
@@ -18,7 +18,7 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from rl2 import _core
-from rl2.scenario import Scenario, load_scenario, sample_free_points
+from rl2.sim.scenario import Scenario, load_scenario, sample_free_points
 
 
 @dataclass
