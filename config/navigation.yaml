@@ -1,18 +1,17 @@
-# Navigator (move_base equivalent) parameters, move_base / costmap_2d / global_planner /
-# dwa_local_planner names. Units: m, s, rad. Defaults live in rl2/navigator.py
-# (NavigatorSettings) and the C++ settings structs; this file only lists what rl2 sets.
-planner_frequency: 1.0        # [Hz] global re-plans
-controller_frequency: 10.0    # [Hz] local planner cycles (the simulator steps at 10 Hz)
-xy_goal_tolerance: 0.3        # [m] inside the paper's r_arrive 0.5 m (the success radius), 0.2 m for localization error
-planner_tolerance: 0.5        # [m] move a goal in an obstacle this far at most
-subgoal_lookahead: 3.0        # [m] sub-goal distance along the path (inside the 6 m lidar range)
-local_window: 6.0             # [m] rolling local costmap
-stuck_timeout: 10.0           # [s] no progress -> recovery (the paper's frozen window)
-stuck_progress: 0.3           # [m] progress that counts
-rotate_speed: 1.0             # [rad/s] rotate-in-place recovery
-backup_distance: 0.25         # [m] stuck next to something: turn the back to the open side, reverse this far (0: never)
-backup_speed: 0.1             # [m/s] reversing speed
-backup_near: 0.35             # [m] "next to": scan returns this close, any bearing
-max_recoveries: 3             # then ABORTED
-planner: dwa                  # dwa | rl
-recovery: rotate              # rotate (in place) | rl2 (selector + mode switcher) | none
+# The navigation stack's settings (rl2's move_base): launch/move_base.launch loads this file into
+# the navigator (/move_base) and the Costmap nodelet (/costmap), and the in-process benchmark
+# reads it (rl2.nav.navigation_config), so both run the same numbers. It sets only what differs
+# from the defaults, which live in (units: m, s, rad):
+#   top level        rl2.nav.navigator.NavigatorSettings (move_base names: planner_frequency,
+#                    controller_frequency, xy_goal_tolerance, subgoal_lookahead, local_window, ...),
+#                    the navigator node's base_frame / scan_timeout / doubtful_xy_std (scripts/navigator),
+#                    the Costmap nodelet's publish_frequency / global_frame (rl2/costmap_params.h)
+#   costmap:         rl2::CostmapSettings, costmap_2d names (rl2/costmap.h)
+#   global_planner:  rl2::PlannerSettings, global_planner names (rl2/global_planner.h)
+#   dwa:             rl2::DwaSettings, dwa_local_planner names (rl2/dwa.h)
+# test/python/test_config_defaults.py refuses a key that repeats its default or is unknown.
+dwa:
+  # the simulated Turtlebot's limits, the RL actor's too: the comparison is about the planners
+  max_vel_x: 1.0       # [m/s] (dwa_local_planner's 0.55)
+  acc_lim_x: 1.0       # [m/s^2]
+  acc_lim_theta: 3.0   # [rad/s^2]

@@ -7,7 +7,7 @@
 /// line holds nothing else), then t, pose (x, y, yaw),
 /// lidar (x, y, yaw), v, w, goal_x, goal_y, latency, angle_min, angle_increment, range_min,
 /// range_max, the beam count n, the n ranges, and for "C" the command (v, w). Read it with
-/// rl2.control_log.read (Python).
+/// rl2.nav.control_log.read (Python).
 #pragma once
 
 #include <cstdio>

@@ -19,7 +19,7 @@
 /// do below, a later contact above an earlier one (and, with shallow_contact_first, at the same
 /// step a shallower one above a deeper one). The best goes out.
 ///
-/// The ROS LocalPlanner nodelet (~crowd_shield) and rl2.crowd_shield.CrowdShield (the
+/// The ROS LocalPlanner nodelet (~crowd_shield) and rl2.nav.crowd_shield.CrowdShield (the
 /// in-process benchmark) both drive this class.
 #pragma once
 

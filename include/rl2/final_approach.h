@@ -6,7 +6,7 @@
 /// point) comes closer, and there the trained actor has a blind spot: a goal beside or
 /// behind it at under a metre (after passing it 0.5-1 m aside) makes it creep forward at
 /// ~0.05 m/s without turning - "frozen" 0.6-1 m from the goal in an empty supermarket (4 of
-/// 10 episodes with 0 pedestrians: `python -m rl2.bench --methods rl --scenarios
+/// 10 episodes with 0 pedestrians: `python -m rl2.eval.bench --methods rl --scenarios
 /// supermarket --pedestrians 0 --episodes 10`), or orbiting it until a recovery turns it.
 ///
 /// Within `radius` of the goal (robot frame):

@@ -1,7 +1,7 @@
 /// @file localizer_params.h
 /// @brief The particle filter's parameters by their amcl names (the Localizer nodelet's
 /// ~params and config/localizer.yaml), read through any rl2::ParamReader: the nodelet and
-/// rl2.localization (Python, rl2._core.localizer_params) share this one map from names to
+/// rl2.nav.localization (Python, rl2._core.localizer_params) share this one map from names to
 /// ParticleFilterSettings, whose defaults stay in the struct.
 ///
 /// Names: min_particles, max_particles, kld_err, kld_z, update_min_d [m], update_min_a [rad],

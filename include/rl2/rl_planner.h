@@ -2,7 +2,7 @@
 /// @brief The RL local planner at run time (ROS-free): the last `frames` scans (every
 /// `frame_stride`-th of the recent ones), the trained
 /// actor's mean command toward a goal through the final-approach rule, and critic scores of
-/// candidate goals. The ROS LocalPlanner nodelet and rl2.rl_planner.RlPolicy (the in-process
+/// candidate goals. The ROS LocalPlanner nodelet and rl2.learn.rl_policy.RlPolicy (the in-process
 /// benchmark) both drive this class.
 #pragma once
 
@@ -32,7 +32,7 @@ class RlPlanner {
  public:
   RlPlanner(const RlPlannerSettings& settings, const WeightMap& weights);
 
-  /// A policy exported by rl2.policy.export_safetensors: the weights and, in its metadata,
+  /// A policy exported by rl2.learn.policy.export_safetensors: the weights and, in its metadata,
   /// the network configuration. Throws std::runtime_error naming the file when it is
   /// missing, corrupt or not an rl2 policy.
   static RlPlanner fromFile(const std::string& path, bool final_approach = true);

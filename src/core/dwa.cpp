@@ -149,10 +149,13 @@ DwaResult DwaPlanner::computeVelocity(const Costmap& cm, const Pose2D& pose, dou
   // Oscillation: once the turn direction flipped, keep it until the robot moved a bit.
   if (flip_blocked_ && std::hypot(pose.x - osc_x_, pose.y - osc_y_) > s_.oscillation_reset_dist) flip_blocked_ = false;
   const double period = 1.0 / s_.controller_frequency;
-  const double v_lo = std::max(s_.min_vel_x, v - s_.acc_lim_x * period);
-  const double v_hi = std::min(s_.max_vel_x, v + s_.acc_lim_x * period);
-  const double w_lo = std::max(s_.min_vel_theta, w - s_.acc_lim_theta * period);
-  const double w_hi = std::min(s_.max_vel_theta, w + s_.acc_lim_theta * period);
+  // The reachable window, both ends inside the limits: a measured velocity beyond them (an
+  // odometry twist is noisy) must not carry a sample past max_vel_x / max_vel_theta.
+  auto within = [](double x, double lo, double hi) { return std::min(hi, std::max(lo, x)); };
+  const double v_lo = within(v - s_.acc_lim_x * period, s_.min_vel_x, s_.max_vel_x);
+  const double v_hi = within(v + s_.acc_lim_x * period, s_.min_vel_x, s_.max_vel_x);
+  const double w_lo = within(w - s_.acc_lim_theta * period, s_.min_vel_theta, s_.max_vel_theta);
+  const double w_hi = within(w + s_.acc_lim_theta * period, s_.min_vel_theta, s_.max_vel_theta);
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < s_.vx_samples; ++i) {
     const double vs = s_.vx_samples == 1 ? v_hi : v_lo + (v_hi - v_lo) * i / (s_.vx_samples - 1);

@@ -206,7 +206,7 @@ void LikelihoodField::score(const double* poses, int stride, int n, const float*
 #ifdef RL2_HAVE_X86
   const SimdLevel level = activeSimdLevel();
   // AVX2 is the default: on this project's machines it beats AVX-512 for 30-60 beams
-  // (scripts/bench_localizer); the AVX-512 kernel runs only when that level is forced.
+  // (tools/studies/bench_localizer); the AVX-512 kernel runs only when that level is forced.
   const bool use512 = level == SimdLevel::kAvx512 && requestedSimdLevel() == SimdLevel::kAvx512 && hasAvx512();
   const bool use2 = !use512 && level >= SimdLevel::kAvx2 && hasAvx2();
 #endif

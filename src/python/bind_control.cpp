@@ -1,5 +1,5 @@
 // Bindings: the RL controller (rl2/controller.h), the one scan -> command chain that the
-// LocalPlanner nodelet runs in ROS; rl2.rl_planner.RlLocalPlanner drives it in-process.
+// LocalPlanner nodelet runs in ROS; rl2.nav.rl_planner.RlLocalPlanner drives it in-process.
 #include <cmath>
 #include <limits>
 #include <memory>

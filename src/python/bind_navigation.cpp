@@ -164,7 +164,9 @@ void bindNavigation(py::module_& m) {
       RL2_DWA(max_vel_x) RL2_DWA(min_vel_x) RL2_DWA(max_vel_theta) RL2_DWA(min_vel_theta) RL2_DWA(acc_lim_x)
       RL2_DWA(acc_lim_theta) RL2_DWA(sim_time) RL2_DWA(sim_granularity) RL2_DWA(vx_samples) RL2_DWA(vth_samples)
       RL2_DWA(controller_frequency) RL2_DWA(path_distance_bias) RL2_DWA(goal_distance_bias) RL2_DWA(occdist_scale)
-      RL2_DWA(forward_point_distance) RL2_DWA(oscillation_reset_dist) RL2_DWA(xy_goal_tolerance);
+      RL2_DWA(forward_point_distance) RL2_DWA(oscillation_reset_dist) RL2_DWA(xy_goal_tolerance)
+      .def("validate", [](const rl2::DwaSettings& s) { valueErrors([&] { s.validate(); }); },
+           "raises ValueError naming the bad field");
 #undef RL2_DWA
   py::class_<rl2::DwaPlanner>(m, "DwaPlanner")
       .def(py::init([](const rl2::DwaSettings& s) { return valueErrors([&] { return std::make_unique<rl2::DwaPlanner>(s); }); }),

@@ -1,4 +1,4 @@
-// Bindings: inference of the RL planner's actor-critic (rl2.rl_planner.RlPolicy uses it).
+// Bindings: inference of the RL planner's actor-critic (rl2.learn.rl_policy.RlPolicy uses it).
 #include <algorithm>
 #include <iterator>
 #include <memory>

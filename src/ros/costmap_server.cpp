@@ -50,7 +50,9 @@ CostmapServer::CostmapServer(ros::NodeHandle nh, ros::NodeHandle pnh) : tf_liste
   ros::AdvertiseOptions global_opts = ros::AdvertiseOptions::create<nav_msgs::OccupancyGrid>(
       "global_costmap", 1, [this](const ros::SingleSubscriberPublisher& pub) { onGlobalConnect(pub); }, ros::SubscriberStatusCallback(),
       ros::VoidConstPtr(), nullptr);
-  global_opts.latch = true;
+  // not latched: a latched copy would be the costmap of the map's arrival; the connect
+  // callback sends each new subscriber the costmap as it is now instead
+  global_opts.latch = false;
   global_pub_ = pnh.advertise(global_opts);
   global_updates_pub_ = pnh.advertise<map_msgs::OccupancyGridUpdate>("global_costmap_updates", 10);
   local_pub_ = pnh.advertise<nav_msgs::OccupancyGrid>("local_costmap", 1);

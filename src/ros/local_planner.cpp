@@ -26,7 +26,7 @@ bool endsWith(const std::string& s, const std::string& tail) {
 std::shared_ptr<RlPlanner> loadPlanner(const std::string& path, bool final_approach) {
   if (endsWith(path, ".pt") && std::ifstream(path).good()) {
     throw std::runtime_error("model file '" + path + "' is a torch checkpoint; the local planner reads its safetensors "
-                             "export: python -m rl2.policy --export " + path);
+                             "export: python -m rl2.learn.policy --export " + path);
   }
   return std::make_shared<RlPlanner>(RlPlanner::fromFile(path, final_approach));
 }

@@ -302,3 +302,31 @@ TEST(Dwa, ReachesGoalsPastStaticObstacles) {
     EXPECT_EQ(collisions, 0);
   }
 }
+
+TEST(Dwa, CommandsStayWithinTheLimitsWhateverTheMeasuredVelocity) {
+  // A noisy odometry twist can exceed the limits (the simulator's reached 1.44 m/s against a
+  // 1.0 m/s robot): the sampled window must still lie inside them.
+  auto g = std::make_shared<OccupancyGrid>(room(240, 160, 0.05));
+  const Costmap global(*g, CostmapSettings{});
+  Costmap local(*g, 5.0, CostmapSettings{});
+  local.recentre(2.0, 4.0);
+  GlobalPlanner planner;
+  const PlanResult plan = planner.plan(global, 2.0, 4.0, 10.0, 4.0);
+  ASSERT_TRUE(plan.ok) << plan.error;
+  DwaSettings ds;
+  ds.max_vel_x = 0.6;
+  ds.acc_lim_x = 1.0;
+  ds.acc_lim_theta = 3.0;
+  ds.controller_frequency = 10.0;
+  for (double v : {-0.5, 0.0, 0.59, 0.65, 0.8, 1.44, 3.0})
+    for (double w : {-2.5, -1.05, 0.0, 1.05, 2.5}) {
+      DwaPlanner dwa(ds);
+      dwa.setPlan(plan.path);
+      const DwaResult r = dwa.computeVelocity(local, Pose2D{2.0, 4.0, 0.0}, v, w);
+      if (!r.ok) continue;
+      EXPECT_LE(r.v, ds.max_vel_x + 1e-12) << "measured " << v << ", " << w;
+      EXPECT_GE(r.v, ds.min_vel_x - 1e-12) << "measured " << v << ", " << w;
+      EXPECT_LE(r.w, ds.max_vel_theta + 1e-12) << "measured " << v << ", " << w;
+      EXPECT_GE(r.w, ds.min_vel_theta - 1e-12) << "measured " << v << ", " << w;
+    }
+}

@@ -178,3 +178,24 @@ def test_scripts_hold_the_nodes_and_the_user_tools():
     scripts = {f for f in os.listdir(os.path.join(REPO, "scripts")) if not f.startswith(".")}
     assert scripts == NODES | USER_TOOLS, (f"not a node or user tool: {sorted(scripts - NODES - USER_TOOLS)}; "
                                           f"missing: {sorted((NODES | USER_TOOLS) - scripts)}")
+
+
+def test_frame_names_and_robot_radius_have_one_home():
+    """The default tf frame names live in include/rl2/frames.h (Python: rl2._core.FRAMES) and the
+    robot radius in DiffDriveSettings::radius: no other code spells them as values."""
+    frame = re.compile(r'["\'](base_footprint|base_scan)["\']')
+    radius = re.compile(r'(radius\w*\s*=\s*0\.18\b|0\.18\s*;\s*//.*radius)')
+    files = glob.glob(os.path.join(REPO, "src", "**", "*.cpp"), recursive=True) + \
+        glob.glob(os.path.join(REPO, "include", "rl2", "**", "*.h"), recursive=True) + \
+        glob.glob(os.path.join(REPO, "src", "rl2", "**", "*.py"), recursive=True) + \
+        [os.path.join(REPO, "scripts", f) for f in os.listdir(os.path.join(REPO, "scripts"))]
+    offenders = []
+    for path in files:
+        rel = os.path.relpath(path, REPO)
+        for n, line in enumerate(open(path, encoding="utf-8"), 1):
+            code = line.split("//")[0] if path.endswith((".cpp", ".h")) else line.split("#")[0]
+            if frame.search(code) and rel != "include/rl2/frames.h":
+                offenders.append(f"{rel}:{n}: {line.strip()}")
+            if radius.search(line) and rel != "include/rl2/diff_drive.h":
+                offenders.append(f"{rel}:{n}: {line.strip()}")
+    assert not offenders, "\n".join(offenders)

@@ -222,3 +222,64 @@ def test_rl2_recovery_drives_to_the_selected_point_and_returns_to_the_goal():
     plain.set_goal(33.0, 24.0)
     plain.step(obs(0.0, True))
     assert plain.status == Status.ACTIVE and plain.mode == "normal"
+
+
+class _Handed:
+    """A costmap source as the ROS graph's (scripts/navigator's client of the Costmap nodelet):
+    costmaps owned elsewhere, handed over as copies of their costs."""
+
+    def __init__(self, grid, why=""):
+        from rl2.nav.navigator import OwnCostmaps
+        self.owner = OwnCostmaps(grid, 6.0)
+        self.why, self.plans, self.local_costmap = why, 0, None
+
+    def update(self, obs, scan):
+        self.owner.update(obs, scan)
+        lc = self.owner.local_costmap
+        self.local_costmap = _core.Costmap.from_costs(lc.costs, lc.resolution, lc.origin)
+        return self.why
+
+    def plan(self, start, goal, tolerance):
+        self.plans += 1
+        return self.owner.plan(start, goal, tolerance)
+
+
+def test_navigator_drives_on_costmaps_owned_elsewhere():
+    # the same trip on costmaps handed in (copies) as on its own: the navigator keeps none itself
+    from rl2.nav.navigator import DwaLocalPlanner
+    runs = {}
+    for name in ("own", "handed"):
+        w = World.from_scenario("corridor", pedestrians=0, seed=3)
+        maps = _Handed(w.scenario.grid) if name == "handed" else None
+        nav = Navigator(w.scenario.grid, local_planner=DwaLocalPlanner(dwa_for(w)), maps=maps)
+        if maps is not None:
+            assert nav.maps is maps
+        x, y, _ = w.true_poses[0]
+        assert nav.set_goal(x + 6.0, y, 0.0, now=w.time)
+        drive(w, nav, 400)
+        runs[name] = (nav.status, tuple(np.round(w.true_poses[0], 6)), maps.plans if maps else None)
+    assert runs["own"][0] == Status.SUCCEEDED, runs
+    assert runs["handed"][:2] == runs["own"][:2], runs  # a copy of the costs plans and drives the same
+    assert runs["handed"][2] >= 1
+
+
+def test_navigator_stops_when_its_costmaps_cannot_be_used():
+    from rl2.nav.navigator import DwaLocalPlanner
+    w = World.from_scenario("corridor", pedestrians=0, seed=3)
+    maps = _Handed(w.scenario.grid, why="the local costmap from costmap is 0.80 s old")
+    nav = Navigator(w.scenario.grid, local_planner=DwaLocalPlanner(dwa_for(w)), maps=maps)
+    x, y, _ = w.true_poses[0]
+    nav.set_goal(x + 6.0, y, 0.0, now=w.time)
+    obs = Observation(pose=tuple(w.true_poses[0]), velocity=(0.0, 0.0), scan=w.scans[0],
+                      angle_min=w.settings.lidar.angle_min, angle_increment=w.settings.lidar.angle_increment, time=w.time)
+    assert nav.step(obs) == (0.0, 0.0)
+    assert "0.80 s old" in nav.text and nav.status == Status.ACTIVE
+    with pytest.raises(ValueError, match="costmap_settings"):
+        Navigator(w.scenario.grid, maps=maps, costmap_settings=_core.CostmapSettings())
+
+
+def test_navigator_keeps_no_local_window_for_a_planner_that_reads_none():
+    from rl2.nav.navigator import ExternalLocalPlanner
+    w = World.from_scenario("corridor", pedestrians=0, seed=3)
+    assert Navigator(w.scenario.grid).maps.local_costmap is not None  # DWA reads it
+    assert Navigator(w.scenario.grid, local_planner=ExternalLocalPlanner()).maps.local_costmap is None

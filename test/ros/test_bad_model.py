@@ -32,7 +32,7 @@ class BadModelTest(unittest.TestCase):
             time.sleep(0.2)
         self.assertIn("/nonexistent/rl2_model.pt", fatal.get("/planner_missing", ""), (fatal, seen))
         self.assertIn("gradient.pgm", fatal.get("/planner_corrupt", ""), fatal)
-        self.assertIn("python -m rl2.policy --export", fatal.get("/planner_torch", ""), fatal)
+        self.assertIn("python -m rl2.learn.policy --export", fatal.get("/planner_torch", ""), fatal)
         self.assertIn("model.pt", fatal.get("/planner_torch", ""), fatal)
         time.sleep(2.0)
         alive = set(rosnode.get_node_names()) & {"/planner_missing", "/planner_corrupt", "/planner_torch"}

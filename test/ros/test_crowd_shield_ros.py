@@ -12,9 +12,11 @@ import unittest
 
 import rospy
 import rostest
-from geometry_msgs.msg import PointStamped, TwistStamped
+from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from visualization_msgs.msg import MarkerArray
+
+from rl2.msg import LocalGoal
 
 from wait_util import ScanRelay, wait_until
 
@@ -28,7 +30,7 @@ class CrowdShieldTest(unittest.TestCase):
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=1)
         rospy.Subscriber("/local_planner/crowd_shield_veto", TwistStamped, cls.on_veto, queue_size=50)
         rospy.Subscriber("/local_planner/tracked_people", MarkerArray, cls.on_tracked, queue_size=50)
-        cls.pub = rospy.Publisher("/subgoal", PointStamped, queue_size=1)
+        cls.pub = rospy.Publisher("/subgoal", LocalGoal, queue_size=1)
         cls.relay = ScanRelay()
         wait_until(lambda: cls.truth is not None and cls.relay.odom is not None, 60, "odometry")
 
@@ -53,10 +55,10 @@ class CrowdShieldTest(unittest.TestCase):
             with cls.lock:
                 cls.tracked.append((next(iter(discs.values())).header.stamp.to_sec(), people))
 
-    def send(self, x, y):
-        m = PointStamped()
+    def send(self, x, y, action=LocalGoal.FOLLOW):
+        m = LocalGoal(action=action)
         m.header.stamp, m.header.frame_id = rospy.Time.now(), "map"
-        m.point.x, m.point.y = x, y
+        m.target.x, m.target.y = x, y
         self.pub.publish(m)
 
     def test_walker_is_tracked_and_the_actor_vetoed_at_the_encounter(self):
@@ -77,7 +79,7 @@ class CrowdShieldTest(unittest.TestCase):
                 contact = rospy.get_time()
             rospy.sleep(0.1)
         self.relay.person = None
-        self.send(float("nan"), float("nan"))
+        self.send(0.0, 0.0, action=LocalGoal.STOP)
         with self.lock:
             vetoes, tracked = list(self.vetoes), list(self.tracked)
         # the walker is tracked where the relay drew it, with its velocity

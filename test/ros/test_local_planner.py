@@ -12,9 +12,10 @@ import unittest
 
 import rospy
 import rostest
-from geometry_msgs.msg import Point, PointStamped, Twist
+from geometry_msgs.msg import Point, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
 
+from rl2.msg import LocalGoal
 from rl2.srv import ScoreGoals, ScoreGoalsRequest
 from wait_util import ScanRelay, wait_until
 
@@ -30,7 +31,7 @@ class LocalPlannerTest(unittest.TestCase):
         # /odom: with the identity map -> odom, where the robot thinks it is
         cls.believed = cls.believed_yaw = cls.truth_yaw = None
         rospy.Subscriber("/odom", Odometry, cls.on_odom, queue_size=1)
-        cls.pub = rospy.Publisher("/subgoal", PointStamped, queue_size=1)
+        cls.pub = rospy.Publisher("/subgoal", LocalGoal, queue_size=1)
         cls.scan_relay = ScanRelay()
         rospy.wait_for_service("/local_planner/score_goals", timeout=60)
         cls.score = rospy.ServiceProxy("/local_planner/score_goals", ScoreGoals)
@@ -53,11 +54,14 @@ class LocalPlannerTest(unittest.TestCase):
         cls.truth = (p.position.x, p.position.y)
         cls.truth_yaw = 2.0 * math.atan2(p.orientation.z, p.orientation.w)
 
-    def send(self, x, y, frame="map"):
-        m = PointStamped()
+    def send(self, x, y, frame="map", action=LocalGoal.FOLLOW):
+        m = LocalGoal(action=action)
         m.header.stamp, m.header.frame_id = rospy.Time.now(), frame
-        m.point.x, m.point.y = x, y
+        m.target.x, m.target.y = x, y
         self.pub.publish(m)
+
+    def stop(self):
+        self.send(0.0, 0.0, action=LocalGoal.STOP)
 
     def drive_to(self, x, y, seconds):
         """Publishes the sub-goal at 10 Hz (sim time) for `seconds`."""
@@ -94,16 +98,21 @@ class LocalPlannerTest(unittest.TestCase):
         moved = self.truth[0] - start[0]
         self.assertGreater(moved, 1.5, f"robot moved only {moved:.2f} m toward a sub-goal 3 m ahead")
 
-    def test_2_nan_subgoal_stops_at_once(self):
-        self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
-        self.send(float("nan"), float("nan"))
-        rospy.sleep(0.05)
-        with self.lock:
-            self.cmds.clear()
-        rospy.sleep(1.0)
-        with self.lock:
-            cmds = list(self.cmds)
-        self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"commands after stop: {cmds[:5]}")
+    def test_2_stop_stops_at_once(self):
+        # STOP, and an action the planner does not know, both stop it before the sub-goal goes stale
+        for order in (lambda: self.stop(), lambda: self.send(self.truth[0] + 3.0, self.truth[1], action=7)):
+            self.drive_to(self.truth[0] + 3.0, self.truth[1], 1.0)
+            with self.lock:
+                moving = [c for c in self.cmds if c[1] != 0.0]
+            self.assertTrue(moving, "the planner was not driving before the order")
+            order()
+            rospy.sleep(0.05)
+            with self.lock:
+                self.cmds.clear()
+            rospy.sleep(0.4)  # < subgoal_timeout 0.5 s: the order, not the timeout, stopped it
+            with self.lock:
+                cmds = list(self.cmds)
+            self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"commands after stop: {cmds[:5]}")
 
     def test_3_stale_subgoal_stops(self):
         self.drive_to(self.truth[0] - 3.0, self.truth[1], 1.0)
@@ -217,7 +226,7 @@ class LocalPlannerTest(unittest.TestCase):
         grid.data = [100 if i % w >= first_wall else 0 for i in range(w * h)]
         pub = rospy.Publisher("/guard_map", OccupancyGrid, queue_size=1, latch=True)
         pub.publish(grid)
-        self.send(float("nan"), float("nan"))  # stand still while the planner builds its distance field
+        self.stop()  # stand still while the planner builds its distance field
         rospy.sleep(1.0)
         with self.lock:
             self.cmds.clear()

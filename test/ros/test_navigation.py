@@ -109,6 +109,26 @@ class NavigationTest(unittest.TestCase):
         end = plan.poses[-1].pose.position
         self.assertLess(math.hypot(end.x - 40.0, end.y - 6.0), 0.1)
 
+    def test_5b_one_costmap_owner(self):
+        # every costmap in the graph comes from the Costmap nodelet; the navigator publishes none
+        # and reads the local window only when its own DWA drives
+        import rosgraph
+        master = rosgraph.Master(rospy.get_name())
+        pubs, subs, _ = master.getSystemState()
+        types = dict(master.getTopicTypes())
+        kinds = ("nav_msgs/OccupancyGrid", "map_msgs/OccupancyGridUpdate", "rl2/CostmapCosts")
+        costmaps = {t: set(nodes) for t, nodes in pubs if types.get(t) in kinds and t != "/map"}
+        self.assertIn("/costmap/global_costmap", costmaps)
+        self.assertIn("/costmap/local_costmap_costs", costmaps)
+        for t, nodes in costmaps.items():
+            self.assertTrue(t.startswith("/costmap/"), f"{t} published by {nodes}, not the costmap nodelet")
+            self.assertNotIn("/move_base", nodes, t)
+        readers = set(dict(subs).get("/costmap/local_costmap_costs", []))
+        if rospy.get_param("~method", "baseline") == "baseline":
+            self.assertIn("/move_base", readers)
+        else:
+            self.assertEqual(readers, set(), "under planner rl nobody reads the local window")
+
     def test_6_method_graph(self):
         import rosnode
         from std_msgs.msg import String

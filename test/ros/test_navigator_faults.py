@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: the DWA navigator stops within 0.2 s once scans are 0.5 s stale, stops on empty
-and all-NaN scans, and drives on when good scans return."""
+and all-NaN scans, and drives on when good scans return; the navigation file given to
+move_base.launch configures the Costmap nodelet's costmap and the navigator's DWA."""
 
 import sys
 import threading
@@ -11,6 +12,13 @@ import rospy
 import rostest
 from geometry_msgs.msg import Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from nav_msgs.msg import OccupancyGrid
+import numpy as np
+import rospkg
+
+from rl2 import _core
+from rl2.nav import navigation_config
+from rl2.nav.map_message import grid_from_message
 
 from wait_util import ScanRelay
 
@@ -38,13 +46,88 @@ class NavigatorFaultsTest(unittest.TestCase):
         with self.lock:
             return list(self.cmds)
 
+    def test_config_reaches_the_costmap(self):
+        path = rospkg.RosPack().get_path("rl2") + "/test/ros/navigation_faults.yaml"
+        cfg = navigation_config.load(path)
+        grid = grid_from_message(rospy.wait_for_message("/map", OccupancyGrid, timeout=30))
+        published = rospy.wait_for_message("/costmap/global_costmap", OccupancyGrid, timeout=30)
+        got = np.array(published.data, dtype=np.int8).reshape(published.info.height, published.info.width)
+        same = {}
+        for name, settings in (("file", cfg.costmap.costmap), ("defaults", _core.CostmapSettings())):
+            same[name] = float((_core.Costmap(grid, settings).to_occupancy() == got).mean())
+        print(f"global costmap cells equal to the file's settings: {same['file']:.4f}, to the defaults: "
+              f"{same['defaults']:.4f}", flush=True)
+        # scans mark a few cells next to the walls; the inflation band of every wall differs
+        self.assertGreater(same["file"], 0.99)
+        self.assertLess(same["defaults"], same["file"] - 0.02)
+
+    def test_costmap_updates_add_up(self):
+        # rviz's view: the whole global costmap once, then map_msgs/OccupancyGridUpdate patches;
+        # applied in order they give the costmap a later subscriber receives (the scans withheld
+        # at the end, so that nothing changes after the last patch)
+        from map_msgs.msg import OccupancyGridUpdate
+        got = {"full": None, "updates": []}
+
+        def on_update(m):
+            with self.lock:
+                got["updates"].append(m)
+
+        def on_full(m):
+            with self.lock:
+                if got["full"] is None:
+                    got["full"] = m
+
+        subs = [rospy.Subscriber("/costmap/global_costmap_updates", OccupancyGridUpdate, on_update, queue_size=50)]
+        rospy.sleep(1.0)  # the patch subscription is up before the whole costmap comes
+        subs.append(rospy.Subscriber("/costmap/global_costmap", OccupancyGrid, on_full, queue_size=1))
+        goal = MoveBaseGoal()
+        goal.target_pose.header.frame_id = "map"
+        goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = 40.0, 6.0
+        goal.target_pose.pose.orientation.w = 1.0
+        ox, oy, _ = self.scan_relay.odom
+        # a walker the simulator does not have, drawn into the scans, crossing 2.5 m ahead:
+        # the costmap marks and clears it as it goes (identity map -> odom: odometry frame = map)
+        self.scan_relay.person = (ox + 2.5, oy - 1.5, 0.0, 0.4, 0.25, rospy.get_time())
+        self.client.send_goal(goal)
+        rospy.sleep(6.0)
+        self.scan_relay.mode = "off"  # no scan, no change: the navigator stops too
+        rospy.sleep(2.0)  # > 2 patch periods
+        for sub in subs:
+            sub.unregister()
+        self.client.cancel_goal()
+        rospy.sleep(0.5)
+        later = rospy.wait_for_message("/costmap/global_costmap", OccupancyGrid, timeout=10)
+        self.scan_relay.person = None
+        self.scan_relay.mode = "on"
+        with self.lock:
+            full, updates = got["full"], list(got["updates"])
+        self.assertIsNotNone(full, "no global costmap")
+        grid = np.array(full.data, dtype=np.int8).reshape(full.info.height, full.info.width)
+        first = grid.copy()
+        applied = 0
+        for u in updates:
+            if u.header.stamp < full.header.stamp:
+                continue  # in the whole costmap already
+            grid[u.y:u.y + u.height, u.x:u.x + u.width] = np.array(u.data, dtype=np.int8).reshape(u.height, u.width)
+            applied += 1
+        now = np.array(later.data, dtype=np.int8).reshape(later.info.height, later.info.width)
+        changed, differ = int((now != first).sum()), int((now != grid).sum())
+        print(f"costmap updates: {applied} patches, {changed} cells changed since the first costmap, "
+              f"{differ} differ from the patched copy", flush=True)
+        self.assertGreater(applied, 0)
+        self.assertGreater(changed, 0, "nothing changed: the comparison would prove nothing")
+        self.assertEqual(differ, 0)
+
     def test_faults(self):
         goal = MoveBaseGoal()
         goal.target_pose.header.frame_id = "map"
         goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = 40.0, 6.0
         goal.target_pose.pose.orientation.w = 1.0
         self.client.send_goal(goal)
-        self.assertTrue(any(v > 0.05 for _, v, _ in self.window(3.0)), "not driving with good scans")
+        first = self.window(3.0)
+        self.assertTrue(any(v > 0.05 for _, v, _ in first), "not driving with good scans")
+        # the file's dwa/max_vel_x (0.6; the stack's own is 1.0) holds
+        self.assertLessEqual(max(v for _, v, _ in first), 0.6 + 1e-6)
         # stale scans
         self.scan_relay.mode = "off"
         cmds = self.window(1.5)

@@ -4,8 +4,8 @@
 /// `scan` (sensor pose from tf at the scan's stamp), as move_base's costmap_2d instances.
 ///
 /// Published (private names):
-///   ~global_costmap          nav_msgs/OccupancyGrid, costmap_2d's 0..100 values; latched, and
-///                            sent whole to every new subscriber (rviz)
+///   ~global_costmap          nav_msgs/OccupancyGrid, costmap_2d's 0..100 values: sent whole
+///                            to every new subscriber as it is then (rviz), and on a new map
 ///   ~global_costmap_updates  map_msgs/OccupancyGridUpdate: the cells changed since the last
 ///                            one, at ~publish_frequency (rviz's Map display reads it)
 ///   ~local_costmap           nav_msgs/OccupancyGrid of the window, at ~publish_frequency

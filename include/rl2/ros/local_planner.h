@@ -2,7 +2,7 @@
 /// @brief The RL local planner in ROS: rl2::Controller (rl2/controller.h: the trained actor,
 /// then the command filters - final approach, crowd shield, static guard) on /scan, /odom and
 /// the navigator's sub-goal -> /cmd_vel. The in-process benchmark runs the same Controller
-/// through the binding (rl2.rl_planner.RlLocalPlanner).
+/// through the binding (rl2.nav.rl_planner.RlLocalPlanner).
 ///
 /// On every scan (10 Hz) the controller takes the scan (the actor's history, the crowd
 /// shield's people tracker) with the robot's and the lidar's poses in global_frame at the
@@ -19,7 +19,7 @@
 /// with the scan it answers, published while subscribed). Service ~score_goals
 /// (rl2/ScoreGoals): critic values of candidate goals for the latest observation.
 /// Parameters: ~model (required; the launch files pass models/ppo/model.safetensors, the
-/// export of a .pt checkpoint by `python -m rl2.policy --export`), ~base_frame and
+/// export of a .pt checkpoint by `python -m rl2.learn.policy --export`), ~base_frame and
 /// ~global_frame (defaults: rl2/frames.h), ~subgoal_timeout [s] (0.5), ~scan_timeout [s] (0.5:
 /// without a scan for that long a zero command is published, within 0.05 s), ~record_inputs
 /// (a file: every scan's controller input and command, rl2/control_log.h; "" = off), and the

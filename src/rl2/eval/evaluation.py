@@ -16,6 +16,7 @@ from rl2 import _core
 from rl2.learn.oracle_planner import TEACHERS, VetoedActor
 from rl2.learn.policy import load
 from rl2.learn.rl_policy import RlPolicy
+from rl2.nav import navigation_config
 from rl2.nav.crowd_shield import CrowdShieldSettings
 from rl2.nav.navigator import DwaLocalPlanner
 from rl2.nav.rl_planner import RlLocalPlanner
@@ -49,12 +50,10 @@ def summarize(results: List[EpisodeResult]) -> Dict[str, Dict[str, Dict[str, flo
 
 
 def dwa_settings() -> "_core.DwaSettings":
-    """DWA with the same limits as the RL actor and the simulated robot (1.0 m/s, 1.0 rad/s,
-    1.0 m/s^2, 3.0 rad/s^2), so the comparison is about the planners, not the limits."""
-    s = _core.DwaSettings()
-    s.max_vel_x, s.max_vel_theta, s.min_vel_theta = 1.0, 1.0, -1.0
-    s.acc_lim_x, s.acc_lim_theta = 1.0, 3.0
-    return s
+    """The navigator's DWA as nav.launch runs it (config/navigation.yaml's dwa/: the simulated
+    robot's limits, the RL actor's too, so the comparison is about the planners, not the
+    limits; its window at the navigator's controller_frequency)."""
+    return navigation_config.load().dwa
 
 
 # The crowd shield with more and more of the truth about people (rl2.nav.crowd_shield's knowledge;

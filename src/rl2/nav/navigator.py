@@ -5,8 +5,11 @@ the open side and backs away from it instead, as nav2's back-up behaviour - and 
 with a reason).
 
 The rospy node `scripts/navigator` wraps it as the `move_base` action server; the
-benchmark and tests drive it in-process. Local planners implement `LocalPlanner`:
-`DwaLocalPlanner` here, `rl2.rl_planner.RlLocalPlanner` (the RL actor in-process), or
+benchmark and tests drive it in-process. Its costmaps and global plans come through
+`CostmapsAndPlanner`: in-process `OwnCostmaps` (updated with every scan here), in the ROS
+graph the Costmap nodelet that owns them (scripts/navigator's client). Local planners
+implement `LocalPlanner`:
+`DwaLocalPlanner` here, `rl2.nav.rl_planner.RlLocalPlanner` (the RL actor in-process), or
 `ExternalLocalPlanner` (the RL actor in the LocalPlanner nodelet, `/local_planner`).
 """
 
@@ -40,7 +43,7 @@ class NavigatorSettings:
                                         # paper's 0.5 m success radius, leaving 0.2 m for localization error
     planner_tolerance: float = 0.5      # [m] a goal in an obstacle may move this far
     subgoal_lookahead: float = 3.0      # [m] sub-goal distance along the path
-    local_window: float = 6.0           # [m] rolling local costmap size
+    local_window: float = _core.DEFAULT_LOCAL_WINDOW  # [m] rolling local costmap size (rl2/costmap.h)
     stuck_timeout: float = 10.0         # [s] without progress -> recovery
     stuck_progress: float = 0.3         # [m] distance that counts as progress
     rotate_speed: float = 1.0           # [rad/s] rotate-in-place recovery
@@ -92,6 +95,7 @@ class Observation:
 
 class LocalPlanner(Protocol):
     name: str
+    uses_costmap: bool  # reads the local costmap (compute's third argument; absent: True)
 
     def reset(self, path: np.ndarray) -> None: ...
 
@@ -101,6 +105,7 @@ class LocalPlanner(Protocol):
 
 class DwaLocalPlanner:
     name = "dwa"
+    uses_costmap = True
 
     def __init__(self, settings: Optional["_core.DwaSettings"] = None):
         self.dwa = _core.DwaPlanner(settings or _core.DwaSettings())
@@ -119,12 +124,47 @@ class ExternalLocalPlanner:
     command of its own in normal mode (it still plans, checks goals and rotates in recovery)."""
     name = "rl"
     external = True
+    uses_costmap = False
 
     def reset(self, path: np.ndarray) -> None:
         pass
 
     def compute(self, obs, subgoal, costmap):
         return 0.0, 0.0, ""
+
+
+class CostmapsAndPlanner(Protocol):
+    """Where the navigator's costmaps and global plans come from."""
+    local_costmap: Optional["_core.Costmap"]  # the local planner's (None when it reads none)
+
+    def update(self, obs: Observation, scan: np.ndarray) -> str:
+        """Brings the costmaps up to this cycle's scan -> '' or why they cannot be used now."""
+
+    def plan(self, start: Tuple[float, float], goal: Tuple[float, float], tolerance: float) -> dict:
+        """A global plan -> {"ok": bool, "path": [N, 2] array, "error": str}."""
+
+
+class OwnCostmaps:
+    """In-process (the benchmark, tests): the navigator owns a global costmap and, when its
+    local planner reads one, a rolling local window, both updated with every scan, and plans
+    on the global one (move_base's arrangement)."""
+
+    def __init__(self, grid: "_core.OccupancyGrid", window: float, costmap_settings: Optional["_core.CostmapSettings"] = None,
+                 planner_settings: Optional["_core.PlannerSettings"] = None, local: bool = True):
+        cs = costmap_settings or _core.CostmapSettings()
+        self.global_costmap = _core.Costmap(grid, cs)
+        self.local_costmap = _core.Costmap(grid, window, cs) if local else None
+        self.planner = _core.GlobalPlanner(planner_settings or _core.PlannerSettings())
+
+    def update(self, obs: Observation, scan: np.ndarray) -> str:
+        if self.local_costmap is not None:
+            self.local_costmap.recentre(obs.pose[0], obs.pose[1])
+            self.local_costmap.update_with_scan(obs.pose, scan, obs.angle_min, obs.angle_increment)
+        self.global_costmap.update_with_scan(obs.pose, scan, obs.angle_min, obs.angle_increment)
+        return ""
+
+    def plan(self, start, goal, tolerance) -> dict:
+        return self.planner.plan(self.global_costmap, start, goal, tolerance)
 
 
 @dataclass
@@ -148,9 +188,12 @@ class Navigator:
                  local_planner: Optional[LocalPlanner] = None,
                  costmap_settings: Optional["_core.CostmapSettings"] = None,
                  planner_settings: Optional["_core.PlannerSettings"] = None,
-                 recovery_target: Optional[Callable[[Observation, Tuple[float, float]], Tuple[float, float]]] = None):
+                 recovery_target: Optional[Callable[[Observation, Tuple[float, float]], Tuple[float, float]]] = None,
+                 maps: Optional[CostmapsAndPlanner] = None):
         """recovery_target(obs, goal) -> the point to drive to while localization is doubtful
-        (recovery rl2: the (RL)^2 selector; called every control cycle, it may change)."""
+        (recovery rl2: the (RL)^2 selector; called every control cycle, it may change).
+        maps: the costmaps and global planner (None: OwnCostmaps from costmap_settings and
+        planner_settings, with a local window only when the local planner reads it)."""
         self.s = settings or NavigatorSettings()
         self.s.validate()
         if self.s.recovery == "rl2" and recovery_target is None:
@@ -158,11 +201,11 @@ class Navigator:
         self.recovery_target = recovery_target
         self.recovery_point: Optional[Tuple[float, float]] = None
         self.grid = grid
-        cs = costmap_settings or _core.CostmapSettings()
-        self.global_costmap = _core.Costmap(grid, cs)
-        self.local_costmap = _core.Costmap(grid, self.s.local_window, cs)
-        self.planner = _core.GlobalPlanner(planner_settings or _core.PlannerSettings())
         self.local = local_planner or DwaLocalPlanner()
+        if maps is not None and (costmap_settings is not None or planner_settings is not None):
+            raise ValueError("navigator: costmap_settings and planner_settings configure its own costmaps, not `maps`")
+        self.maps = maps or OwnCostmaps(grid, self.s.local_window, costmap_settings, planner_settings,
+                                        local=getattr(self.local, "uses_costmap", True))
         if hasattr(self.local, "set_map"):  # a local planner that checks against the static map
             self.local.set_map(grid)
         self.status = Status.IDLE
@@ -210,9 +253,9 @@ class Navigator:
             # blind: an empty or mostly-NaN scan would clear the costmaps and let DWA drive
             # into whatever the lidar no longer sees
             return self._stop(f"bad scan ({bad}); stopping")
-        self.local_costmap.recentre(x, y)
-        self.local_costmap.update_with_scan(obs.pose, scan, obs.angle_min, obs.angle_increment)
-        self.global_costmap.update_with_scan(obs.pose, scan, obs.angle_min, obs.angle_increment)
+        unusable = self.maps.update(obs, scan)
+        if unusable:
+            return self._stop(f"{unusable}; stopping")
         if math.hypot(g.x - x, g.y - y) <= self.s.xy_goal_tolerance:
             self._end(Status.SUCCEEDED, f"goal reached in {obs.time - g.start_time:.1f} s")
             return 0.0, 0.0
@@ -247,7 +290,7 @@ class Navigator:
         due = len(g.path) == 0 or (self.s.planner_frequency > 0 and
                                    obs.time - g.last_plan_time >= 1.0 / self.s.planner_frequency)
         if due:
-            r = self.planner.plan(self.global_costmap, (x, y), (g.x, g.y), self.s.planner_tolerance)
+            r = self.maps.plan((x, y), (g.x, g.y), self.s.planner_tolerance)
             g.last_plan_time = obs.time
             if not r["ok"]:
                 if len(g.path) == 0:
@@ -257,7 +300,7 @@ class Navigator:
                 g.path = r["path"]
                 self.local.reset(g.path)
         self.subgoal = _core.look_ahead(g.path, x, y, self.s.subgoal_lookahead)
-        v, w, err = self.local.compute(obs, self.subgoal, self.local_costmap)
+        v, w, err = self.local.compute(obs, self.subgoal, self.maps.local_costmap)
         self.text = err
         return v, w
 
@@ -272,7 +315,7 @@ class Navigator:
         target = tuple(self.recovery_target(obs, (g.x, g.y)))
         if self.mode != "recovery: rl2" or target != self.recovery_point or \
                 obs.time - g.last_plan_time >= 1.0 / max(self.s.planner_frequency, 1e-9):
-            r = self.planner.plan(self.global_costmap, (x, y), target, self.s.planner_tolerance)
+            r = self.maps.plan((x, y), target, self.s.planner_tolerance)
             g.last_plan_time = obs.time
             if r["ok"]:
                 g.path = r["path"]
@@ -282,7 +325,7 @@ class Navigator:
             self.text = "at the recovery point: waiting for re-localization" if len(g.path) else self.text
             return 0.0, 0.0
         self.subgoal = _core.look_ahead(g.path, x, y, self.s.subgoal_lookahead)
-        v, w, err = self.local.compute(obs, self.subgoal, self.local_costmap)
+        v, w, err = self.local.compute(obs, self.subgoal, self.maps.local_costmap)
         self.text = err
         return v, w
 

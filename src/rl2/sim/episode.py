@@ -31,6 +31,7 @@ import numpy as np
 
 from rl2 import _core
 from rl2.nav.localization import load_settings as localizer_settings
+from rl2.nav import navigation_config
 from rl2.nav.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inverse
 from rl2.nav.navigator import Navigator, NavigatorSettings, Observation, Status
 from rl2.nav.recovery_points import load_settings as point_settings, recovery_points_for_map
@@ -185,7 +186,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     recovery, _, variant = recovery.partition(":")
     if variant and recovery != "rl2":
         raise ValueError(f"recovery {recovery}:{variant}: only rl2 has variants")
-    ns = nav_settings or NavigatorSettings()
+    config = navigation_config.load()  # config/navigation.yaml, as nav.launch runs it
+    ns = nav_settings or config.navigator
     ns = NavigatorSettings(**{**asdict(ns), "recovery": recovery})
     planner = make_planner()
     if hasattr(planner, "attach_world"):  # read only by privileged references (rl2.learn.oracle_planner,
@@ -195,7 +197,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     target = None
     if recovery == "rl2":
         target = _rl2_target(task, grid, planner, variant or "share")
-    nav = Navigator(grid, ns, planner, recovery_target=target)
+    nav = Navigator(grid, ns, planner, costmap_settings=config.costmap.costmap, planner_settings=config.costmap.planner,
+                    recovery_target=target)
     nav.set_goal(goal[0], goal[1], 0.0, now=0.0)
     dt = settings.dt
     steps_per_cycle = max(1, round(1.0 / (ns.controller_frequency * dt)))
