@@ -9,6 +9,5 @@
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
   <node pkg="nodelet" type="nodelet" name="map_server" args="load rl2/MapPublisher $(arg manager)" output="screen">
     <param name="yaml_filename" value="$(arg map_file)"/>
-    <param name="frame_id" value="map"/>
   </node>
 </launch>
