@@ -52,16 +52,24 @@ class NavigatorFaultsTest(unittest.TestCase):
         grid = grid_from_message(rospy.wait_for_message("/map", OccupancyGrid, timeout=30))
         published = rospy.wait_for_message("/costmap/global_costmap", OccupancyGrid, timeout=30)
         got = np.array(published.data, dtype=np.int8).reshape(published.info.height, published.info.width)
+        # only cells no scan can have touched: farther from the robot than the marking / clearing
+        # range plus the inflation (identity map -> odom: the odometry pose is the map pose)
+        ox, oy, _ = self.scan_relay.odom
+        c = cfg.costmap.costmap
+        reach = max(c.obstacle_range, c.raytrace_range) + c.inflation_radius + 1.0
+        res, (x0, y0) = published.info.resolution, (published.info.origin.position.x, published.info.origin.position.y)
+        yy, xx = np.mgrid[0:got.shape[0], 0:got.shape[1]]
+        far = np.hypot(x0 + (xx + 0.5) * res - ox, y0 + (yy + 0.5) * res - oy) > reach
         same = {}
-        for name, settings in (("file", cfg.costmap.costmap), ("defaults", _core.CostmapSettings())):
-            same[name] = float((_core.Costmap(grid, settings).to_occupancy() == got).mean())
-        print(f"global costmap cells equal to the file's settings: {same['file']:.4f}, to the defaults: "
-              f"{same['defaults']:.4f}", flush=True)
-        # scans mark a few cells next to the walls; the inflation band of every wall differs
-        self.assertGreater(same["file"], 0.99)
-        self.assertLess(same["defaults"], same["file"] - 0.02)
+        for name, settings in (("file", c), ("defaults", _core.CostmapSettings())):
+            same[name] = float((_core.Costmap(grid, settings).to_occupancy() == got)[far].mean())
+        print(f"global costmap cells out of the scans' reach equal to the file's settings: {same['file']:.4f}, "
+              f"to the defaults: {same['defaults']:.4f}", flush=True)
+        self.assertEqual(same["file"], 1.0)
+        self.assertLess(same["defaults"], 0.98)  # every wall's inflation band differs
 
-    def test_costmap_updates_add_up(self):
+    def test_z_costmap_updates_add_up(self):
+        # (last: it withholds scans and draws a walker; test_faults wants a quiet start)
         # rviz's view: the whole global costmap once, then map_msgs/OccupancyGridUpdate patches;
         # applied in order they give the costmap a later subscriber receives (the scans withheld
         # at the end, so that nothing changes after the last patch)
