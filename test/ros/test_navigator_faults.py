@@ -20,7 +20,7 @@ from rl2 import _core
 from rl2.nav import navigation_config
 from rl2.nav.map_message import grid_from_message
 
-from wait_util import ScanRelay
+from wait_util import ScanRelay, wait_until
 
 
 class NavigatorFaultsTest(unittest.TestCase):
@@ -33,6 +33,7 @@ class NavigatorFaultsTest(unittest.TestCase):
         rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=50)
         cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         assert cls.client.wait_for_server(rospy.Duration(60)), "no move_base action server"
+        wait_until(lambda: cls.scan_relay.odom is not None, 60, "odometry")  # the robot's pose for the tests
 
     @classmethod
     def on_cmd(cls, msg):
