@@ -87,6 +87,31 @@ def test_summary_rates_intervals_and_paper_layout_table():
         markdown_table(s, 250)
 
 
+def test_collisions_are_split_by_fault():
+    rows = _rows()
+    for i, by_robot in enumerate((True, False, False, "True", "False")):  # bools in-process, text from a CSV
+        rows.append({"method": "rl", "scenario": "airport", "pedestrians": 100, "seed": i, "outcome": "collision",
+                     "collision_by_robot": by_robot, "time": 10.0, "path_length": 5.0, "speed": 0.5,
+                     "recoveries": 0, "recovery_time": 0.0})
+    for i in range(5, 10):
+        rows.append({"method": "rl", "scenario": "airport", "pedestrians": 100, "seed": i, "outcome": "success",
+                     "collision_by_robot": False, "time": 10.0, "path_length": 5.0, "speed": 0.5,
+                     "recoveries": 0, "recovery_time": 0.0})
+    s = summarize(rows)
+    d = s["rl/airport/100"]
+    assert d["collision"]["rate"] == 0.5
+    assert d["collision_robot"]["rate"] == 0.2 and d["collision_person"]["rate"] == 0.3
+    assert s["rl2/corridor/100"]["collision_robot"]["rate"] == 0.0  # no collisions: known, zero
+    line = [ln for ln in markdown_table(s, 100).splitlines() if ln.startswith("| rl |")][0]
+    assert "| 50 (24–76) | 20 / 30 |" in line
+    # a file that does not say who was at fault gives no split rather than a wrong one
+    for r in rows:
+        r.pop("collision_by_robot", None)
+    s = summarize(rows)
+    assert s["rl/airport/100"]["collision_robot"] is None
+    assert "| 50 (24–76) | – |" in markdown_table(s, 100)
+
+
 def test_tiny_run_writes_table_csv_json_and_plots(tmp_path):
     out = tmp_path / "b"
     rc = bench.main(["--methods", "baseline", "--scenarios", "supermarket", "--pedestrians", "10,20",

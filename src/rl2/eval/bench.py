@@ -358,6 +358,14 @@ def summarize(rows: Iterable[dict]) -> Dict[str, dict]:
         d["path_length"] = float(np.mean([r["path_length"] for r in rs]))
         d["recoveries"] = float(np.mean([r["recoveries"] for r in rs]))
         d["recovery_time"] = float(np.mean([r["recovery_time"] for r in rs]))
+        # collisions by fault: the robot moved into the contact, or a person walked into a robot
+        # that was not moving into them (None when a row does not say: older episode files)
+        hits = [r for r in rs if r["outcome"] == "collision"]
+        known = all(str(r.get("collision_by_robot", "")) in ("True", "False") for r in hits)
+        for key, robot in (("collision_robot", True), ("collision_person", False)):
+            k = sum(str(r.get("collision_by_robot")) == str(robot) for r in hits)
+            lo, hi = wilson(k, n)
+            d[key] = {"rate": k / n, "lo": lo, "hi": hi} if known else None
         back = [float(r["relocalized_after"]) for r in rs if float(r.get("relocalized_after", -1)) >= 0]
         lo, hi = wilson(len(back), n)
         d["relocalized"] = {"rate": len(back) / n, "lo": lo, "hi": hi}  # kidnapped runs: back in normal mode, < 0.5 m
@@ -371,14 +379,14 @@ def _pct(c: dict) -> str:
 
 def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
     """The paper's layout: rows = methods, column groups = scenarios, each with Lost /
-    Frozen / Success [%] / Velocity [m/s] plus Collision / Timeout [%]; percentages with
-    their Wilson 95 % interval."""
+    Frozen / Success [%] / Velocity [m/s] plus Collision (any contact) / its split by fault
+    (robot / person) / Timeout [%]; percentages with their Wilson 95 % interval."""
     cells = [d for d in summary.values() if d["pedestrians"] == pedestrians]
     if not cells:
         raise ValueError(f"no results at {pedestrians} pedestrians")
     scen = [s for s in SCENARIOS if any(d["scenario"] == s for d in cells)]
     meth = [m for m in METHODS if any(d["method"] == m for d in cells)]
-    cols = ("Lost", "Frozen", "Success", "Velocity", "Collision", "Timeout")
+    cols = ("Lost", "Frozen", "Success", "Velocity", "Collision", "Collision robot / person", "Timeout")
     reloc = any(d.get("relocalized", {}).get("rate", 0) > 0 for d in cells)  # kidnap runs
     if reloc:
         cols += ("Re-localized",)
@@ -394,15 +402,19 @@ def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
                 vals += ["–"] * len(cols)
                 continue
             v = d["velocity"]
+            fault = (f"{100 * d['collision_robot']['rate']:.0f} / {100 * d['collision_person']['rate']:.0f}"
+                     if d.get("collision_robot") and d.get("collision_person") else "–")
             vals += [_pct(d["lost"]), _pct(d["frozen"]), _pct(d["success"]),
-                     f"{v:.2f}" if math.isfinite(v) else "–", _pct(d["collision"]), _pct(d["timeout"])]
+                     f"{v:.2f}" if math.isfinite(v) else "–", _pct(d["collision"]), fault, _pct(d["timeout"])]
             if reloc:
                 vals.append(_pct(d["relocalized"]))
         lines.append(f"| {m} | " + " | ".join(vals) + " |")
     n = sorted({d["episodes"] for d in cells})
     lines.append("")
     lines.append(f"{pedestrians} pedestrians, {'/'.join(map(str, n))} episodes per cell; rates in %, "
-                 "Wilson 95 % interval in parentheses; velocity = mean speed of successful runs.")
+                 "Wilson 95 % interval in parentheses; velocity = mean speed of successful runs; collision = "
+                 "any contact, split into the robot at fault / a person walking into a robot not moving "
+                 "into them.")
     return "\n".join(lines) + "\n"
 
 
