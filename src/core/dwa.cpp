@@ -151,11 +151,10 @@ DwaResult DwaPlanner::computeVelocity(const Costmap& cm, const Pose2D& pose, dou
   const double period = 1.0 / s_.controller_frequency;
   // The reachable window, both ends inside the limits: a measured velocity beyond them (an
   // odometry twist is noisy) must not carry a sample past max_vel_x / max_vel_theta.
-  auto within = [](double x, double lo, double hi) { return std::min(hi, std::max(lo, x)); };
-  const double v_lo = within(v - s_.acc_lim_x * period, s_.min_vel_x, s_.max_vel_x);
-  const double v_hi = within(v + s_.acc_lim_x * period, s_.min_vel_x, s_.max_vel_x);
-  const double w_lo = within(w - s_.acc_lim_theta * period, s_.min_vel_theta, s_.max_vel_theta);
-  const double w_hi = within(w + s_.acc_lim_theta * period, s_.min_vel_theta, s_.max_vel_theta);
+  const double v_lo = std::clamp(v - s_.acc_lim_x * period, s_.min_vel_x, s_.max_vel_x);
+  const double v_hi = std::clamp(v + s_.acc_lim_x * period, s_.min_vel_x, s_.max_vel_x);
+  const double w_lo = std::clamp(w - s_.acc_lim_theta * period, s_.min_vel_theta, s_.max_vel_theta);
+  const double w_hi = std::clamp(w + s_.acc_lim_theta * period, s_.min_vel_theta, s_.max_vel_theta);
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < s_.vx_samples; ++i) {
     const double vs = s_.vx_samples == 1 ? v_hi : v_lo + (v_hi - v_lo) * i / (s_.vx_samples - 1);
