@@ -49,6 +49,8 @@ add_library(rl2_core
   src/core/navigation_field.cpp
   src/core/crowd.cpp
   src/core/crowd_replay.cpp
+  src/core/crowd_orca.cpp
+  src/core/orca.cpp
   src/core/diff_drive.cpp
   src/core/motion_model.cpp
   src/core/odometry.cpp
@@ -160,6 +162,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_world_prediction.cpp
     test/core/test_crowd_prediction.cpp
     test/core/test_crowd_replay.cpp
+    test/core/test_orca.cpp
     test/core/test_crowd_doorway.cpp
     test/core/test_crowd_shield.cpp
     test/core/test_controller.cpp

@@ -30,12 +30,38 @@
 #include "rl2/diff_drive.h"
 #include "rl2/distance_field.h"
 #include "rl2/navigation_field.h"
+#include "rl2/orca.h"
 #include "rl2/ray_caster.h"
 #include "rl2/rng.h"
 
 namespace rl2 {
 
+/// How pedestrians avoid each other, robots and walls.
+enum class CrowdModel {
+  kSocialForce = 0,  ///< Helbing's social force (the file's description; the default)
+  kOrca = 1,         ///< optimal reciprocal collision avoidance (orca.h): each takes the velocity nearest its
+                     ///< preferred one (v0 along its route) that keeps it clear of its orca_max_neighbors nearest
+                     ///< for orca_time_horizon, half the avoidance each (robots: robot_weight of it; the nearest
+                     ///< wall: all of it); when no velocity is clear of all, the least violation, and a step that
+                     ///< would still bring two bodies into overlap is cut short; routes and the give-way rule as
+                     ///< for the social force
+};
+
+/// Parses "social_force" / "orca"; throws std::invalid_argument for anything else.
+CrowdModel crowdModelFrom(const std::string& name);
+const char* crowdModelName(CrowdModel model);
+
 struct CrowdSettings {
+  CrowdModel model = CrowdModel::kSocialForce;
+  double orca_time_horizon = 2.0;      ///< [s] ORCA: other people are avoided this far ahead
+  double orca_obstacle_horizon = 0.5;  ///< [s] ORCA: walls are avoided this far ahead
+  double orca_margin = 0.05;           ///< [m] ORCA: people avoid each other (and robots) with this gap to spare:
+                                       ///< in a jam the least-violation choice eats into it, not into the bodies
+  int orca_max_neighbors = 10;         ///< ORCA: each one avoids at most this many people, the nearest (RVO2's
+                                       ///< maxNeighbors)
+  double orca_range = 5.0;             ///< [m] ORCA: people (and robots) this close are avoided; it must cover
+                                       ///< orca_time_horizon x the speeds at which two can close in (2.4 m/s),
+                                       ///< or people meet already in conflict and the program has no room
   double tau = 0.5;                ///< [s] relaxation time toward the preferred velocity
   double speed_min = 0.8;          ///< [m/s] preferred speeds are uniform in [min, max]
   double speed_max = 1.5;          ///< [m/s]
@@ -144,6 +170,10 @@ class Crowd {
   void setRecording(std::shared_ptr<const std::vector<RecordedTrack>> tracks, ReplayMode mode, double start_time,
                     const std::vector<Agent>& keep_clear = {});
   bool replaying() const { return tracks_ != nullptr; }
+  /// ORCA: how many choices so far found no velocity inside every half-plane (the least violation taken).
+  long orcaFallbacks() const { return orca_fallbacks_; }
+  /// ORCA: how many steps so far were shortened so that two bodies would not overlap.
+  long orcaShortened() const { return orca_shortened_; }
   ReplayMode replayMode() const { return replay_mode_; }
   /// [s] the recording's clock (replaying only).
   double replayClock() const { return clock_; }
@@ -221,6 +251,8 @@ class Crowd {
   bool replayBegin(double dt, const Agent* agents, int n_agents);
   /// Replaying kReactive: each recorded person's progress along its path after the move.
   void replayEnd();
+  /// ORCA's move (CrowdModel::kOrca) after pass 1 left each one's preferred velocity in fx_, fy_.
+  void orcaMove(double dt, const Agent* agents, int n_agents);
   /// Adds the person of track k at the clock's time, if its spot is clear of the agents.
   bool admit(size_t k, const Agent* agents, int n_agents);
   /// Moves p by (mx, my) unless that enters or crosses a wall (then slides or stays).
@@ -242,6 +274,14 @@ class Crowd {
   std::vector<int> cell_start_, cell_items_, ped_cell_;
   std::vector<double> fx_, fy_, ex_, ey_;
   std::vector<char> yielding_;  ///< per pedestrian: giving way this step (as pass 1 left it)
+  std::vector<std::vector<OrcaPlane>> planes_;  ///< ORCA: each one's half-planes this step
+  std::vector<double> new_vx_, new_vy_;         ///< ORCA: the velocities chosen this step
+  std::vector<double> step_scale_;              ///< ORCA: the part of its chosen step each one takes
+  std::vector<std::pair<int, int>> near_pairs_; ///< ORCA: pairs that could touch within this step
+  std::vector<std::pair<double, int>> orca_near_;  ///< ORCA: scratch, one person's neighbours (squared distance, index)
+  std::vector<double> orca_xy_;                    ///< ORCA: scratch, positions in the hash's order (x, y pairs)
+  long orca_fallbacks_ = 0;                     ///< ORCA: choices with no velocity inside every half-plane
+  long orca_shortened_ = 0;                     ///< ORCA: steps cut short so that bodies do not overlap
   std::vector<int> fill_;
   // Replaying (crowd_replay.h): the tracks sorted by t0 (shared by copies), the clock, the next
   // track to begin and those waiting for a free spot.

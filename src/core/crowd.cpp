@@ -23,6 +23,11 @@ void requireNonNegative(double v, const char* name) {
 
 void CrowdSettings::validate() const {
   requirePositive(tau, "tau");
+  requirePositive(orca_time_horizon, "orca_time_horizon");
+  requirePositive(orca_obstacle_horizon, "orca_obstacle_horizon");
+  requirePositive(orca_range, "orca_range");
+  requireNonNegative(orca_margin, "orca_margin");
+  if (orca_max_neighbors < 1) bad("orca_max_neighbors must be >= 1");
   requirePositive(speed_min, "speed_min");
   requirePositive(radius_min, "radius_min");
   if (speed_max < speed_min) bad("speed_max must be >= speed_min");
@@ -449,6 +454,11 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
     }
     ex_[i] = ex;
     ey_[i] = ey;
+    if (s.model == CrowdModel::kOrca) {  // the preferred velocity, for orcaMove
+      fx_[i] = v0 * ex;
+      fy_[i] = v0 * ey;
+      continue;
+    }
     double fx = (v0 * ex - p.vx) / s.tau;
     double fy = (v0 * ey - p.vy) / s.tau;
     for (int a = 0; a < n_agents; ++a) {
@@ -495,6 +505,13 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
     }
     fx_[i] = fx;
     fy_[i] = fy;
+  }
+
+  if (s.model == CrowdModel::kOrca) {
+    buildGrid();  // pass 1 may have respawned people far from the cells the hash has them in
+    orcaMove(dt, agents, n_agents);
+    if (tracks_) replayEnd();
+    return;
   }
 
   // Pass 2: pedestrian pairs, each once (this cell and four forward neighbours), sharing

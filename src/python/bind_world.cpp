@@ -69,6 +69,12 @@ void bindWorld(py::module_& m) {
   py::class_<rl2::CrowdSettings>(m, "CrowdSettings")
       .def(py::init<>())
 #define RL2_FIELD(name) .def_readwrite(#name, &rl2::CrowdSettings::name)
+      .def_property("model", [](const rl2::CrowdSettings& s) { return std::string(rl2::crowdModelName(s.model)); },
+                    [](rl2::CrowdSettings& s, const std::string& name) {
+                      valueErrors([&] { s.model = rl2::crowdModelFrom(name); });
+                    },
+                    "social_force | orca (rl2/crowd.h CrowdModel)")
+      RL2_FIELD(orca_time_horizon) RL2_FIELD(orca_obstacle_horizon) RL2_FIELD(orca_margin) RL2_FIELD(orca_max_neighbors) RL2_FIELD(orca_range)
       RL2_FIELD(tau) RL2_FIELD(speed_min) RL2_FIELD(speed_max) RL2_FIELD(radius_min) RL2_FIELD(radius_max)
       RL2_FIELD(max_speed_factor) RL2_FIELD(ped_strength) RL2_FIELD(ped_range) RL2_FIELD(anisotropy)
       RL2_FIELD(wall_strength) RL2_FIELD(wall_range) RL2_FIELD(robot_strength) RL2_FIELD(robot_range)

@@ -1,0 +1,166 @@
+// The crowd's ORCA model (CrowdModel::kOrca, crowd.h): Crowd::orcaMove and the model's name.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "rl2/crowd.h"
+#include "rl2/orca.h"
+
+namespace rl2 {
+namespace {
+
+constexpr int kCutRounds = 16;  ///< rounds of shortened steps before a pair still too close stops
+
+}  // namespace
+
+CrowdModel crowdModelFrom(const std::string& name) {
+  if (name == "social_force") return CrowdModel::kSocialForce;
+  if (name == "orca") return CrowdModel::kOrca;
+  throw std::invalid_argument("crowd model must be social_force or orca, got '" + name + "'");
+}
+
+const char* crowdModelName(CrowdModel model) { return model == CrowdModel::kOrca ? "orca" : "social_force"; }
+
+void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
+  const CrowdSettings& s = settings_;
+  const size_t n = peds_.size();
+  const double range2 = s.orca_range * s.orca_range;
+  const double half_cell = 0.5 * df_->resolution();
+  planes_.resize(n);
+  for (auto& p : planes_) p.clear();
+  near_pairs_.clear();
+  double fastest = 0.0;  // [m/s] the speed cap of the fastest: pairs farther apart than twice its step cannot touch
+  for (const Pedestrian& p : peds_) fastest = std::max(fastest, s.max_speed_factor * std::max(p.v0, s.speed_min));
+  const double reach_step = 2.0 * fastest * dt;
+  // people: reciprocal, half each, against the orca_max_neighbors nearest within orca_range (RVO2's
+  // maxNeighbors: a choice against everyone in reach of a dense crowd is over-constrained and, more
+  // often than not, left with no velocity at all), from the hash's cells within reach
+  const int reach = static_cast<int>(std::ceil(s.orca_range / cell_));
+  const size_t most = static_cast<size_t>(s.orca_max_neighbors);
+  std::vector<std::pair<double, int>>& near = orca_near_;
+  // the people's positions in the hash's order, packed (the scan below reads them cell by cell)
+  orca_xy_.resize(2 * n);
+  for (size_t k = 0; k < n; ++k) {
+    orca_xy_[2 * k] = peds_[cell_items_[k]].x;
+    orca_xy_[2 * k + 1] = peds_[cell_items_[k]].y;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const Pedestrian& a = peds_[i];
+    const int cx = ped_cell_[i] % gw_, cy = ped_cell_[i] / gw_;
+    const int x0 = std::max(0, cx - reach), x1 = std::min(gw_ - 1, cx + reach);
+    near.clear();
+    double worst = range2;  // once `most` are found: the farthest of them (a nearer one replaces it)
+    size_t worst_at = 0;
+    double gx, gy;  // the person in the grid's frame (the hash's cells)
+    df_->grid().worldToGrid(a.x, a.y, &gx, &gy);
+    for (int y = std::max(0, cy - reach); y <= std::min(gh_ - 1, cy + reach); ++y) {
+      // the row's cells that reach within orca_range are one run of the counting-sorted items
+      const double off = y > cy ? y * cell_ - gy : (y < cy ? gy - (y + 1) * cell_ : 0.0);
+      const double half = std::sqrt(std::max(0.0, range2 - off * off));
+      const int xa = std::max(x0, static_cast<int>(std::floor((gx - half) / cell_)));
+      const int xb = std::min(x1, static_cast<int>(std::floor((gx + half) / cell_)));
+      if (xa > xb) continue;
+      const int end = cell_start_[y * gw_ + xb + 1];
+      for (int k = cell_start_[y * gw_ + xa]; k < end; ++k) {
+        const double dx = orca_xy_[2 * k] - a.x, dy = orca_xy_[2 * k + 1] - a.y, d2 = dx * dx + dy * dy;
+        if (d2 > range2) continue;
+        const int j = cell_items_[k];
+        if (static_cast<size_t>(j) == i) continue;
+        const double r = a.radius + peds_[j].radius;
+        if (static_cast<size_t>(j) > i && d2 < (r + reach_step) * (r + reach_step))
+          near_pairs_.emplace_back(static_cast<int>(i), j);
+        if (near.size() < most) {
+          near.emplace_back(d2, j);
+          if (near.size() == most) {
+            worst_at = 0;
+            for (size_t q = 1; q < most; ++q)
+              if (near[q].first > near[worst_at].first) worst_at = q;
+            worst = near[worst_at].first;
+          }
+        } else if (d2 < worst) {
+          near[worst_at] = {d2, j};
+          worst_at = 0;
+          for (size_t q = 1; q < most; ++q)
+            if (near[q].first > near[worst_at].first) worst_at = q;
+          worst = near[worst_at].first;
+        }
+      }
+    }
+    // (in any order: the program's answer does not depend on it)
+    for (const auto& [d2, j] : near) {
+      const Pedestrian& b = peds_[j];
+      planes_[i].push_back(orcaPlane(b.x - a.x, b.y - a.y, a.vx, a.vy, b.vx, b.vy, a.radius + b.radius + s.orca_margin,
+                                     s.orca_time_horizon, dt, 0.5));
+    }
+  }
+  new_vx_.resize(n);
+  new_vy_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Pedestrian& p = peds_[i];
+    std::vector<OrcaPlane>& planes = planes_[i];
+    // robots: a person takes robot_weight (at most 1) of the avoidance: 1 all of it (a robot is not
+    // assumed to give way), 0 none (people who ignore the robot)
+    if (s.robot_weight > 0.0) {
+      const double share = std::min(1.0, s.robot_weight);
+      for (int a = 0; a < n_agents; ++a) {
+        const Agent& r = agents[a];
+        const double dx = r.x - p.x, dy = r.y - p.y;
+        if (dx * dx + dy * dy > range2) continue;
+        planes.push_back(orcaPlane(dx, dy, p.vx, p.vy, r.vx, r.vy, p.radius + r.radius + s.orca_margin,
+                                   s.orca_time_horizon, dt, share));
+      }
+    }
+    // the nearest wall: a still point at the obstacle's edge, avoided alone
+    double gx = 0.0, gy = 0.0;
+    const double dw = df_->interpolate(p.x, p.y, &gx, &gy) - half_cell;
+    const double gl = std::sqrt(gx * gx + gy * gy);
+    if (dw < s.cutoff && gl > 1e-9) {
+      planes.push_back(orcaPlane(-dw * gx / gl, -dw * gy / gl, p.vx, p.vy, 0.0, 0.0, p.radius, s.orca_obstacle_horizon,
+                                 dt, 1.0));
+    }
+    const double v_max = s.max_speed_factor * std::max(p.v0, s.speed_min);
+    if (!orcaVelocity(planes, v_max, fx_[i], fy_[i], &new_vx_[i], &new_vy_[i])) ++orca_fallbacks_;
+  }
+  // Bodies do not pass through each other: in a jam the program's least-violation answer can close a
+  // pair past contact, so each one's step is cut to the part that keeps every pair at least as far
+  // apart as contact (or as it was, if it already overlapped). The cuts only shrink, so this ends;
+  // with every step cut to nothing the people stand where they were.
+  step_scale_.assign(n, 1.0);
+  // rounds of cuts (a queue of people walking one behind another settles one link per round); past
+  // kCutRounds, both of a pair still closing too far stop, which settles in at most n more rounds
+  bool cut = true;
+  for (int round = 0; cut; ++round) {
+    cut = false;
+    const bool stop = round >= kCutRounds;
+    for (const auto& [i, j] : near_pairs_) {
+      const Pedestrian& a = peds_[i];
+      const Pedestrian& b = peds_[j];
+      const double rx = b.x - a.x, ry = b.y - a.y, r = a.radius + b.radius;
+      const double mx = (step_scale_[j] * new_vx_[j] - step_scale_[i] * new_vx_[i]) * dt;
+      const double my = (step_scale_[j] * new_vy_[j] - step_scale_[i] * new_vy_[i]) * dt;
+      const double floor2 = std::min(r * r, rx * rx + ry * ry);  // contact, or what they have if less
+      const double ex = rx + mx, ey = ry + my;
+      if (ex * ex + ey * ey >= floor2 - 1e-12) continue;
+      double c = 0.0;
+      if (!stop) {  // |rel + c m|^2 = floor2: the smaller root in [0, 1] is the part of both steps they may take
+        const double qa = mx * mx + my * my, qb = rx * mx + ry * my, qc = rx * rx + ry * ry - floor2;
+        const double disc = std::max(0.0, qb * qb - qa * qc);
+        c = qa > 1e-18 ? std::clamp((-qb - std::sqrt(disc)) / qa, 0.0, 1.0) : 0.0;
+      }
+      step_scale_[i] *= c;
+      step_scale_[j] *= c;
+      cut = true;
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    Pedestrian& p = peds_[i];
+    if (step_scale_[i] < 1.0) ++orca_shortened_;
+    p.vx = step_scale_[i] * new_vx_[i];  // the velocity taken, for the next step's planes
+    p.vy = step_scale_[i] * new_vy_[i];
+    moveSafely(p, p.vx * dt, p.vy * dt, true);
+  }
+}
+
+}  // namespace rl2
