@@ -69,7 +69,7 @@ from rl2.nav.localization import load_settings
 from rl2.nav.navigator import DwaLocalPlanner
 from rl2.nav.mode_switcher import SwitcherSettings
 from rl2.provenance import file_sha256
-from rl2.sim import recordings, replay_scene
+from rl2.sim import crowd_variants, recordings, replay_scene
 from rl2.sim.episode import Task, kidnap_for, run_episode
 from rl2.sim.metrics import wilson
 from rl2.sim.scenario import load_scenario
@@ -113,6 +113,7 @@ class Spec:
     shield: Tuple[Tuple[str, object], ...] = ()  # crowd shield settings over CrowdShieldSettings' defaults
     navigation: Tuple[Tuple[str, object], ...] = ()  # navigation settings over config/navigation.yaml ("dwa/occdist_scale")
     localization: str = "pf"  # pf: the particle filter and the mode switcher in the loop; truth: the true pose
+    crowd: str = crowd_variants.DEFAULT  # crowd variant (rl2.sim.crowd_variants; recorded people: default only)
 
 
 def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequence[int], episodes: int,
@@ -120,7 +121,8 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
           kidnap: Optional[Tuple[float, float]] = None, eta_c: Optional[float] = None,
           localizer: Optional[dict] = None, switcher: Optional[dict] = None,
           shield: Optional[dict] = None, seed_base: int = BENCH_SEED_BASE,
-          navigation: Optional[dict] = None, localization: str = "pf") -> List[Spec]:
+          navigation: Optional[dict] = None, localization: str = "pf",
+          crowd: str = crowd_variants.DEFAULT) -> List[Spec]:
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ValueError(f"unknown methods {bad} (known: {', '.join(METHODS)})")
@@ -141,6 +143,9 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
         load_scenario(s)  # a bad file fails here naming the file and the field, not in a worker
     if localization not in ("pf", "truth"):
         raise ValueError(f"localization must be pf or truth, got {localization!r}")
+    crowd_variants.variant(crowd)  # an unknown or bad variant fails here naming the file and the field
+    if crowd != crowd_variants.DEFAULT and any(replay_scene.parse(s) is not None for s in scenarios):
+        raise ValueError(f"crowd {crowd}: recorded people (replay:/reactive:) take no crowd variant")
     if episodes <= 0 or first_episode < 0 or any(p < 0 for p in pedestrians) or not max_time > 0:
         raise ValueError("episodes must be > 0, first_episode >= 0, pedestrians >= 0, max_time > 0")
     if kidnap is not None and not (len(kidnap) == 2 and kidnap[0] >= 0 and kidnap[1] > 0):
@@ -163,13 +168,37 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
     if nav:
         navigation_config.load(overrides=dict(nav))  # unknown names and bad values fail here, not in a worker
     return [Spec(m, s, p, seed_base + i, max_time, kidnap, eta_c, overrides, sw,
-                 sh if METHODS[m][0] == SHIELDED else (), nav, localization) for p in pedestrians
+                 sh if METHODS[m][0] == SHIELDED else (), nav, localization, crowd) for p in pedestrians
             for s in scenarios for i in range(first_episode, first_episode + episodes) for m in methods]
 
 
 def scene_grid(name: str) -> "_core.OccupancyGrid":
     """The map of a scene: a scenario's, or a replayed recording's open ground."""
     return replay_scene.scene(name).grid if replay_scene.parse(name) is not None else load_scenario(name).grid
+
+
+def _replay_mode(token: str) -> bool:
+    """Whether a --crowds token starts recorded people (replay:... / reactive:...)."""
+    return token.partition(":")[0] in replay_scene.MODES and ":" in token
+
+
+def crowd_axis(text: str) -> List[Tuple[str, Optional[List[str]]]]:
+    """--crowds: "default,orca,replay:eth,hotel,randomized" -> [("default", None), ("orca", None),
+    ("replay:eth,hotel", ["replay:eth", "replay:hotel"]), ("randomized", None)]: crowd variants
+    (rl2.sim.crowd_variants, on the scenarios) and recorded people (their own scenes); the names after
+    replay:/reactive: that are recordings (or all) belong to it."""
+    out: List[Tuple[str, Optional[List[str]]]] = []
+    for token in (t.strip() for t in text.split(",")):
+        if not token:
+            continue
+        if _replay_mode(token):
+            out.append((token, None))
+        elif out and out[-1][1] is None and _replay_mode(out[-1][0]) and \
+                (token in recordings.SCENES or token == "all"):
+            out[-1] = (out[-1][0] + "," + token, None)
+        else:
+            out.append((token, None))
+    return [(c, crowd_scenes(c) if _replay_mode(c) else None) for c, _ in out]
 
 
 def crowd_scenes(crowd: str) -> List[str]:
@@ -292,7 +321,7 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
         make = (lambda: DwaLocalPlanner(navigation.dwa))
     traj: list = []
     t0 = time.time()
-    r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time), spec.seed, planner, make,
+    r = run_episode(Task(spec.scenario, spec.pedestrians, spec.max_time, crowd=spec.crowd), spec.seed, planner, make,
                     localization=spec.localization, recovery=recovery if spec.localization == "pf" else "none",
                     trajectory=traj,
                     kidnap=None if spec.kidnap is None else kidnap_for(spec.seed, *spec.kidnap),
@@ -307,6 +336,9 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
            "loc_error": r.loc_error, "wall_s": round(time.time() - t0, 3)}
     if spec.localization != "pf":
         row["localization"] = spec.localization
+    if spec.crowd != crowd_variants.DEFAULT:
+        row["crowd"] = spec.crowd
+        row["crowd_params"] = r.crowd_params
     tr = np.asarray(traj, dtype=np.float32).reshape(-1, 6)
     if len(tr):
         tr = np.concatenate([tr[::trajectory_every], tr[-1:]])
@@ -390,13 +422,13 @@ def summarize(rows: Iterable[dict]) -> Dict[str, dict]:
     """{"method/scenario/pedestrians": {episodes, <outcome>: {rate, lo, hi}, velocity,
     time_to_goal, path_length, recoveries, recovery_time}} (means; velocity and time to goal
     over successful runs)."""
-    groups: Dict[Tuple[str, str, int], List[dict]] = {}
+    groups: Dict[Tuple[str, str, int, str], List[dict]] = {}
     for r in rows:
-        groups.setdefault((r["method"], r["scenario"], int(r["pedestrians"])), []).append(r)
+        groups.setdefault((r["method"], r["scenario"], int(r["pedestrians"]), crowd_of(r)), []).append(r)
     out = {}
-    for (m, s, p), rs in sorted(groups.items()):
+    for (m, s, p, c), rs in sorted(groups.items()):
         n = len(rs)
-        d: dict = {"method": m, "scenario": s, "pedestrians": p, "episodes": n}
+        d: dict = {"method": m, "scenario": s, "pedestrians": p, "crowd": c, "episodes": n}
         for o in OUTCOMES:
             k = sum(r["outcome"] == o for r in rs)
             lo, hi = wilson(k, n)
@@ -418,8 +450,19 @@ def summarize(rows: Iterable[dict]) -> Dict[str, dict]:
         back = [float(r["relocalized_after"]) for r in rs if float(r.get("relocalized_after", -1)) >= 0]
         lo, hi = wilson(len(back), n)
         d["relocalized"] = {"rate": len(back) / n, "lo": lo, "hi": hi}  # kidnapped runs: back in normal mode, < 0.5 m
-        out[f"{m}/{s}/{p}"] = d
+        out[f"{m}/{s}/{p}" + ("" if c == crowd_variants.DEFAULT else f"/{c}")] = d
     return out
+
+
+def crowd_of(row: dict) -> str:
+    """A row's crowd variant (rows of the default crowd, and older files, have none)."""
+    return str(row.get("crowd") or crowd_variants.DEFAULT)
+
+
+def crowd_order(cells: Iterable[dict]) -> List[str]:
+    """The crowd variants of summary cells, the default first, then as they came."""
+    seen = list(dict.fromkeys(d.get("crowd", crowd_variants.DEFAULT) for d in cells))
+    return sorted(seen, key=lambda c: c != crowd_variants.DEFAULT)
 
 
 def static_contacts(rows: Iterable[dict]) -> List[dict]:
@@ -460,13 +503,15 @@ def _pct(c: dict) -> str:
     return f"{100 * c['rate']:.0f} ({100 * c['lo']:.0f}–{100 * c['hi']:.0f})"
 
 
-def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
+def markdown_table(summary: Dict[str, dict], pedestrians: int, crowd: str = crowd_variants.DEFAULT) -> str:
     """The paper's layout: rows = methods, column groups = scenarios, each with Lost /
     Frozen / Success [%] / Velocity [m/s] plus Collision (any contact) / its split by fault
-    (robot / person) / Timeout [%]; percentages with their Wilson 95 % interval."""
-    cells = [d for d in summary.values() if d["pedestrians"] == pedestrians]
+    (robot / person) / Timeout [%]; percentages with their Wilson 95 % interval. One crowd
+    variant's cells (rl2.sim.crowd_variants)."""
+    cells = [d for d in summary.values()
+             if d["pedestrians"] == pedestrians and d.get("crowd", crowd_variants.DEFAULT) == crowd]
     if not cells:
-        raise ValueError(f"no results at {pedestrians} pedestrians")
+        raise ValueError(f"no results at {pedestrians} pedestrians with the {crowd} crowd")
     scen = scenario_order(cells)
     meth = [m for m in METHODS if any(d["method"] == m for d in cells)]
     cols = ("Lost", "Frozen", "Success", "Velocity", "Collision", "Collision robot / person", "Timeout")
@@ -494,8 +539,12 @@ def markdown_table(summary: Dict[str, dict], pedestrians: int) -> str:
         lines.append(f"| {m} | " + " | ".join(vals) + " |")
     n = sorted({d["episodes"] for d in cells})
     lines.append("")
-    crowd = f"{pedestrians} pedestrians" if pedestrians else "recorded people (rl2.sim.replay_scene)"
-    lines.append(f"{crowd}, {'/'.join(map(str, n))} episodes per cell; rates in %, "
+    who = f"{pedestrians} pedestrians" if pedestrians else "recorded people (rl2.sim.replay_scene)"
+    if crowd != crowd_variants.DEFAULT:
+        v = crowd_variants.variant(crowd)
+        who += (f", crowd variant {crowd} ({'drawn per episode' if v.randomized else 'fixed'}: "
+                f"{crowd_variants.describe({**v.fixed, **{k: f'{lo:g}..{hi:g}' for k, (lo, hi) in v.ranges.items()}})})")
+    lines.append(f"{who}, {'/'.join(map(str, n))} episodes per cell; rates in %, "
                  "Wilson 95 % interval in parentheses; velocity = mean speed of successful runs; collision = "
                  "any contact, split into the robot at fault / a person walking into a robot not moving "
                  "into them.")
@@ -513,6 +562,12 @@ def write_outputs(out_dir: str, rows: List[dict], trajectories: List[np.ndarray]
     np.savez_compressed(os.path.join(out_dir, "trajectories.npz"),
                         **{f"ep_{i}": t for i, t in enumerate(trajectories)})
     plot_trajectories(rows, trajectories, os.path.join(out_dir, "trajectories.png"), provenance)
+    crowds = list(dict.fromkeys(crowd_of(r) for r in rows))
+    if len(crowds) > 1:  # and one figure per crowd variant
+        for c in crowds:
+            pick = [i for i, r in enumerate(rows) if crowd_of(r) == c]
+            plot_trajectories([rows[i] for i in pick], [trajectories[i] for i in pick],
+                              os.path.join(out_dir, f"trajectories-{c.replace(os.path.sep, '_')}.png"), provenance)
     return summary
 
 
@@ -538,10 +593,12 @@ def write_report(out_dir: str, rows: List[dict], meta: dict, provenance: Optiona
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump({"provenance": provenance, **extra, "meta": meta, "cells": summary,
                    "static_contacts": static_contacts(rows)}, f, indent=1)
-    peds = sorted({r["pedestrians"] for r in rows})
     with open(os.path.join(out_dir, "table.md"), "w") as f:
-        for p in peds:
-            f.write(markdown_table(summary, p) + "\n")
+        for c in crowd_order(summary.values()):
+            for p in sorted({d["pedestrians"] for d in summary.values() if d["crowd"] == c}):
+                if c != crowd_variants.DEFAULT:
+                    f.write(f"### crowd: {c}\n\n")
+                f.write(markdown_table(summary, p, c) + "\n")
         f.write(static_contacts_text(rows))
         f.write(prov_mod.markdown_footer(provenance, None if sources is None else
                                          [(s["file"], s.get("provenance")) for s in sources]))
@@ -557,22 +614,25 @@ def plot_sweep(summary: Dict[str, dict], path: str, provenance: Optional[dict] =
     import matplotlib.pyplot as plt
     cells = list(summary.values())
     scen = scenario_order(cells)
-    meth = [m for m in METHODS if any(d["method"] == m for d in cells)]
+    meth = [(m, c) for c in crowd_order(cells) for m in METHODS
+            if any(d["method"] == m and d.get("crowd", crowd_variants.DEFAULT) == c for d in cells)]
     rows = ("lost", "frozen", "success", "velocity")
     fig, axes = plt.subplots(len(rows), len(scen), figsize=(3.4 * len(scen), 2.3 * len(rows)), squeeze=False)
     for j, s in enumerate(scen):
         for i, k in enumerate(rows):
             ax = axes[i][j]
-            for m in meth:
-                ds = sorted((d for d in cells if d["scenario"] == s and d["method"] == m), key=lambda d: d["pedestrians"])
+            for m, c in meth:
+                label = m if c == crowd_variants.DEFAULT else f"{m} ({c})"
+                ds = sorted((d for d in cells if d["scenario"] == s and d["method"] == m and
+                             d.get("crowd", crowd_variants.DEFAULT) == c), key=lambda d: d["pedestrians"])
                 x = [d["pedestrians"] for d in ds]
                 if k == "velocity":
-                    ax.plot(x, [d["velocity"] for d in ds], "o-", label=m)
+                    ax.plot(x, [d["velocity"] for d in ds], "o-", label=label)
                 else:
                     y = np.array([100 * d[k]["rate"] for d in ds])
                     err = np.array([[100 * (d[k]["rate"] - d[k]["lo"]) for d in ds],
                                     [100 * (d[k]["hi"] - d[k]["rate"]) for d in ds]])
-                    ax.errorbar(x, y, yerr=err, fmt="o-", capsize=3, label=m)
+                    ax.errorbar(x, y, yerr=err, fmt="o-", capsize=3, label=label)
             if i == 0:
                 ax.set_title(s)
             if j == 0:
@@ -619,6 +679,8 @@ def plot_trajectories(rows: List[dict], trajectories: List[np.ndarray], path: st
             ax.plot(tr[rec, 1], tr[rec, 2], ".", color="red", ms=3, label="in recovery")
         ax.plot(tr[0, 1], tr[0, 2], "go", ms=6)
         crowd = f"{r['pedestrians']} ped." if int(r["pedestrians"]) else "recorded people"
+        if crowd_of(r) != crowd_variants.DEFAULT:
+            crowd += f", {crowd_of(r)}"
         ax.set_title(f"{r['outcome']}: {r['method']}, {r['scenario']} ({crowd}), seed {r['seed']}",
                      fontsize=8)
         ax.set_aspect("equal")
@@ -655,6 +717,8 @@ def spec_key(spec: Spec) -> str:
             del d[name]
     if d["localization"] == "pf":
         del d["localization"]
+    if d["crowd"] == crowd_variants.DEFAULT:
+        del d["crowd"]
     return json.dumps(d, sort_keys=True)
 
 
@@ -768,6 +832,10 @@ def main(argv: Optional[List[str]] = None) -> int:
                          "reacting to the robot) or reactive:<recordings> (their recorded paths as routes, the crowd "
                          "model around the robot), comma-separated ETH/UCY names or 'all' (rl2.sim.replay_scene; "
                          "replaces --scenarios and --pedestrians)")
+    ap.add_argument("--crowds", default="",
+                    help="the crowd axis, comma-separated: crowd variants of config/crowds.yaml (default, orca, "
+                         "randomized, orca-randomized, invisible) or paths to a variant YAML, on the scenarios; and "
+                         "replay:<recordings> / reactive:<recordings> as --crowd (e.g. default,orca,randomized,replay:all)")
     ap.add_argument("--pedestrians", default="100", help="comma-separated pedestrian counts")
     ap.add_argument("--localization", default="pf", choices=("pf", "truth"),
                     help="pf: the particle filter and the mode switcher in the loop (the tables); truth: the planners "
@@ -817,10 +885,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         shield = parse_assignments(a.shield_set)
         navigation = parse_assignments(a.navigation_set)
         scenarios = [s for s in a.scenarios.split(",") if s]
-        if a.crowd:
-            scenarios, peds = crowd_scenes(a.crowd), [0]
-        jobs = specs(methods, scenarios, peds, a.episodes, a.first_episode, a.max_time,
-                     kidnap, a.eta_c, localizer, switcher, shield, SEED_BASES[a.seeds], navigation, a.localization)
+        axis = crowd_axis(",".join(t for t in (a.crowd, a.crowds) if t)) or [(crowd_variants.DEFAULT, None)]
+        jobs = []
+        for crowd, scenes in axis:
+            on = (scenes, [0], crowd_variants.DEFAULT) if scenes is not None else (scenarios, peds, crowd)
+            jobs += specs(methods, on[0], on[1], a.episodes, a.first_episode, a.max_time, kidnap, a.eta_c, localizer,
+                          switcher, shield, SEED_BASES[a.seeds], navigation, a.localization, on[2])
     except ValueError as e:
         ap.error(str(e))
     if a.workers < 1:

@@ -37,7 +37,7 @@ from rl2.nav.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inver
 from rl2.nav.navigator import Navigator, NavigatorSettings, Observation, Status
 from rl2.nav.recovery_points import compute_recovery_points, load_settings as point_settings, recovery_points_for_map
 from rl2.nav.recovery_selector import NORMALIZATIONS, RecoveryTargetSelector, SelectorSettings
-from rl2.sim import replay_scene
+from rl2.sim import crowd_variants, replay_scene
 from rl2.sim.arena import make_arena
 from rl2.sim.metrics import R_ARRIVE, HeldFor
 from rl2.sim.sampling import sample_points
@@ -52,6 +52,7 @@ class Task:
     v_frozen: float = 0.2   # [m/s] the paper's frozen speed
     dt_frozen: float = 10.0  # [s] the paper's frozen window
     r_arrive: float = R_ARRIVE  # [m] the paper's success radius: the true position this close to the goal
+    crowd: str = crowd_variants.DEFAULT  # crowd variant (rl2.sim.crowd_variants: config/crowds.yaml or a file)
 
 
 def default_tasks(pedestrians: int = 100) -> List[Task]:
@@ -79,6 +80,7 @@ class EpisodeResult:
                             # vetoed (rl2.eval.lost_roc.alarm_fits reads it)
     loc_error: float = 0.0  # [m] the estimate's distance from the truth as the episode ended (at a contact:
                             # what the planners believed; 0 with localization "truth")
+    crowd_params: str = ""  # the crowd variant's settings this episode ("name=value;...", its draws included)
 
 
 def _open_crossing(seed: int, pedestrians: int):
@@ -112,7 +114,8 @@ def _scenario_episode(task: Task, seed: int):
     st = sc.world_settings()
     start = sample_free_points(sc, sc.start, 1, st.robot.radius + 0.3, 0.0, rng)[0]
     goal = sample_free_points(sc, sc.goal, 1, 0.5, 0.0, rng)[0]
-    return sc.grid, sc.core_flows(), (start[0], start[1], sc.start.yaw), (goal[0], goal[1]), st
+    drawn = crowd_variants.draw(sc.crowd_ranges, st, seed) if sc.crowd_ranges is not None else {}
+    return sc.grid, sc.core_flows(), (start[0], start[1], sc.start.yaw), (goal[0], goal[1]), st, drawn
 
 
 class PfLocalization:
@@ -186,13 +189,17 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     replay = replay_scene.parse(task.name)
     if task.name == "open_crossing":
         grid, flows, start, goal = _open_crossing(seed, task.pedestrians)
-        settings = _core.WorldSettings()
+        settings, drawn = _core.WorldSettings(), {}
     elif replay is not None:  # recorded people (rl2.sim.replay_scene): the recording's open ground
         scene = replay_scene.scene(task.name)
         start, goal, replay_start = replay_scene.episode(scene, seed)
-        grid, flows, settings = scene.grid, [], _core.WorldSettings()
+        grid, flows, settings, drawn = scene.grid, [], _core.WorldSettings(), {}
     else:
-        grid, flows, start, goal, settings = _scenario_episode(task, seed)
+        grid, flows, start, goal, settings, drawn = _scenario_episode(task, seed)  # drawn: its sim.crowd ranges
+    if replay is not None and task.crowd != crowd_variants.DEFAULT:
+        raise ValueError(f"crowd {task.crowd}: recorded people ({task.name}) take no crowd variant")
+    drawn = {**drawn, **crowd_variants.draw(task.crowd, settings, seed)}
+    crowd_params = crowd_variants.describe(drawn)
     world = _core.World(grid, settings, flows, 0 if replay else task.pedestrians, np.array([start], dtype=float), seed)
     if replay is not None:
         world.set_recording(scene.tracks, scene.mode, replay_start)
@@ -310,7 +317,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     return EpisodeResult(task.name, planner_name, seed, outcome, round(t, 2), round(length, 3),
                          round(length / t, 4) if t > 0 else 0.0, hit, by_robot, recoveries, round(recovery_time, 2),
                          -1.0 if relocalized_at is None else round(relocalized_at - kidnap[0], 2),
-                         switcher.vetoes if switcher is not None else 0, ";".join(alarms), round(err, 3))
+                         switcher.vetoes if switcher is not None else 0, ";".join(alarms), round(err, 3),
+                         crowd_params)
 
 
 def _known_free(grid, data: np.ndarray, cx: int, cy: int) -> bool:

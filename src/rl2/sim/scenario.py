@@ -19,6 +19,7 @@ import numpy as np
 import yaml
 
 from rl2 import _core
+from rl2.sim import crowd_variants
 from rl2.sim.sampling import sample_points
 
 PACKAGE_DIR = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", ".."))
@@ -80,7 +81,8 @@ class Scenario:
         return self._grid
 
     def world_settings(self) -> "_core.WorldSettings":
-        """C++ defaults with this scenario's `sim:` overrides applied."""
+        """C++ defaults with this scenario's `sim:` overrides applied (crowd ranges at their low
+        ends: an episode draws them, crowd_ranges)."""
         s = _core.WorldSettings()
         for section, values in self.sim.items():
             if section == "dt":
@@ -90,13 +92,33 @@ class Scenario:
             for key, value in values.items():
                 if not hasattr(target, key):
                     raise ScenarioError(f"{self.path}: sim.{section} has no setting '{key}'")
-                setattr(target, key, type(getattr(target, key))(value))
+                if isinstance(value, (list, tuple)):
+                    if section != "crowd":
+                        raise ScenarioError(f"{self.path}: sim.{section}.{key}: only crowd settings take a "
+                                            f"[low, high] range")
+                    value = value[0]
+                try:
+                    setattr(target, key, type(getattr(target, key))(value))
+                except (TypeError, ValueError) as e:
+                    raise ScenarioError(f"{self.path}: sim.{section}.{key}: {e}") from None
             setattr(s, section, target)  # pybind returns copies of nested structs
         try:
             s.validate()
         except ValueError as e:
             raise ScenarioError(f"{self.path}: {e}") from None
         return s
+
+    @property
+    def crowd_ranges(self) -> Optional["crowd_variants.Variant"]:
+        """The `sim: crowd:` settings given as [low, high]: drawn per episode (rl2.sim.crowd_variants);
+        None when there are none."""
+        ranges = {k: v for k, v in (self.sim.get("crowd") or {}).items() if isinstance(v, (list, tuple))}
+        if not ranges:
+            return None
+        try:
+            return crowd_variants.from_mapping("sim.crowd", ranges, self.path)
+        except crowd_variants.CrowdVariantError as e:
+            raise ScenarioError(str(e)) from None
 
     def core_flows(self) -> List["_core.Flow"]:
         return [f.to_core() for f in self.flows]
@@ -225,6 +247,7 @@ def load_scenario(name_or_path: str, pedestrians: Optional[int] = None, seed: Op
 
 def _check_regions(sc: Scenario, check_routes: bool) -> None:
     settings = sc.world_settings()
+    sc.crowd_ranges  # bad ranges fail here, naming the file and the field
     df = _core.DistanceField(sc.grid)
     clearance = settings.robot.radius + 0.1
     for what, region in (("start", sc.start), ("goal", sc.goal)):
