@@ -280,6 +280,8 @@ class Crowd {
   std::vector<std::pair<int, int>> near_pairs_; ///< ORCA: pairs that could touch within this step
   std::vector<std::pair<double, int>> orca_near_;  ///< ORCA: scratch, one person's neighbours (squared distance, index)
   std::vector<double> orca_xy_;                    ///< ORCA: scratch, positions in the hash's order (x, y pairs)
+  std::vector<std::pair<int, int>> near_robots_;   ///< ORCA: (person, robot) pairs that could touch this step
+  std::vector<OrcaPlane> orca_planes_;             ///< ORCA: scratch, one person's planes (hard ones first)
   long orca_fallbacks_ = 0;                     ///< ORCA: choices with no velocity inside every half-plane
   long orca_shortened_ = 0;                     ///< ORCA: steps cut short so that bodies do not overlap
   std::vector<int> fill_;

@@ -7,6 +7,7 @@
 /// (CrowdModel::kOrca, crowd.h).
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 namespace rl2 {
@@ -24,8 +25,10 @@ OrcaPlane orcaPlane(double rel_x, double rel_y, double vel_ax, double vel_ay, do
                     double tau, double dt, double share);
 
 /// The velocity closest to (pref_x, pref_y) within every plane and |v| <= v_max; when they leave
-/// nothing, the one that minimizes the largest violation. Returns false in that second case.
+/// nothing, the one that minimizes the largest violation of the planes from `hard` on while the
+/// first `hard` (robots, walls) still hold (if even those leave nothing: of all of them). Returns
+/// false in that second case.
 bool orcaVelocity(const std::vector<OrcaPlane>& planes, double v_max, double pref_x, double pref_y, double* vx,
-                  double* vy);
+                  double* vy, size_t hard = 0);
 
 }  // namespace rl2

@@ -97,21 +97,11 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
   }
   new_vx_.resize(n);
   new_vy_.resize(n);
+  near_robots_.clear();
+  std::vector<OrcaPlane>& planes = orca_planes_;
   for (size_t i = 0; i < n; ++i) {
     const Pedestrian& p = peds_[i];
-    std::vector<OrcaPlane>& planes = planes_[i];
-    // robots: a person takes robot_weight (at most 1) of the avoidance: 1 all of it (a robot is not
-    // assumed to give way), 0 none (people who ignore the robot)
-    if (s.robot_weight > 0.0) {
-      const double share = std::min(1.0, s.robot_weight);
-      for (int a = 0; a < n_agents; ++a) {
-        const Agent& r = agents[a];
-        const double dx = r.x - p.x, dy = r.y - p.y;
-        if (dx * dx + dy * dy > range2) continue;
-        planes.push_back(orcaPlane(dx, dy, p.vx, p.vy, r.vx, r.vy, p.radius + r.radius + s.orca_margin,
-                                   s.orca_time_horizon, dt, share));
-      }
-    }
+    planes.clear();  // the hard ones first (kept when the program has to give): the wall, then robots
     // the nearest wall: a still point at the obstacle's edge, avoided alone
     double gx = 0.0, gy = 0.0;
     const double dw = df_->interpolate(p.x, p.y, &gx, &gy) - half_cell;
@@ -120,13 +110,28 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
       planes.push_back(orcaPlane(-dw * gx / gl, -dw * gy / gl, p.vx, p.vy, 0.0, 0.0, p.radius, s.orca_obstacle_horizon,
                                  dt, 1.0));
     }
+    // robots: a person takes robot_weight (at most 1) of the avoidance: 1 all of it (a robot is not
+    // assumed to give way), 0 none (people who ignore the robot, and may walk into it)
+    if (s.robot_weight > 0.0) {
+      const double share = std::min(1.0, s.robot_weight);
+      for (int a = 0; a < n_agents; ++a) {
+        const Agent& r = agents[a];
+        const double dx = r.x - p.x, dy = r.y - p.y, rr = p.radius + r.radius;
+        if (dx * dx + dy * dy > range2) continue;
+        planes.push_back(orcaPlane(dx, dy, p.vx, p.vy, r.vx, r.vy, rr + s.orca_margin, s.orca_time_horizon, dt, share));
+        if (dx * dx + dy * dy < (rr + reach_step) * (rr + reach_step)) near_robots_.emplace_back(static_cast<int>(i), a);
+      }
+    }
+    const size_t hard = planes.size();
+    planes.insert(planes.end(), planes_[i].begin(), planes_[i].end());
     const double v_max = s.max_speed_factor * std::max(p.v0, s.speed_min);
-    if (!orcaVelocity(planes, v_max, fx_[i], fy_[i], &new_vx_[i], &new_vy_[i])) ++orca_fallbacks_;
+    if (!orcaVelocity(planes, v_max, fx_[i], fy_[i], &new_vx_[i], &new_vy_[i], hard)) ++orca_fallbacks_;
   }
   // Bodies do not pass through each other: in a jam the program's least-violation answer can close a
   // pair past contact, so each one's step is cut to the part that keeps every pair at least as far
-  // apart as contact (or as it was, if it already overlapped). The cuts only shrink, so this ends;
-  // with every step cut to nothing the people stand where they were.
+  // apart as contact (or as it was, if it already overlapped); so, against the robots where they now
+  // are, for people who mind them. The cuts only shrink, so this ends; with every step cut to
+  // nothing the people stand where they were.
   step_scale_.assign(n, 1.0);
   // rounds of cuts (a queue of people walking one behind another settles one link per round); past
   // kCutRounds, both of a pair still closing too far stop, which settles in at most n more rounds
@@ -151,6 +156,18 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
       }
       step_scale_[i] *= c;
       step_scale_[j] *= c;
+      cut = true;
+    }
+    for (const auto& [i, a] : near_robots_) {  // the robot stands: only the person's step
+      const Pedestrian& p = peds_[i];
+      const double rx = agents[a].x - p.x, ry = agents[a].y - p.y, r = p.radius + agents[a].radius;
+      const double mx = -step_scale_[i] * new_vx_[i] * dt, my = -step_scale_[i] * new_vy_[i] * dt;
+      const double floor2 = std::min(r * r, rx * rx + ry * ry);
+      const double ex = rx + mx, ey = ry + my;
+      if (ex * ex + ey * ey >= floor2 - 1e-12) continue;
+      const double qa = mx * mx + my * my, qb = rx * mx + ry * my, qc = rx * rx + ry * ry - floor2;
+      const double disc = std::max(0.0, qb * qb - qa * qc);
+      step_scale_[i] *= qa > 1e-18 ? std::clamp((-qb - std::sqrt(disc)) / qa, 0.0, 1.0) : 0.0;
       cut = true;
     }
   }

@@ -12,9 +12,10 @@ constexpr int kBisections = 10;  ///< halvings of the least slack: its bracket e
 
 /// The point of `plane`'s boundary line closest to the preferred velocity subject to the planes
 /// [0, k) and the speed disc; false if none. The line: q + t d, d = (n.y, -n.x).
-bool onLine(const std::vector<OrcaPlane>& planes, size_t k, double slack, double v_max, double pref_x, double pref_y,
-            double* vx, double* vy) {
+bool onLine(const std::vector<OrcaPlane>& planes, size_t k, double soft_slack, size_t hard, double v_max, double pref_x,
+            double pref_y, double* vx, double* vy) {
   const OrcaPlane& p = planes[k];
+  const double slack = k < hard ? 0.0 : soft_slack;
   const double qx = p.px - slack * p.nx, qy = p.py - slack * p.ny;
   const double dx = p.ny, dy = -p.nx;
   // the disc: |q + t d|^2 <= v_max^2
@@ -24,7 +25,8 @@ bool onLine(const std::vector<OrcaPlane>& planes, size_t k, double slack, double
   double lo = -b - std::sqrt(disc), hi = -b + std::sqrt(disc);
   for (size_t j = 0; j < k; ++j) {
     const OrcaPlane& o = planes[j];
-    const double ox = o.px - slack * o.nx, oy = o.py - slack * o.ny;
+    const double sj = j < hard ? 0.0 : soft_slack;
+    const double ox = o.px - sj * o.nx, oy = o.py - sj * o.ny;
     const double denom = dx * o.nx + dy * o.ny;        // (q + t d - o) . n_o >= 0
     const double num = (ox - qx) * o.nx + (oy - qy) * o.ny;
     if (std::fabs(denom) < kEps) {
@@ -42,9 +44,9 @@ bool onLine(const std::vector<OrcaPlane>& planes, size_t k, double slack, double
   return true;
 }
 
-/// The 2-D program with every plane moved back by `slack` (m/s): incremental, in order.
-bool solve(const std::vector<OrcaPlane>& planes, double slack, double v_max, double pref_x, double pref_y, double* vx,
-           double* vy) {
+/// The 2-D program with every plane from `hard` on moved back by `slack` (m/s): incremental, in order.
+bool solve(const std::vector<OrcaPlane>& planes, double soft_slack, size_t hard, double v_max, double pref_x,
+           double pref_y, double* vx, double* vy) {
   double x = pref_x, y = pref_y;
   const double s = std::sqrt(x * x + y * y);
   if (s > v_max) {
@@ -53,8 +55,9 @@ bool solve(const std::vector<OrcaPlane>& planes, double slack, double v_max, dou
   }
   for (size_t k = 0; k < planes.size(); ++k) {
     const OrcaPlane& p = planes[k];
+    const double slack = k < hard ? 0.0 : soft_slack;
     if ((x - p.px + slack * p.nx) * p.nx + (y - p.py + slack * p.ny) * p.ny >= -kEps) continue;
-    if (!onLine(planes, k, slack, v_max, pref_x, pref_y, &x, &y)) return false;
+    if (!onLine(planes, k, soft_slack, hard, v_max, pref_x, pref_y, &x, &y)) return false;
   }
   *vx = x;
   *vy = y;
@@ -108,26 +111,34 @@ OrcaPlane orcaPlane(double rel_x, double rel_y, double vel_ax, double vel_ay, do
 }
 
 bool orcaVelocity(const std::vector<OrcaPlane>& planes, double v_max, double pref_x, double pref_y, double* vx,
-                  double* vy) {
-  if (solve(planes, 0.0, v_max, pref_x, pref_y, vx, vy)) return true;
-  // Nothing satisfies every plane: the least slack (every plane moved back by it) that leaves
-  // something, by bisection; at slack max(p . n) standing still satisfies every plane
-  double lo = 0.0, hi = 0.0;
-  for (const OrcaPlane& p : planes) hi = std::max(hi, p.px * p.nx + p.py * p.ny);
-  double bx = 0.0, by = 0.0;
-  for (int it = 0; it < kBisections; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    double x, y;
-    if (solve(planes, mid, v_max, pref_x, pref_y, &x, &y)) {
-      hi = mid;
-      bx = x;
-      by = y;
-    } else {
-      lo = mid;
+                  double* vy, size_t hard) {
+  hard = std::min(hard, planes.size());
+  if (solve(planes, 0.0, hard, v_max, pref_x, pref_y, vx, vy)) return true;
+  // Nothing satisfies every plane: the least slack by which the planes from `hard` on must move
+  // back to leave something, by bisection. At slack max(p . n) over them standing still
+  // satisfies those; if the hard planes leave nothing even then, every plane takes the slack.
+  for (const size_t keep : {hard, size_t{0}}) {
+    double lo = 0.0, hi = 0.0;
+    for (size_t k = keep; k < planes.size(); ++k)
+      hi = std::max(hi, planes[k].px * planes[k].nx + planes[k].py * planes[k].ny);
+    double bx = 0.0, by = 0.0;
+    if (!solve(planes, hi, keep, v_max, pref_x, pref_y, &bx, &by)) continue;
+    for (int it = 0; it < kBisections; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      double x, y;
+      if (solve(planes, mid, keep, v_max, pref_x, pref_y, &x, &y)) {
+        hi = mid;
+        bx = x;
+        by = y;
+      } else {
+        lo = mid;
+      }
     }
+    *vx = bx;
+    *vy = by;
+    return false;
   }
-  *vx = bx;
-  *vy = by;
+  *vx = *vy = 0.0;  // (not reached: with every plane soft, standing still satisfies all at slack max(p . n))
   return false;
 }
 

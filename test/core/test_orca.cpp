@@ -205,3 +205,30 @@ TEST(Orca, PeopleThroughADoorwayNeverEnterOrCrossAWall) {
   }
   EXPECT_GE(through, 30) << "crossings of the doorway in 90 s";
 }
+
+TEST(Orca, PeopleWhoMindTheRobotNeverWalkIntoIt) {
+  // a standing robot in the middle of two crossing streams of 60 people: nobody who minds it
+  // (robot_weight > 0) walks into its body; people who ignore it (robot_weight 0) do
+  const RoomWorld w;
+  auto contacts = [&](double robot_weight) {
+    CrowdSettings s;
+    s.model = CrowdModel::kOrca;
+    s.robot_weight = robot_weight;
+    std::vector<Flow> flows(2);
+    flows[0].waypoints = {2.0, 10.0, 18.0, 10.0};
+    flows[1].waypoints = {10.0, 2.0, 10.0, 18.0};
+    for (Flow& f : flows) f.spread = 1.5;
+    const Agent robot{10.0, 10.0, 0.0, 0.0, 0.18};
+    Crowd crowd(w.df, w.caster, s, flows, 60, 11, {robot});
+    int touching = 0;
+    for (int k = 0; k < 600; ++k) {
+      crowd.step(0.1, &robot, 1);
+      for (const Pedestrian& p : crowd.pedestrians())
+        touching += std::hypot(p.x - robot.x, p.y - robot.y) < p.radius + robot.radius - 1e-9;
+    }
+    return touching;
+  };
+  EXPECT_EQ(contacts(1.0), 0);
+  EXPECT_EQ(contacts(0.2), 0);
+  EXPECT_GT(contacts(0.0), 0) << "people who ignore the robot walk through its place";
+}

@@ -124,15 +124,25 @@ def test_a_tiny_run_writes_a_loadable_model_and_its_record(tmp_path):
                                        ({"beta": 1.5}, "beta"), ({"episodes": 0}, "episodes"),
                                        ({"seed": 25}, "seed"), ({"fit_samples": -1}, "fit_samples"),
                                        ({"pedestrians": "100+x"}, "pedestrians"), ({"pedestrians": "0"}, "pedestrians"),
-                                       ({"teacher": "human"}, "unknown teacher 'human'")])
+                                       ({"teacher": "human"}, "unknown teacher 'human'"),
+                                       ({"crowds": "default+boids"}, "unknown crowd 'boids'"), ({"crowds": ""}, "crowds")])
 def test_bad_configs_are_refused(kw, match):
     with pytest.raises(ValueError, match=match):
         ImitationConfig(**kw).validate()
 
 
+def test_crowd_variants_cycle_over_the_episodes(tmp_path):
+    out = str(tmp_path / "dagger")
+    cfg = ImitationConfig(init=DEFAULT_MODEL, out=out, iterations=1, episodes=4, tasks="supermarket",
+                          pedestrians="20", crowds="default+orca", max_time=2.0, workers=1, threads=1)
+    lines = []
+    run(cfg, "test", log=lines.append)
+    assert "'supermarket'" in lines[0] and "'supermarket/orca'" in lines[0]  # both crowds' episodes ran
+
+
 def test_the_world_model_teacher_labels_episodes():
     from rl2.learn.imitation import _episode, _init_worker
     _init_worker(DEFAULT_MODEL)
-    name, outcome, arrays = _episode(("open_crossing", 50, 3.0, 123, DEFAULT_MODEL, 1.0, False, "oracle-world"))
+    name, outcome, arrays = _episode(("open_crossing", 50, 3.0, 123, DEFAULT_MODEL, 1.0, False, "oracle-world", "default"))
     assert name == "open_crossing" and len(arrays["label"]) == 30  # 3 s at 10 Hz
     assert (arrays["label"][:, 0] >= 0).all() and (arrays["label"][:, 0] <= 1.0 + 1e-6).all()

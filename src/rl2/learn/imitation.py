@@ -42,6 +42,7 @@ from rl2.learn.train import parse_config
 from rl2.nav.observation import goal_in_robot_frame
 from rl2.nav.rl_planner import RlLocalPlanner
 from rl2.provenance import file_sha256, provenance
+from rl2.sim import crowd_variants
 from rl2.sim.episode import Task, default_tasks, run_episode
 
 SEED_BASE = 500_000        # imitation episodes use seeds SEED_BASE + seed * SEEDS_PER_RUN + k (< 1e6: training)
@@ -70,6 +71,9 @@ class ImitationConfig:
     pedestrians: str = "100"
     """'+'-joined pedestrian counts for the scenario maps, cycled so every task gets each (the
     open crossing keeps its 50)."""
+    crowds: str = "default"
+    """'+'-joined crowd variants (rl2.sim.crowd_variants: config/crowds.yaml names or files), cycled
+    so every task and count gets each (e.g. default+orca+randomized: training across crowds)."""
     max_time: float = 120.0
     """[s] episode cap."""
     beta: float = 0.5
@@ -109,6 +113,10 @@ class ImitationConfig:
             counts = []
         if not counts or min(counts) < 1:
             raise ValueError(f"pedestrians must be '+'-joined counts >= 1, got {self.pedestrians!r}")
+        if not self.crowd_list():
+            raise ValueError("crowds must name at least one crowd variant")
+        for c in self.crowd_list():
+            crowd_variants.variant(c)  # unknown or bad: an error naming the file and the field
         for name in ("iterations", "episodes", "epochs", "minibatch", "workers", "threads"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
@@ -122,6 +130,9 @@ class ImitationConfig:
 
     def pedestrian_counts(self) -> List[int]:
         return [int(n) for n in str(self.pedestrians).split("+") if n]
+
+    def crowd_list(self) -> List[str]:
+        return [c for c in self.crowds.split("+") if c]
 
     def self_taught_list(self) -> List[str]:
         return [t for t in self.self_taught.split("+") if t]
@@ -189,15 +200,15 @@ def _init_worker(init_path: str) -> None:
 
 
 def _episode(job):
-    """(task name, pedestrians, max_time, seed, student weights path, beta, self_taught, teacher)
-    -> (outcome, arrays)."""
-    name, peds, max_time, seed, student_path, beta, self_taught, teacher_name = job
+    """(task name, pedestrians, max_time, seed, student weights path, beta, self_taught, teacher,
+    crowd variant) -> (task label, outcome, arrays)."""
+    name, peds, max_time, seed, student_path, beta, self_taught, teacher_name, crowd = job
     student = RlPolicy(load(student_path))
     teacher = RlPolicy(_worker["reference"], final_approach=False) if self_taught else TEACHERS[teacher_name]()
     col = Collector(student, teacher, beta, np.random.default_rng(seed))
-    task = Task(name, 50 if name == "open_crossing" else peds, max_time)
+    task = Task(name, 50 if name == "open_crossing" else peds, max_time, crowd=crowd)
     r = run_episode(task, seed, "dagger", lambda: col)
-    return name, r.outcome, col.arrays()
+    return name if crowd == crowd_variants.DEFAULT else f"{name}/{crowd}", r.outcome, col.arrays()
 
 
 def _concat(parts: List[Dict[str, np.ndarray]]) -> Dict[str, np.ndarray]:
@@ -256,6 +267,7 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
     student_path = os.path.join(cfg.out, "student.pt")
     save(model, student_path, {"imitation_iteration": 0})
     tasks, self_taught, counts = cfg.task_list(), set(cfg.self_taught_list()), cfg.pedestrian_counts()
+    crowds = cfg.crowd_list()
     data: Dict[str, np.ndarray] = {}
     rows, episodes = [], 0
     base = SEED_BASE + cfg.seed * SEEDS_PER_RUN
@@ -275,7 +287,8 @@ def run(cfg: ImitationConfig, command: str = "", log=print) -> dict:
             beta = cfg.beta * 0.5 ** it
             jobs = [(tasks[k % len(tasks)], counts[(k // len(tasks)) % len(counts)], cfg.max_time,
                      base + it * cfg.episodes + k, student_path,
-                     beta, tasks[k % len(tasks)] in self_taught, cfg.teacher) for k in range(cfg.episodes)]
+                     beta, tasks[k % len(tasks)] in self_taught, cfg.teacher,
+                     crowds[(k // (len(tasks) * len(counts))) % len(crowds)]) for k in range(cfg.episodes)]
             results = pool.map(_episode, jobs, chunksize=1)
             episodes += len(results)
             new = _concat([r[2] for r in results])
