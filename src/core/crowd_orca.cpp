@@ -11,6 +11,7 @@
 namespace rl2 {
 namespace {
 
+constexpr double kRobotGap = 1e-6;  ///< [m] the least gap a step cut short leaves to a robot
 constexpr int kCutRounds = 16;  ///< rounds of shortened steps before a pair still too close stops
 
 }  // namespace
@@ -160,7 +161,8 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
     }
     for (const auto& [i, a] : near_robots_) {  // the robot stands: only the person's step
       const Pedestrian& p = peds_[i];
-      const double rx = agents[a].x - p.x, ry = agents[a].y - p.y, r = p.radius + agents[a].radius;
+      // (kept a hair off contact: the World counts any overlap, and one at rounding error, as a collision)
+      const double rx = agents[a].x - p.x, ry = agents[a].y - p.y, r = p.radius + agents[a].radius + kRobotGap;
       const double mx = -step_scale_[i] * new_vx_[i] * dt, my = -step_scale_[i] * new_vy_[i] * dt;
       const double floor2 = std::min(r * r, rx * rx + ry * ry);
       const double ex = rx + mx, ey = ry + my;
