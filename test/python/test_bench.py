@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rl2.eval import bench
-from rl2.eval.bench import BENCH_SEED_BASE, Spec, init_worker, markdown_table, run_spec, specs, summarize
+from rl2.eval.bench import BENCH_SEED_BASE, DEV_SEED_BASE, Spec, init_worker, markdown_table, run_spec, specs, summarize
 from rl2.sim.episode import PfLocalization
 
 
@@ -29,7 +29,7 @@ def test_specs_share_seeds_across_methods_and_densities_and_reject_bad_input():
 
 def test_same_seed_same_outcome_same_path():
     init_worker(None)
-    spec = Spec("baseline", "supermarket", 20, BENCH_SEED_BASE + 3, 20.0)
+    spec = Spec("baseline", "supermarket", 20, DEV_SEED_BASE + 3, 20.0)
     a, ta = run_spec(spec)
     b, tb = run_spec(spec)
     a.pop("wall_s"), b.pop("wall_s")
@@ -37,14 +37,14 @@ def test_same_seed_same_outcome_same_path():
     assert ta.shape == tb.shape and len(ta) >= 10 and np.array_equal(ta, tb)
     assert a["path_length"] > 1.0  # it drove
     # another seed is another episode
-    c, tc = run_spec(Spec("baseline", "supermarket", 20, BENCH_SEED_BASE + 4, 20.0))
+    c, tc = run_spec(Spec("baseline", "supermarket", 20, DEV_SEED_BASE + 4, 20.0))
     assert not (len(tc) == len(ta) and np.array_equal(tc, ta))
 
 
 def test_rl_methods_need_a_model():
     init_worker(None)
     with pytest.raises(RuntimeError, match="model"):
-        run_spec(Spec("rl", "corridor", 0, BENCH_SEED_BASE, 5.0))
+        run_spec(Spec("rl", "corridor", 0, DEV_SEED_BASE, 5.0))
 
 
 def test_every_method_has_its_planner_and_rl2_runs_under_the_crowd_shield():
@@ -54,7 +54,7 @@ def test_every_method_has_its_planner_and_rl2_runs_under_the_crowd_shield():
         assert planner in bench._FACTORIES, method
         assert recovery.split(":")[0] in ("none", "rotate", "rl2"), method
     assert bench.METHODS["rl2"] == ("rl-crowd", "rl2") and bench.METHODS["rl"] == ("rl", "none")
-    row, tr = run_spec(Spec("rl2", "supermarket", 20, BENCH_SEED_BASE, 8.0))
+    row, tr = run_spec(Spec("rl2", "supermarket", 20, DEV_SEED_BASE, 8.0))
     assert row["method"] == "rl2" and row["path_length"] > 1.0 and len(tr) >= 5
 
 
@@ -148,7 +148,7 @@ def test_tiny_run_writes_table_csv_json_and_plots(tmp_path):
 
 def test_ray_executor_runs_the_same_episodes_as_local_processes():
     ray = pytest.importorskip("ray")  # setup.sh installs it; the skip only serves other setups
-    jobs = [Spec("baseline", "supermarket", 10, BENCH_SEED_BASE + i, 8.0) for i in range(3)]
+    jobs = [Spec("baseline", "supermarket", 10, DEV_SEED_BASE + i, 8.0) for i in range(3)]
     try:
         got = sorted(bench.run_ray(jobs, "", None, progress=False, chunk=2), key=lambda x: x[0])
     finally:
@@ -162,7 +162,7 @@ def test_ray_executor_runs_the_same_episodes_as_local_processes():
 
 def test_kidnap_runs_report_relocalization():
     init_worker(None)
-    spec = Spec("baseline", "supermarket", 0, BENCH_SEED_BASE, 40.0, kidnap=(5.0, 4.0))
+    spec = Spec("baseline", "supermarket", 0, DEV_SEED_BASE, 40.0, kidnap=(5.0, 4.0))
     row, _ = run_spec(spec)
     assert row["recoveries"] >= 1 and 0 <= row["relocalized_after"] < 20.0
     s = summarize([row])
@@ -219,7 +219,7 @@ def test_eta_c_override_reaches_the_switcher_and_is_part_of_the_episode_key(monk
         return real(*args, **kw)
     monkeypatch.setattr(bench, "run_episode", spy)
     bench.init_worker(None)
-    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 3.0, None, 0.4))
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.DEV_SEED_BASE, 3.0, None, 0.4))
     assert seen[-1] is not None and seen[-1].eta_c == 0.4
 
 
@@ -245,7 +245,7 @@ def test_switcher_overrides_reach_the_switcher_and_are_part_of_the_episode_key(m
         return real(*args, **kw)
     monkeypatch.setattr(bench, "run_episode", spy)
     bench.init_worker(None)
-    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 3.0, switcher=(("eta", 1.5),)))
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.DEV_SEED_BASE, 3.0, switcher=(("eta", 1.5),)))
     assert seen[-1] is not None and seen[-1].eta == 1.5 and seen[-1].eta_c == 0.2
 
 
@@ -290,8 +290,8 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     real = bench._FACTORIES["rl-crowd"]
     try:
         bench._FACTORIES["rl-crowd"] = lambda settings=None: built.append(settings) or real(settings)
-        bench.run_spec(bench.Spec("rl2", "corridor", 5, bench.BENCH_SEED_BASE, 2.0, shield=full.shield))
-        bench.run_spec(bench.Spec("rl2", "corridor", 5, bench.BENCH_SEED_BASE, 2.0))
+        bench.run_spec(bench.Spec("rl2", "corridor", 5, bench.DEV_SEED_BASE, 2.0, shield=full.shield))
+        bench.run_spec(bench.Spec("rl2", "corridor", 5, bench.DEV_SEED_BASE, 2.0))
     finally:
         bench._FACTORIES["rl-crowd"] = real
     assert built[0].robot_regard == 1.0 and built[0].horizon == 1.0 and built[1] is None
@@ -317,8 +317,8 @@ def test_localizer_overrides_reach_the_filter_and_are_part_of_the_episode_key(mo
         seen.append(self.settings.do_beamskip)
     monkeypatch.setattr(PfLocalization, "__init__", spy)
     bench.init_worker(None)
-    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0, localizer=b.localizer))
-    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0))
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.DEV_SEED_BASE, 2.0, localizer=b.localizer))
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.DEV_SEED_BASE, 2.0))
     assert seen == [False, True]  # the override, then config/localizer.yaml's beam skipping
 
 
@@ -345,8 +345,8 @@ def test_navigation_overrides_reach_costmap_and_dwa_and_are_part_of_the_episode_
     monkeypatch.setattr(bench, "run_episode", spy_episode)
     monkeypatch.setattr(bench, "DwaLocalPlanner", spy_dwa)
     bench.init_worker(None)
-    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0, navigation=b.navigation))
-    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.BENCH_SEED_BASE, 2.0))
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.DEV_SEED_BASE, 2.0, navigation=b.navigation))
+    bench.run_spec(bench.Spec("baseline", "corridor", 5, bench.DEV_SEED_BASE, 2.0))
     assert seen[:2] == [0.07, 0.5] and seen[2] is None  # the overrides, then config/navigation.yaml
 
 
@@ -385,11 +385,14 @@ def test_a_users_scenario_file_runs_and_bad_ones_name_the_file(tmp_path):
         specs(["baseline"], ["mall"], [5], 1)
 
 
-def test_validation_seeds_are_not_the_tables():
-    v = bench.specs(["baseline"], ["corridor"], [10], 3, seed_base=bench.VALIDATION_SEED_BASE)
-    t = bench.specs(["baseline"], ["corridor"], [10], 3)
-    assert [s.seed for s in v] == [bench.VALIDATION_SEED_BASE + i for i in range(3)]
-    assert not {s.seed for s in v} & {s.seed for s in t}
+def test_validation_and_dev_seeds_are_not_the_tables():
+    t = bench.specs(["baseline"], ["corridor"], [10], 1000)
+    for base in (bench.VALIDATION_SEED_BASE, bench.DEV_SEED_BASE):
+        v = bench.specs(["baseline"], ["corridor"], [10], 1000, seed_base=base)
+        assert [s.seed for s in v][:3] == [base + i for i in range(3)]
+        assert not {s.seed for s in v} & {s.seed for s in t}
+    assert bench.SEED_BASES == {"bench": bench.BENCH_SEED_BASE, "validation": bench.VALIDATION_SEED_BASE,
+                                "dev": bench.DEV_SEED_BASE}
 
 
 def test_code_fingerprint_covers_the_parameter_files(tmp_path, monkeypatch):

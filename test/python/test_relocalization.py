@@ -2,7 +2,7 @@
 robot is 4 m from where it is, 10 s into the episode), rl2 re-localizes through recovery in
 >= 80 % of 102 seeded episodes (34 per scenario map, 100 pedestrians, the committed model).
 The same episodes as `python -m rl2.eval.bench --methods rl2 --episodes 34 --kidnap 10,4
---max-time 120` (README: 101 of 102, rotate in place 92 of 102 on the same seeds). ~90 s on
+--max-time 120 --seeds dev` (the seeds eta and the veto were chosen on: this tests a bar, it reports no table) (README: 101 of 102, rotate in place 92 of 102 on the same seeds). ~90 s on
 two cores. And a kidnap under the paper's 3 m deviation threshold: 2 m in the supermarket,
 where a filter left 2 m off sits in the wrong aisle (README: 33 of 34 with rl2's eta 1.5 m,
 17 of 34 with the paper's 3 m). ~40 s. And the mode switcher's veto on the real localizer:
@@ -25,7 +25,8 @@ from rl2.sim.metrics import wilson
 
 def test_rl2_relocalizes_after_a_kidnap_in_at_least_80_percent_of_102_episodes():
     assert os.path.isfile(DEFAULT_MODEL), DEFAULT_MODEL
-    jobs = bench.specs(["rl2"], list(bench.SCENARIOS), [100], 34, max_time=120.0, kidnap=(10.0, 4.0))
+    jobs = bench.specs(["rl2"], list(bench.SCENARIOS), [100], 34, max_time=120.0, kidnap=(10.0, 4.0),
+                       seed_base=bench.DEV_SEED_BASE)
     assert len(jobs) == 102 and len({(j.scenario, j.seed) for j in jobs}) == 102
     rows = [row for _, row, _ in bench.run_process(jobs, 2, DEFAULT_MODEL, progress=False)]
     back = sum(float(r["relocalized_after"]) >= 0 for r in rows)
@@ -35,7 +36,8 @@ def test_rl2_relocalizes_after_a_kidnap_in_at_least_80_percent_of_102_episodes()
 
 
 def test_rl2_relocalizes_after_a_two_metre_kidnap_in_the_supermarket():
-    jobs = bench.specs(["rl2"], ["supermarket"], [100], 34, max_time=120.0, kidnap=(10.0, 2.0))
+    jobs = bench.specs(["rl2"], ["supermarket"], [100], 34, max_time=120.0, kidnap=(10.0, 2.0),
+                       seed_base=bench.DEV_SEED_BASE)
     rows = [row for _, row, _ in bench.run_process(jobs, 2, DEFAULT_MODEL, progress=False)]
     back = sum(float(r["relocalized_after"]) >= 0 for r in rows)
     assert back >= 0.8 * len(rows), f"re-localized {back} of {len(rows)} after a 2 m kidnap"

@@ -29,7 +29,7 @@ Metrics (rl2.sim.metrics, the paper's Table I): lost (estimate > 3.0 m from the 
 of 10 s), frozen (forward speed < 0.2 m/s for all of 10 s), success (within 0.5 m of the
 goal), velocity (mean speed of the successful runs); each episode ends at its first
 outcome, with collision, wrong_place (believed arrived elsewhere), aborted and timeout as
-their own outcomes. Episodes use seeds BENCH_SEED_BASE + i, shared by all methods and
+their own outcomes. Episodes use seeds BENCH_SEED_BASE + i (40 000 000 + i), shared by all methods and
 densities. Output in --out: episodes.csv / episodes.json (one row per episode),
 trajectories.npz, summary.json (rates with Wilson 95 % intervals), table.md (the paper's
 layout), sweep.png (rates vs pedestrians, like the paper's Fig. 6) and trajectories.png
@@ -93,9 +93,14 @@ METHODS: Dict[str, Tuple[str, str]] = {
 SCENARIOS = ("corridor", "supermarket", "airport")
 SWEEP = (100, 150, 200, 250)
 OUTCOMES = ("success", "lost", "frozen", "collision", "wrong_place", "aborted", "timeout")
-BENCH_SEED_BASE = 20_000_000  # training < 1e6, planner evaluation 10_000_000 + i: the reported tables
+# Seeds (training < 1e6, planner evaluation 10_000_000 + i): the reported tables use BENCH_SEED_BASE + i,
+# which nothing was ever chosen on; settings are chosen on validation seeds. The tables up to issue 39
+# used 20_000_000 + i, on which several settings were chosen (docs/tuning.md): those are now
+# development seeds (--seeds dev), like the validation seeds, and no longer give a reported table.
+BENCH_SEED_BASE = 40_000_000
 VALIDATION_SEED_BASE = 30_000_000  # --seeds validation: where settings are chosen (never on the table's seeds)
-SEED_BASES = {"bench": BENCH_SEED_BASE, "validation": VALIDATION_SEED_BASE}
+DEV_SEED_BASE = 20_000_000  # --seeds dev: the former table seeds (settings were chosen on them)
+SEED_BASES = {"bench": BENCH_SEED_BASE, "validation": VALIDATION_SEED_BASE, "dev": DEV_SEED_BASE}
 
 
 @dataclass(frozen=True)
@@ -845,8 +850,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--episodes", type=int, default=100, help="per method, scenario and density")
     ap.add_argument("--first-episode", type=int, default=0)
     ap.add_argument("--seeds", default="bench", choices=tuple(SEED_BASES),
-                    help=f"bench: seeds {BENCH_SEED_BASE} + i (the reported tables); validation: "
-                         f"{VALIDATION_SEED_BASE} + i (for choosing settings)")
+                    help=f"bench: seeds {BENCH_SEED_BASE} + i (the reported tables, never used to choose a "
+                         f"setting); validation: {VALIDATION_SEED_BASE} + i (for choosing settings); dev: "
+                         f"{DEV_SEED_BASE} + i (the tables' seeds before issue 39, on which settings were chosen)")
     ap.add_argument("--max-time", type=float, default=240.0, help="[s] per episode, then timeout")
     ap.add_argument("--kidnap", default="", help="T,D: at T s tell the localizer, with confidence, that the robot "
                     "is D m away (direction from the seed); the table adds the re-localized rate")

@@ -95,15 +95,22 @@ def _set(settings: "_core.WorldSettings", v: Variant, drawn: Dict[str, float]) -
     settings.validate()
 
 
-@functools.lru_cache(maxsize=None)
-def _file(path: str) -> Dict[str, Variant]:
+def _yaml(path: str, what: str):
+    """The YAML document at `path`; CrowdVariantError naming `what` and the file."""
+    if not os.path.isfile(path):
+        raise CrowdVariantError(f"{what} {path} not found")
     try:
         with open(path) as f:
-            data = yaml.safe_load(f) or {}
+            return yaml.safe_load(f)
     except OSError as e:
-        raise CrowdVariantError(f"crowd variants file {path}: {e.strerror}") from None
+        raise CrowdVariantError(f"{what} {path}: {e.strerror}") from None
     except yaml.YAMLError as e:
-        raise CrowdVariantError(f"crowd variants file {path}: not YAML ({e})") from None
+        raise CrowdVariantError(f"{what} {path}: not YAML ({e})") from None
+
+
+@functools.lru_cache(maxsize=None)
+def _file(path: str) -> Dict[str, Variant]:
+    data = _yaml(path, "crowd variants file") or {}
     if not isinstance(data, dict):
         raise CrowdVariantError(f"crowd variants file {path}: expected a mapping of variant names")
     return {str(k): _parse(str(k), v, path) for k, v in data.items()}
@@ -117,14 +124,7 @@ def variant(name: str) -> Variant:
     """The variant `name` of config/crowds.yaml, or of a YAML file at that path (one mapping)."""
     if os.path.sep in name or name.endswith((".yaml", ".yml")):
         path = os.path.abspath(name)
-        if not os.path.isfile(path):
-            raise CrowdVariantError(f"crowd variant file {path} not found")
-        try:
-            with open(path) as f:
-                body = yaml.safe_load(f)
-        except yaml.YAMLError as e:
-            raise CrowdVariantError(f"crowd variant file {path}: not YAML ({e})") from None
-        return _parse(name, body, path)
+        return _parse(name, _yaml(path, "crowd variant file"), path)
     variants = _file(CROWDS_FILE)
     if name not in variants:
         raise CrowdVariantError(f"unknown crowd '{name}' (known: {', '.join(variants)}; or a path to a "
