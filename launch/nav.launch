@@ -13,6 +13,7 @@
   <arg name="method" default="rl2" doc="baseline | rl | rl2"/>
   <arg name="pedestrians" default="100" doc="0 .. 300"/>
   <arg name="seed" default="0" doc="crowd and start-pose seed"/>
+  <arg name="crowd" default="default" doc="crowd variant: default | orca | randomized | orca-randomized | invisible (config/crowds.yaml), or a variant file"/>
   <arg name="gui" default="true" doc="start rviz with config/rviz/nav.rviz"/>
   <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second (0 = as fast as possible)"/>
   <arg name="model" default="$(find rl2)/models/ppo/model.safetensors" doc="RL policy (rl, rl2)"/>
@@ -34,6 +35,7 @@
     <arg name="map_file" value="$(arg map_file)"/>
     <arg name="pedestrians" value="$(arg pedestrians)"/>
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="crowd" value="$(arg crowd)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="map_to_odom" value="false"/>
     <arg name="initial_pose" value="true"/>

@@ -8,6 +8,7 @@
   <arg name="map_file" default="$(eval '' if scenario.endswith('.yaml') else find('rl2') + '/maps/' + scenario + '.yaml')" doc="the map ('' = the scenario file's own: its map key)"/>
   <arg name="pedestrians" default="100" doc="0 .. 300"/>
   <arg name="seed" default="0"/>
+  <arg name="crowd" default="default" doc="crowd variant: default | orca | randomized | orca-randomized | invisible (config/crowds.yaml), or a variant file"/>
   <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second; 0 = as fast as possible"/>
   <arg name="map_to_odom" default="true" doc="publish an identity map->odom (no localizer running)"/>
   <arg name="initial_pose" default="false" doc="publish the robot's true start pose on /initialpose (for a localizer)"/>
@@ -34,6 +35,7 @@
     <param name="scenario" value="$(arg scenario_file)"/>
     <param name="pedestrians" value="$(arg pedestrians)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="crowd" value="$(arg crowd)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="publish_map_to_odom" value="$(arg map_to_odom)"/>
     <param name="publish_initial_pose" value="$(arg initial_pose)"/>

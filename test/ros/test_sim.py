@@ -18,7 +18,9 @@ from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, SetBool
 from tf2_msgs.msg import TFMessage
 
+from rl2 import _core
 from rl2.msg import PedestrianArray
+from rl2.sim import crowd_variants
 
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -97,6 +99,10 @@ class SimTest(unittest.TestCase):
         self.assertTrue(all(s.range_min <= r <= s.range_max for r in finite))
         self.assertTrue(all(r == math.inf or math.isfinite(r) or r == -math.inf for r in s.ranges))
         self.assertEqual(len(self.peds.last().pedestrians), 20)
+        # the crowd variant the simulator runs (seed 0, the corridor's own settings)
+        crowd = rospy.get_param("~crowd", "default")
+        expected = crowd_variants.describe(crowd_variants.draw(crowd, _core.WorldSettings(), 0))
+        self.assertEqual(rospy.get_param("/crowd_sim/crowd_params"), expected, f"crowd {crowd}")
 
     def test_2_moves_and_watchdog_stops(self):
         start = self.truth.last().pose.pose.position

@@ -150,6 +150,15 @@ def draw(name: Union[str, Variant], settings: "_core.WorldSettings", seed: int) 
     return {k: getattr(c, k) for k in sorted({*v.fixed, *v.ranges})}
 
 
+def scenario_settings(scenario, crowd: str, seed: int) -> Tuple["_core.WorldSettings", Dict[str, Value]]:
+    """A scenario's WorldSettings for the episode of `seed`: its `sim:` overrides, its own crowd
+    ranges drawn (Scenario.crowd_ranges), then crowd variant `crowd` over them; and what the draws
+    set."""
+    settings = scenario.world_settings()
+    drawn = draw(scenario.crowd_ranges, settings, seed) if scenario.crowd_ranges is not None else {}
+    return settings, {**drawn, **draw(crowd, settings, seed)}
+
+
 def describe(values: Dict[str, Value]) -> str:
     """The draw as one row field: "name=value;..." (floats to 3 decimals)."""
     return ";".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(values.items()))

@@ -111,10 +111,9 @@ def _open_crossing(seed: int, pedestrians: int):
 def _scenario_episode(task: Task, seed: int):
     sc = load_scenario(task.name, pedestrians=task.pedestrians)
     rng = np.random.default_rng(seed)
-    st = sc.world_settings()
+    st, drawn = crowd_variants.scenario_settings(sc, task.crowd, seed)
     start = sample_free_points(sc, sc.start, 1, st.robot.radius + 0.3, 0.0, rng)[0]
     goal = sample_free_points(sc, sc.goal, 1, 0.5, 0.0, rng)[0]
-    drawn = crowd_variants.draw(sc.crowd_ranges, st, seed) if sc.crowd_ranges is not None else {}
     return sc.grid, sc.core_flows(), (start[0], start[1], sc.start.yaw), (goal[0], goal[1]), st, drawn
 
 
@@ -195,10 +194,11 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
         start, goal, replay_start = replay_scene.episode(scene, seed)
         grid, flows, settings, drawn = scene.grid, [], _core.WorldSettings(), {}
     else:
-        grid, flows, start, goal, settings, drawn = _scenario_episode(task, seed)  # drawn: its sim.crowd ranges
+        grid, flows, start, goal, settings, drawn = _scenario_episode(task, seed)  # with the crowd variant
     if replay is not None and task.crowd != crowd_variants.DEFAULT:
         raise ValueError(f"crowd {task.crowd}: recorded people ({task.name}) take no crowd variant")
-    drawn = {**drawn, **crowd_variants.draw(task.crowd, settings, seed)}
+    if task.name == "open_crossing":
+        drawn = crowd_variants.draw(task.crowd, settings, seed)
     crowd_params = crowd_variants.describe(drawn)
     world = _core.World(grid, settings, flows, 0 if replay else task.pedestrians, np.array([start], dtype=float), seed)
     if replay is not None:
