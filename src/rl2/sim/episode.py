@@ -108,13 +108,20 @@ def _open_crossing(seed: int, pedestrians: int):
     return grid, flows, (float(start[0]), float(start[1]), yaw), (float(goal[0]), float(goal[1]))
 
 
-def _scenario_episode(task: Task, seed: int):
+def _scenario_setup(task: Task, seed: int):
+    """Grid, flows, start pose, goal, WorldSettings (with the task's crowd variant) and what the
+    variant and the scenario's ranges drew, of one scenario episode."""
     sc = load_scenario(task.name, pedestrians=task.pedestrians)
     rng = np.random.default_rng(seed)
     st, drawn = crowd_variants.scenario_settings(sc, task.crowd, seed)
     start = sample_free_points(sc, sc.start, 1, st.robot.radius + 0.3, 0.0, rng)[0]
     goal = sample_free_points(sc, sc.goal, 1, 0.5, 0.0, rng)[0]
     return sc.grid, sc.core_flows(), (start[0], start[1], sc.start.yaw), (goal[0], goal[1]), st, drawn
+
+
+def _scenario_episode(task: Task, seed: int):
+    """Grid, flows, start pose, goal and WorldSettings of one scenario episode (the studies' tools)."""
+    return _scenario_setup(task, seed)[:5]
 
 
 class PfLocalization:
@@ -194,7 +201,7 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
         start, goal, replay_start = replay_scene.episode(scene, seed)
         grid, flows, settings, drawn = scene.grid, [], _core.WorldSettings(), {}
     else:
-        grid, flows, start, goal, settings, drawn = _scenario_episode(task, seed)  # with the crowd variant
+        grid, flows, start, goal, settings, drawn = _scenario_setup(task, seed)  # with the crowd variant
     if replay is not None and task.crowd != crowd_variants.DEFAULT:
         raise ValueError(f"crowd {task.crowd}: recorded people ({task.name}) take no crowd variant")
     if task.name == "open_crossing":
