@@ -274,7 +274,6 @@ class Crowd {
   std::vector<int> cell_start_, cell_items_, ped_cell_;
   std::vector<double> fx_, fy_, ex_, ey_;
   std::vector<char> yielding_;  ///< per pedestrian: giving way this step (as pass 1 left it)
-  std::vector<std::vector<OrcaPlane>> planes_;  ///< ORCA: each one's half-planes this step
   std::vector<double> new_vx_, new_vy_;         ///< ORCA: the velocities chosen this step
   std::vector<double> step_scale_;              ///< ORCA: the part of its chosen step each one takes
   std::vector<std::pair<int, int>> near_pairs_; ///< ORCA: pairs that could touch within this step

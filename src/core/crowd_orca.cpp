@@ -24,14 +24,37 @@ CrowdModel crowdModelFrom(const std::string& name) {
 
 const char* crowdModelName(CrowdModel model) { return model == CrowdModel::kOrca ? "orca" : "social_force"; }
 
+namespace {
+
+/// The part c in [0, 1] of a relative move (mx, my) a pair at offset (rx, ry) may take so that its
+/// squared distance stays at least floor2 (the smaller root of |r + c m|^2 = floor2); false when
+/// the whole move keeps it (nothing to cut).
+bool partKeepingApart(double rx, double ry, double mx, double my, double floor2, double* c) {
+  const double ex = rx + mx, ey = ry + my;
+  if (ex * ex + ey * ey >= floor2 - 1e-12) return false;
+  const double qa = mx * mx + my * my, qb = rx * mx + ry * my, qc = rx * rx + ry * ry - floor2;
+  const double disc = std::max(0.0, qb * qb - qa * qc);
+  *c = qa > 1e-18 ? std::clamp((-qb - std::sqrt(disc)) / qa, 0.0, 1.0) : 0.0;
+  return true;
+}
+
+/// The index of the farthest of `near` (squared distance, index) pairs.
+size_t farthest(const std::vector<std::pair<double, int>>& near) {
+  size_t at = 0;
+  for (size_t q = 1; q < near.size(); ++q)
+    if (near[q].first > near[at].first) at = q;
+  return at;
+}
+
+}  // namespace
+
 void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
   const CrowdSettings& s = settings_;
   const size_t n = peds_.size();
   const double range2 = s.orca_range * s.orca_range;
   const double half_cell = 0.5 * df_->resolution();
-  planes_.resize(n);
-  for (auto& p : planes_) p.clear();
   near_pairs_.clear();
+  near_robots_.clear();
   double fastest = 0.0;  // [m/s] the speed cap of the fastest: pairs farther apart than twice its step cannot touch
   for (const Pedestrian& p : peds_) fastest = std::max(fastest, s.max_speed_factor * std::max(p.v0, s.speed_min));
   const double reach_step = 2.0 * fastest * dt;
@@ -41,14 +64,40 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
   const int reach = static_cast<int>(std::ceil(s.orca_range / cell_));
   const size_t most = static_cast<size_t>(s.orca_max_neighbors);
   std::vector<std::pair<double, int>>& near = orca_near_;
+  std::vector<OrcaPlane>& planes = orca_planes_;
   // the people's positions in the hash's order, packed (the scan below reads them cell by cell)
   orca_xy_.resize(2 * n);
   for (size_t k = 0; k < n; ++k) {
     orca_xy_[2 * k] = peds_[cell_items_[k]].x;
     orca_xy_[2 * k + 1] = peds_[cell_items_[k]].y;
   }
+  new_vx_.resize(n);
+  new_vy_.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const Pedestrian& a = peds_[i];
+    planes.clear();  // the hard ones first (kept when the program has to give): the wall, then robots
+    // the nearest wall: a still point at the obstacle's edge, avoided alone
+    double wx = 0.0, wy = 0.0;
+    const double dw = df_->interpolate(a.x, a.y, &wx, &wy) - half_cell;
+    const double wl = std::sqrt(wx * wx + wy * wy);
+    if (dw < s.cutoff && wl > 1e-9) {
+      planes.push_back(orcaPlane(-dw * wx / wl, -dw * wy / wl, a.vx, a.vy, 0.0, 0.0, a.radius, s.orca_obstacle_horizon,
+                                 dt, 1.0));
+    }
+    // robots: a person takes robot_weight (at most 1) of the avoidance: 1 all of it (a robot is not
+    // assumed to give way), 0 none (people who ignore the robot, and may walk into it)
+    if (s.robot_weight > 0.0) {
+      const double share = std::min(1.0, s.robot_weight);
+      for (int k = 0; k < n_agents; ++k) {
+        const Agent& r = agents[k];
+        const double dx = r.x - a.x, dy = r.y - a.y, rr = a.radius + r.radius;
+        if (dx * dx + dy * dy > range2) continue;
+        planes.push_back(orcaPlane(dx, dy, a.vx, a.vy, r.vx, r.vy, rr + s.orca_margin, s.orca_time_horizon, dt, share));
+        if (dx * dx + dy * dy < (rr + reach_step) * (rr + reach_step)) near_robots_.emplace_back(static_cast<int>(i), k);
+      }
+    }
+    const size_t hard = planes.size();
+    // the nearest people
     const int cx = ped_cell_[i] % gw_, cy = ped_cell_[i] / gw_;
     const int x0 = std::max(0, cx - reach), x1 = std::min(gw_ - 1, cx + reach);
     near.clear();
@@ -74,58 +123,20 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
           near_pairs_.emplace_back(static_cast<int>(i), j);
         if (near.size() < most) {
           near.emplace_back(d2, j);
-          if (near.size() == most) {
-            worst_at = 0;
-            for (size_t q = 1; q < most; ++q)
-              if (near[q].first > near[worst_at].first) worst_at = q;
-            worst = near[worst_at].first;
-          }
+          if (near.size() == most) worst = near[worst_at = farthest(near)].first;
         } else if (d2 < worst) {
           near[worst_at] = {d2, j};
-          worst_at = 0;
-          for (size_t q = 1; q < most; ++q)
-            if (near[q].first > near[worst_at].first) worst_at = q;
-          worst = near[worst_at].first;
+          worst = near[worst_at = farthest(near)].first;
         }
       }
     }
     // (in any order: the program's answer does not depend on it)
     for (const auto& [d2, j] : near) {
       const Pedestrian& b = peds_[j];
-      planes_[i].push_back(orcaPlane(b.x - a.x, b.y - a.y, a.vx, a.vy, b.vx, b.vy, a.radius + b.radius + s.orca_margin,
-                                     s.orca_time_horizon, dt, 0.5));
+      planes.push_back(orcaPlane(b.x - a.x, b.y - a.y, a.vx, a.vy, b.vx, b.vy, a.radius + b.radius + s.orca_margin,
+                                 s.orca_time_horizon, dt, 0.5));
     }
-  }
-  new_vx_.resize(n);
-  new_vy_.resize(n);
-  near_robots_.clear();
-  std::vector<OrcaPlane>& planes = orca_planes_;
-  for (size_t i = 0; i < n; ++i) {
-    const Pedestrian& p = peds_[i];
-    planes.clear();  // the hard ones first (kept when the program has to give): the wall, then robots
-    // the nearest wall: a still point at the obstacle's edge, avoided alone
-    double gx = 0.0, gy = 0.0;
-    const double dw = df_->interpolate(p.x, p.y, &gx, &gy) - half_cell;
-    const double gl = std::sqrt(gx * gx + gy * gy);
-    if (dw < s.cutoff && gl > 1e-9) {
-      planes.push_back(orcaPlane(-dw * gx / gl, -dw * gy / gl, p.vx, p.vy, 0.0, 0.0, p.radius, s.orca_obstacle_horizon,
-                                 dt, 1.0));
-    }
-    // robots: a person takes robot_weight (at most 1) of the avoidance: 1 all of it (a robot is not
-    // assumed to give way), 0 none (people who ignore the robot, and may walk into it)
-    if (s.robot_weight > 0.0) {
-      const double share = std::min(1.0, s.robot_weight);
-      for (int a = 0; a < n_agents; ++a) {
-        const Agent& r = agents[a];
-        const double dx = r.x - p.x, dy = r.y - p.y, rr = p.radius + r.radius;
-        if (dx * dx + dy * dy > range2) continue;
-        planes.push_back(orcaPlane(dx, dy, p.vx, p.vy, r.vx, r.vy, rr + s.orca_margin, s.orca_time_horizon, dt, share));
-        if (dx * dx + dy * dy < (rr + reach_step) * (rr + reach_step)) near_robots_.emplace_back(static_cast<int>(i), a);
-      }
-    }
-    const size_t hard = planes.size();
-    planes.insert(planes.end(), planes_[i].begin(), planes_[i].end());
-    const double v_max = s.max_speed_factor * std::max(p.v0, s.speed_min);
+    const double v_max = s.max_speed_factor * std::max(a.v0, s.speed_min);
     if (!orcaVelocity(planes, v_max, fx_[i], fy_[i], &new_vx_[i], &new_vy_[i], hard)) ++orca_fallbacks_;
   }
   // Bodies do not pass through each other: in a jam the program's least-violation answer can close a
@@ -146,30 +157,21 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
       const double rx = b.x - a.x, ry = b.y - a.y, r = a.radius + b.radius;
       const double mx = (step_scale_[j] * new_vx_[j] - step_scale_[i] * new_vx_[i]) * dt;
       const double my = (step_scale_[j] * new_vy_[j] - step_scale_[i] * new_vy_[i]) * dt;
-      const double floor2 = std::min(r * r, rx * rx + ry * ry);  // contact, or what they have if less
-      const double ex = rx + mx, ey = ry + my;
-      if (ex * ex + ey * ey >= floor2 - 1e-12) continue;
-      double c = 0.0;
-      if (!stop) {  // |rel + c m|^2 = floor2: the smaller root in [0, 1] is the part of both steps they may take
-        const double qa = mx * mx + my * my, qb = rx * mx + ry * my, qc = rx * rx + ry * ry - floor2;
-        const double disc = std::max(0.0, qb * qb - qa * qc);
-        c = qa > 1e-18 ? std::clamp((-qb - std::sqrt(disc)) / qa, 0.0, 1.0) : 0.0;
-      }
+      double c;  // contact, or what they have if less
+      if (!partKeepingApart(rx, ry, mx, my, std::min(r * r, rx * rx + ry * ry), &c)) continue;
+      if (stop) c = 0.0;
       step_scale_[i] *= c;
       step_scale_[j] *= c;
       cut = true;
     }
-    for (const auto& [i, a] : near_robots_) {  // the robot stands: only the person's step
+    for (const auto& [i, k] : near_robots_) {  // the robot stands: only the person's step
       const Pedestrian& p = peds_[i];
       // (kept a hair off contact: the World counts any overlap, and one at rounding error, as a collision)
-      const double rx = agents[a].x - p.x, ry = agents[a].y - p.y, r = p.radius + agents[a].radius + kRobotGap;
+      const double rx = agents[k].x - p.x, ry = agents[k].y - p.y, r = p.radius + agents[k].radius + kRobotGap;
       const double mx = -step_scale_[i] * new_vx_[i] * dt, my = -step_scale_[i] * new_vy_[i] * dt;
-      const double floor2 = std::min(r * r, rx * rx + ry * ry);
-      const double ex = rx + mx, ey = ry + my;
-      if (ex * ex + ey * ey >= floor2 - 1e-12) continue;
-      const double qa = mx * mx + my * my, qb = rx * mx + ry * my, qc = rx * rx + ry * ry - floor2;
-      const double disc = std::max(0.0, qb * qb - qa * qc);
-      step_scale_[i] *= qa > 1e-18 ? std::clamp((-qb - std::sqrt(disc)) / qa, 0.0, 1.0) : 0.0;
+      double c;
+      if (!partKeepingApart(rx, ry, mx, my, std::min(r * r, rx * rx + ry * ry), &c)) continue;
+      step_scale_[i] *= c;
       cut = true;
     }
   }
