@@ -359,7 +359,9 @@ def test_static_contacts_are_listed_with_their_localization_error():
     hits = bench.static_contacts([row, *others, dict(row, seed=8, loc_error="")])
     assert [(h["seed"], h["loc_error"]) for h in hits] == [(7, 0.12), (8, None)]
     text = bench.static_contacts_text([row])
-    assert "seed 7" in text and "0.12 m" in text
+    assert "seed 7" in text and "0.12 m" in text and "crowd" not in text
+    assert "100 pedestrians, crowd orca, seed 7" in bench.static_contacts_text([dict(row, crowd="orca")])
+    assert hits[0]["crowd"] == "default"
 
 
 def test_a_users_scenario_file_runs_and_bad_ones_name_the_file(tmp_path):

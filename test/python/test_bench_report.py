@@ -90,6 +90,25 @@ def test_replace_puts_a_later_runs_cells_in_place_of_an_earlier_ones(tmp_path):
     assert (tmp_path / "out" / "episodes.csv").read_text().count("\n") == 4  # header + 3 episodes
 
 
+def test_a_crowd_axis_run_keeps_each_crowds_episodes_and_cells_apart(tmp_path):
+    # the same method, scene and seed under two crowd variants are two episodes (bench --crowds)
+    head = HEAD.rstrip("\n") + ",crowd,crowd_params\n"
+    axis = (head + row("rl2", 100, 1, "success").rstrip("\n") + ",,\n"
+            + row("rl2", 100, 1, "collision").rstrip("\n") + ",orca,model=orca\n")
+    r = run(tmp_path, axis)
+    assert r.returncode == 0, r.stderr
+    cells = json.loads((tmp_path / "out" / "summary.json").read_text())["cells"]
+    assert cells["rl2/corridor/100"]["success"]["rate"] == 1.0
+    assert cells["rl2/corridor/100/orca"]["collision"]["rate"] == 1.0
+    again = head + row("rl2", 100, 1, "success").rstrip("\n") + ",orca,model=orca\n"
+    r = run(tmp_path, axis, again, args=["--replace"])
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["cells"]["rl2/corridor/100/orca"]["success"]["rate"] == 1.0
+    assert summary["cells"]["rl2/corridor/100"]["success"]["rate"] == 1.0  # the default crowd's cell stays
+    assert summary["meta"]["replaced"] == {str(tmp_path / "run0.csv"): ["rl2/corridor/100/orca"]}
+
+
 def test_runs_of_different_code_are_refused_with_the_files_named(tmp_path):
     a = HEAD + row("rl2", 100, 1, "success")
     b = HEAD + row("rl2", 150, 1, "success")

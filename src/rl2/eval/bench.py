@@ -192,18 +192,15 @@ def crowd_axis(text: str) -> List[Tuple[str, Optional[List[str]]]]:
     ("replay:eth,hotel", ["replay:eth", "replay:hotel"]), ("randomized", None)]: crowd variants
     (rl2.sim.crowd_variants, on the scenarios) and recorded people (their own scenes); the names after
     replay:/reactive: that are recordings (or all) belong to it."""
-    out: List[Tuple[str, Optional[List[str]]]] = []
+    out: List[str] = []
     for token in (t.strip() for t in text.split(",")):
         if not token:
             continue
-        if _replay_mode(token):
-            out.append((token, None))
-        elif out and out[-1][1] is None and _replay_mode(out[-1][0]) and \
-                (token in recordings.SCENES or token == "all"):
-            out[-1] = (out[-1][0] + "," + token, None)
+        if out and not _replay_mode(token) and _replay_mode(out[-1]) and (token in recordings.SCENES or token == "all"):
+            out[-1] += "," + token
         else:
-            out.append((token, None))
-    return [(c, crowd_scenes(c) if _replay_mode(c) else None) for c, _ in out]
+            out.append(token)
+    return [(c, crowd_scenes(c) if _replay_mode(c) else None) for c in out]
 
 
 def crowd_scenes(crowd: str) -> List[str]:
@@ -460,13 +457,13 @@ def summarize(rows: Iterable[dict]) -> Dict[str, dict]:
 
 
 def crowd_of(row: dict) -> str:
-    """A row's crowd variant (rows of the default crowd, and older files, have none)."""
+    """A row's or summary cell's crowd variant (rows of the default crowd, and older files, have none)."""
     return str(row.get("crowd") or crowd_variants.DEFAULT)
 
 
 def crowd_order(cells: Iterable[dict]) -> List[str]:
     """The crowd variants of summary cells, the default first, then as they came."""
-    seen = list(dict.fromkeys(d.get("crowd", crowd_variants.DEFAULT) for d in cells))
+    seen = list(dict.fromkeys(crowd_of(d) for d in cells))
     return sorted(seen, key=lambda c: c != crowd_variants.DEFAULT)
 
 
@@ -478,7 +475,7 @@ def static_contacts(rows: Iterable[dict]) -> List[dict]:
         if r["outcome"] == "collision" and r.get("collision_with") == "wall":
             e = r.get("loc_error")
             out.append({"method": r["method"], "scenario": r["scenario"], "pedestrians": int(r["pedestrians"]),
-                        "seed": int(r["seed"]), "time": float(r["time"]),
+                        "crowd": crowd_of(r), "seed": int(r["seed"]), "time": float(r["time"]),
                         "loc_error": float(e) if e not in (None, "") else None})
     return out
 
@@ -493,7 +490,8 @@ def static_contacts_text(rows: Iterable[dict]) -> str:
              "localization error at the contact:", ""]
     for h in hits:
         e = "not recorded" if h["loc_error"] is None else f"{h['loc_error']:.2f} m"
-        lines.append(f"- {h['method']}, {h['scenario']}, {h['pedestrians']} pedestrians, seed {h['seed']}, "
+        crowd = "" if h["crowd"] == crowd_variants.DEFAULT else f", crowd {h['crowd']}"
+        lines.append(f"- {h['method']}, {h['scenario']}, {h['pedestrians']} pedestrians{crowd}, seed {h['seed']}, "
                      f"at {h['time']:.1f} s: localization error {e}")
     return "\n".join(lines) + "\n\n"
 
@@ -514,7 +512,7 @@ def markdown_table(summary: Dict[str, dict], pedestrians: int, crowd: str = crow
     (robot / person) / Timeout [%]; percentages with their Wilson 95 % interval. One crowd
     variant's cells (rl2.sim.crowd_variants)."""
     cells = [d for d in summary.values()
-             if d["pedestrians"] == pedestrians and d.get("crowd", crowd_variants.DEFAULT) == crowd]
+             if d["pedestrians"] == pedestrians and crowd_of(d) == crowd]
     if not cells:
         raise ValueError(f"no results at {pedestrians} pedestrians with the {crowd} crowd")
     scen = scenario_order(cells)
@@ -600,7 +598,7 @@ def write_report(out_dir: str, rows: List[dict], meta: dict, provenance: Optiona
                    "static_contacts": static_contacts(rows)}, f, indent=1)
     with open(os.path.join(out_dir, "table.md"), "w") as f:
         for c in crowd_order(summary.values()):
-            for p in sorted({d["pedestrians"] for d in summary.values() if d["crowd"] == c}):
+            for p in sorted({d["pedestrians"] for d in summary.values() if crowd_of(d) == c}):
                 if c != crowd_variants.DEFAULT:
                     f.write(f"### crowd: {c}\n\n")
                 f.write(markdown_table(summary, p, c) + "\n")
@@ -620,7 +618,7 @@ def plot_sweep(summary: Dict[str, dict], path: str, provenance: Optional[dict] =
     cells = list(summary.values())
     scen = scenario_order(cells)
     meth = [(m, c) for c in crowd_order(cells) for m in METHODS
-            if any(d["method"] == m and d.get("crowd", crowd_variants.DEFAULT) == c for d in cells)]
+            if any(d["method"] == m and crowd_of(d) == c for d in cells)]
     rows = ("lost", "frozen", "success", "velocity")
     fig, axes = plt.subplots(len(rows), len(scen), figsize=(3.4 * len(scen), 2.3 * len(rows)), squeeze=False)
     for j, s in enumerate(scen):
@@ -629,7 +627,7 @@ def plot_sweep(summary: Dict[str, dict], path: str, provenance: Optional[dict] =
             for m, c in meth:
                 label = m if c == crowd_variants.DEFAULT else f"{m} ({c})"
                 ds = sorted((d for d in cells if d["scenario"] == s and d["method"] == m and
-                             d.get("crowd", crowd_variants.DEFAULT) == c), key=lambda d: d["pedestrians"])
+                             crowd_of(d) == c), key=lambda d: d["pedestrians"])
                 x = [d["pedestrians"] for d in ds]
                 if k == "velocity":
                     ax.plot(x, [d["velocity"] for d in ds], "o-", label=label)

@@ -155,7 +155,8 @@ def scenario_settings(scenario, crowd: str, seed: int) -> Tuple["_core.WorldSett
     ranges drawn (Scenario.crowd_ranges), then crowd variant `crowd` over them; and what the draws
     set."""
     settings = scenario.world_settings()
-    drawn = draw(scenario.crowd_ranges, settings, seed) if scenario.crowd_ranges is not None else {}
+    own = scenario.crowd_ranges  # (parsed and checked on each access)
+    drawn = draw(own, settings, seed) if own is not None else {}
     return settings, {**drawn, **draw(crowd, settings, seed)}
 
 

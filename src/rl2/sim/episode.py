@@ -195,7 +195,8 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
     replay = replay_scene.parse(task.name)
     if task.name == "open_crossing":
         grid, flows, start, goal = _open_crossing(seed, task.pedestrians)
-        settings, drawn = _core.WorldSettings(), {}
+        settings = _core.WorldSettings()
+        drawn = crowd_variants.draw(task.crowd, settings, seed)
     elif replay is not None:  # recorded people (rl2.sim.replay_scene): the recording's open ground
         scene = replay_scene.scene(task.name)
         start, goal, replay_start = replay_scene.episode(scene, seed)
@@ -204,8 +205,6 @@ def run_episode(task: Task, seed: int, planner_name: str, make_planner: Callable
         grid, flows, start, goal, settings, drawn = _scenario_setup(task, seed)  # with the crowd variant
     if replay is not None and task.crowd != crowd_variants.DEFAULT:
         raise ValueError(f"crowd {task.crowd}: recorded people ({task.name}) take no crowd variant")
-    if task.name == "open_crossing":
-        drawn = crowd_variants.draw(task.crowd, settings, seed)
     crowd_params = crowd_variants.describe(drawn)
     world = _core.World(grid, settings, flows, 0 if replay else task.pedestrians, np.array([start], dtype=float), seed)
     if replay is not None:
