@@ -66,6 +66,11 @@ class DwaPlanner {
   /// The least cost that blocks a trajectory at speed v: a cell within the speed-scaled
   /// padded radius of a lethal cell (kInscribed at and below scaling_speed).
   uint8_t blockingCost(const Costmap& cm, double v) const;
+  /// [m] from (x, y) to the nearest lethal cell's centre, at most the padded radius + a cell.
+  double lethalClearance(const Costmap& cm, double x, double y) const;
+  /// [m] how far the clearance of an escape from the inscribed zone may dip below the most it
+  /// reached (the nearest cell centre changes as the robot moves along an obstacle)
+  static constexpr double kClearanceSlack = 0.005;
 
   DwaSettings s_;
   std::vector<double> plan_;

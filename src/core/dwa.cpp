@@ -84,6 +84,25 @@ uint8_t DwaPlanner::blockingCost(const Costmap& cm, double v) const {
   return std::max<uint8_t>(1, std::min<uint8_t>(c, cost::kInscribed));
 }
 
+double DwaPlanner::lethalClearance(const Costmap& cm, double x, double y) const {
+  // the nearest lethal cell's centre within the padded radius and a cell (beyond it a cell
+  // is not inscribed); none there: that reach
+  const double res = cm.resolution();
+  const double reach = cm.settings().paddedRadius() + res;
+  int cx, cy;
+  if (!cm.worldToCell(x, y, &cx, &cy)) return 0.0;
+  const int r = static_cast<int>(std::ceil(reach / res));
+  double best2 = reach * reach;
+  for (int j = std::max(0, cy - r); j <= std::min(h_ - 1, cy + r); ++j)
+    for (int i = std::max(0, cx - r); i <= std::min(w_ - 1, cx + r); ++i) {
+      if (cm.cost(i, j) != cost::kLethal) continue;
+      double px, py;
+      cm.cellToWorld(i, j, &px, &py);
+      best2 = std::min(best2, (px - x) * (px - x) + (py - y) * (py - y));
+    }
+  return std::sqrt(best2);
+}
+
 double DwaPlanner::score(const Costmap& cm, const Pose2D& pose, double v, double w, bool* valid) const {
   // Simulate at constant (v, w); step so that consecutive points are sim_granularity apart.
   const double dist = std::max(std::fabs(v) * s_.sim_time, std::fabs(w) * s_.sim_time * 0.2);
@@ -91,25 +110,33 @@ double DwaPlanner::score(const Costmap& cm, const Pose2D& pose, double v, double
   const double dt = s_.sim_time / steps;
   double x = pose.x, y = pose.y, th = pose.yaw;
   int max_cost = 0;
-  // A robot already inside the inscribed zone (pushed there, or its real motion lagged
-  // the simulated one) may leave it: until it is out, inscribed cells are allowed as long
-  // as the cost does not rise; lethal cells never are. The speed-scaled footprint's band has
-  // no such allowance: a robot too close for its speed must slow down (as dwa's).
+  // A robot already inside the inscribed zone (pushed there by a person, or its real motion
+  // lagged the simulated one) may leave it: until it is out, inscribed cells are allowed as
+  // long as the clearance (the distance to the nearest lethal cell) never falls below the
+  // most it has reached on the way; lethal cells never are. The inscribed band's cost is
+  // flat (253), so "the cost does not rise" would let a robot pushed into one obstacle's band
+  // drive through it into another's. The speed-scaled footprint's band has no such
+  // allowance: a robot too close for its speed must slow down (as dwa's).
   const uint8_t blocking = blockingCost(cm, v);
-  int prev = cm.costAt(x, y);
-  bool escaping = prev >= cost::kInscribed && prev < cost::kLethal;
+  const uint8_t here = cm.costAt(x, y);
+  bool escaping = here >= cost::kInscribed && here < cost::kLethal;
+  double clearance = escaping ? lethalClearance(cm, x, y) : 0.0;
   for (int k = 0; k < steps; ++k) {
     x += v * std::cos(th) * dt;
     y += v * std::sin(th) * dt;
     th += w * dt;
     const uint8_t c = cm.costAt(x, y);
     if (escaping && c < cost::kInscribed) escaping = false;
-    const bool blocked = c >= blocking && !(escaping && c < cost::kLethal && c <= prev);
-    if (blocked) {  // lethal, inscribed (the scaled footprint hits) or unknown
+    bool blocked = c >= blocking;  // lethal, inscribed (the scaled footprint hits) or unknown
+    if (blocked && escaping && c < cost::kLethal) {
+      const double d = lethalClearance(cm, x, y);
+      blocked = d < clearance - kClearanceSlack;
+      clearance = std::max(clearance, d);
+    }
+    if (blocked) {
       *valid = false;
       return 0.0;
     }
-    prev = c;
     max_cost = std::max<int>(max_cost, c);
   }
   auto lookup = [&](const std::vector<float>& d, double px, double py) {

@@ -434,3 +434,47 @@ TEST(Dwa, FootprintGrowsWithSpeed) {
   EXPECT_GT(fast_unscaled.v, 0.85);
 }
 
+
+TEST(Dwa, AnEscapeFromOneObstacleDoesNotRunIntoAnother) {
+  // People walking beside the robot (a row of lethal cells 0.21 m from its centre) keep it
+  // inside their padded inscribed band (0.23 m, the local window's padding); ahead on the
+  // other side stands a pillar whose nearest cell centres lie 0.14 m beside the path, where
+  // the robot's body would touch it. The two bands overlap and both cost 253: an escape may
+  // leave the people's band but never lose clearance, so it must not follow the path through
+  // the pillar's band into contact ("the cost does not rise" did).
+  OccupancyGrid g = room(120, 80, 0.05);  // 6 x 4 m
+  for (int x = 30; x < 49; ++x) g.set(x, 36, 100);  // the people: centres y 1.825, x 1.525-2.425
+  for (int y = 43; y < 51; ++y)
+    for (int x = 50; x < 54; ++x) g.set(x, y, 100);  // the pillar: centres x 2.525-2.675, y from 2.175
+  CostmapSettings cs;
+  cs.footprint_padding = 0.05;
+  const Costmap cm(g, cs);
+  const double y0 = 2.035;
+  auto to_pillar = [&](double x, double y) {  // to the nearest pillar cell centre
+    const double dx = std::max({0.0, 2.525 - x, x - 2.675}), dy = std::max({0.0, 2.175 - y, y - 2.525});
+    return std::hypot(dx, dy);
+  };
+  Pose2D pose{2.025, y0, 0.0};
+  ASSERT_EQ(cm.costAt(pose.x, pose.y), cost::kInscribed);
+  std::vector<double> path;
+  for (double x = 2.0; x <= 5.0; x += 0.05) path.insert(path.end(), {x, y0});
+  const double contact = DiffDriveSettings{}.radius + 0.5 * cm.resolution();  // the World's
+  DwaSettings ds;
+  ds.acc_lim_x = 1.0;
+  ds.acc_lim_theta = 3.0;
+  ds.controller_frequency = 10.0;
+  DwaPlanner dwa(ds);
+  dwa.setPlan(path);
+  double v = 0.6, w = 0.0, nearest = to_pillar(pose.x, pose.y);
+  for (int k = 0; k < 60; ++k) {
+    const DwaResult r = dwa.computeVelocity(cm, pose, v, w);
+    v = r.v, w = r.w;
+    for (int i = 0; i < 10; ++i) {
+      pose.x += v * std::cos(pose.yaw) * 0.01;
+      pose.y += v * std::sin(pose.yaw) * 0.01;
+      pose.yaw += w * 0.01;
+      nearest = std::min(nearest, to_pillar(pose.x, pose.y));
+    }
+  }
+  EXPECT_GE(nearest, contact) << "the escape touched the pillar, robot at " << pose.x << ", " << pose.y;
+}
