@@ -49,6 +49,11 @@ struct ControlContext {
   const float* ranges;            ///< the latest scan in the actor's training layout (360 beams from -pi)
   const double* angles;           ///< their bearings [rad] in the robot frame
   size_t beams;
+  /// [m/s] the fastest the robot may be moving forward now: the measured v, or the speed its
+  /// last command implies (reached within the robot's acceleration limit), whichever is more.
+  /// An odometry twist is noisy (in the simulator 0.2 m/s per cycle): a stopping distance from
+  /// it alone can be short by a decimetre.
+  double v_bound;
 };
 
 /// What one filter made of the command.

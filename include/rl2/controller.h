@@ -121,6 +121,9 @@ class Controller {
   std::vector<uint8_t> seen_;
   std::vector<float> clean_;            ///< the latest scan, REP 117-clean (rl2::sanitizeScan)
   bool rear_unseen_ = false;
+  // the last command and the speed bound it was given at (ControlContext::v_bound)
+  bool have_last_ = false;
+  double last_t_ = 0.0, last_v_ = 0.0, last_bound_ = 0.0;
 };
 
 /// The settings a controller's filters actually run with: `s` with the robot's radius and

@@ -1,6 +1,6 @@
 /// @file static_guard.h
 /// @brief The RL actor's command checked against the static map: the robot must be able
-/// to stop along its arc short of every mapped wall, shelf and pillar.
+/// to stop short of every mapped wall, shelf and pillar.
 ///
 /// The actor sees the map only through its scans and, dodging people, now and then grazes
 /// a pillar at walking pace (in the corridor, 10 of 100 episodes ended at one of its two
@@ -8,12 +8,16 @@
 /// did). Like every move_base local planner checks its trajectories against the costmap,
 /// this guard checks the actor's: over the next control period the speed moves from the
 /// measured v toward the command within the acceleration limit, then the robot brakes at
-/// that limit along the same arc. The command is unsafe when a pose on that stopping arc
-/// has less than `margin` clearance to the map *and* less than the robot has now (driving
-/// away from a wall it is already close to stays allowed). An unsafe command keeps its turn
-/// rate and has its speed scaled down to the largest safe fraction of 1, 0.75, 0.5, 0.25,
-/// else 0. People are not the guard's business (they move; the actor handles them), so it
-/// reads the map, never the scan, and costs a few dozen distance lookups.
+/// that limit, turning at the command's rate all the while (a base follows a turn rate at
+/// once, its speed only within its acceleration). The command is unsafe when a pose on that
+/// stopping path has less than `margin` clearance to the map *and* less than the robot has
+/// now (driving away from a wall it is already close to stays allowed). An unsafe command
+/// keeps its turn rate and has its speed scaled down to the largest safe fraction of 1, 0.75,
+/// 0.5, 0.25; else it becomes a stop with the command's turn, half of it or none, whichever
+/// first brakes safely (none safe: the one that keeps the most clearance: braking from speed
+/// while turning toward a pillar winds the path into it). People are not the guard's business
+/// (they move; the actor handles them), so it reads the map, never the scan, and costs a few
+/// dozen distance lookups.
 #pragma once
 
 #include <memory>
@@ -48,8 +52,13 @@ class StaticGuard {
   /// `pose`: the robot in the map frame; v_now: measured forward speed; (v, w): the command.
   /// Throws std::invalid_argument for non-finite input. Reverse commands (v <= 0) pass.
   GuardedCommand filter(const Pose2D& pose, double v_now, double v, double w) const;
-  /// True when the robot can stop short of the map along the arc of (v, w) from `pose`.
+  /// True when the robot can stop short of the map from `pose` under (v, w): the least
+  /// clearance of that stopping path (leastClearance) is at least the margin.
   bool safe(const Pose2D& pose, double v_now, double v, double w) const;
+  /// [m] The least clearance on the path the robot takes from `pose` when sent (v, w) for a
+  /// period and then braking at acc_v with the same turn rate, counting only the poses closer
+  /// to the map than `pose` is (+Inf: none).
+  double leastClearance(const Pose2D& pose, double v_now, double v, double w) const;
   /// Clearance [m] from the robot's body at a point to the map, measured as the World
   /// measures contact (its cell-centre distance, here interpolated, less half a cell, less
   /// the radius; < 0: touching).

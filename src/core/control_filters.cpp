@@ -32,7 +32,7 @@ FilterStep FinalApproachFilter::apply(const ControlContext& c, double v, double 
 }
 
 FilterStep ScanGuardFilter::apply(const ControlContext& c, double v, double w) {
-  const ScanGuardResult g = guard_.filter(v, w, c.in.v, c.ranges, c.angles, c.beams);
+  const ScanGuardResult g = guard_.filter(v, w, c.v_bound, c.ranges, c.angles, c.beams);
   FilterStep s = passed(g.v, g.w);
   s.value = g.scale;
   s.changed = g.scale < 1.0;
@@ -138,11 +138,12 @@ bool StaticGuardFilter::ready(std::string* why) const {
 
 FilterStep StaticGuardFilter::apply(const ControlContext& c, double v, double w) {
   if (!guard_) return passed(v, w, "skipped: static guard waiting for a map");
-  const GuardedCommand g = guard_->filter(c.acting, c.in.v, v, w);
+  const GuardedCommand g = guard_->filter(c.acting, c.v_bound, v, w);
   FilterStep s = passed(g.v, g.w);
   s.value = g.scale;
   s.changed = g.scale < 1.0;
   if (s.changed) s.note = "static guard: kept " + figure("%.0f %%", 100.0 * g.scale) + " of the speed";
+  if (g.w != w) s.note += figure(", turn %.2f", w) + figure(" -> %.2f rad/s", g.w);
   return s;
 }
 

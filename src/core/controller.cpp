@@ -77,6 +77,7 @@ void Controller::setPeopleSource(CrowdShieldFilter::PeopleSource source) {
 }
 
 void Controller::reset() {
+  have_last_ = false;
   planner_->reset();
   for (auto& f : filters_) f->reset();
 }
@@ -135,7 +136,15 @@ ControlOutput Controller::command(const ControlInput& in, const std::pair<double
     acting.yaw += in.w * lag;
   }
   const std::vector<float>& ranges = planner_->ranges();
-  const ControlContext ctx{in, gx, gy, acting, ranges.data(), angles_.data(), ranges.size()};
+  // The speed the last command implies: the robot moves from the bound it had then toward
+  // that command within its acceleration limit. A command older than max_latency (the
+  // navigator drove meanwhile, or nothing did) says nothing: the measured speed alone.
+  double v_bound = in.v;
+  if (have_last_ && in.t > last_t_ && in.t - last_t_ <= s_.max_latency) {
+    const double dv = s_.robot.acc_v * (in.t - last_t_);
+    v_bound = std::max(in.v, std::clamp(last_v_, last_bound_ - dv, last_bound_ + dv));
+  }
+  const ControlContext ctx{in, gx, gy, acting, ranges.data(), angles_.data(), ranges.size(), v_bound};
   ControlOutput out;
   if (actor != nullptr) {
     if (!std::isfinite(actor->first) || !std::isfinite(actor->second)) {
@@ -163,6 +172,10 @@ ControlOutput Controller::command(const ControlInput& in, const std::pair<double
   }
   out.v = lv;
   out.w = lw;
+  have_last_ = true;
+  last_t_ = in.t;
+  last_v_ = lv;
+  last_bound_ = v_bound;
   return out;
 }
 

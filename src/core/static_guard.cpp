@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -31,26 +32,39 @@ double StaticGuard::clearance(double x, double y) const {
   return field_.interpolate(x, y, &gx, &gy) - 0.5 * field_.resolution() - s_.radius;
 }
 
-bool StaticGuard::safe(const Pose2D& pose, double v_now, double v, double w) const {
+double StaticGuard::leastClearance(const Pose2D& pose, double v_now, double v, double w) const {
+  // The motion as the base makes it: over one period the speed moves from the measured one
+  // toward the command within the acceleration limit, then it brakes at that limit to a
+  // stop; the turn rate is the command's throughout (a base follows a turn rate within a
+  // few hundredths of a second, its speed within a second: braking while turning winds the
+  // path in, a stop command that keeps its turn does not stop the turn).
   const double vn = std::max(v_now, 0.0);
   const double v1 = std::max(0.0, std::clamp(v, vn - s_.acc_v * s_.period, vn + s_.acc_v * s_.period));
-  const double dist = 0.5 * (vn + v1) * s_.period + v1 * v1 / (2.0 * s_.acc_v);  // [m] along the arc
-  if (dist <= 1e-6) return true;
+  const double total = s_.period + v1 / s_.acc_v;  // [s] until the robot stands
+  const double top = std::max(vn, v1);
+  const double inf = std::numeric_limits<double>::infinity();
+  if (top * total <= 1e-6) return inf;  // turning on the spot: a round robot sweeps nothing
   const double now = clearance(pose.x, pose.y);
-  const double k = v > 1e-6 ? w / v : 0.0;  // curvature [1/m] of the commanded arc
-  const int n = static_cast<int>(std::ceil(dist / s_.step));
-  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  for (int i = 1; i <= n; ++i) {
-    const double d = i == n ? dist : i * s_.step;
-    double ax = d, ay = 0.0;  // robot frame
-    if (std::fabs(k) >= 1e-6) {
-      ax = std::sin(k * d) / k;
-      ay = (1.0 - std::cos(k * d)) / k;
-    }
-    const double cl = clearance(pose.x + c * ax - s * ay, pose.y + s * ax + c * ay);
-    if (cl < s_.margin && cl < now - 1e-3) return false;
+  const int n = static_cast<int>(std::ceil(top * total / s_.step));
+  const double dt = total / n;
+  auto speed = [&](double t) {
+    return t < s_.period ? vn + (v1 - vn) * t / s_.period : std::max(0.0, v1 - s_.acc_v * (t - s_.period));
+  };
+  double x = pose.x, y = pose.y, yaw = pose.yaw, least = inf;
+  for (int i = 0; i < n; ++i) {
+    // midpoint rule for the speed, exact heading at the step's middle
+    const double t = (i + 0.5) * dt, d = speed(t) * dt, mid = yaw + 0.5 * w * dt;
+    x += d * std::cos(mid);
+    y += d * std::sin(mid);
+    yaw += w * dt;
+    const double cl = clearance(x, y);
+    if (cl < now - 1e-3) least = std::min(least, cl);
   }
-  return true;
+  return least;
+}
+
+bool StaticGuard::safe(const Pose2D& pose, double v_now, double v, double w) const {
+  return leastClearance(pose, v_now, v, w) >= s_.margin;
 }
 
 GuardedCommand StaticGuard::filter(const Pose2D& pose, double v_now, double v, double w) const {
@@ -61,7 +75,16 @@ GuardedCommand StaticGuard::filter(const Pose2D& pose, double v_now, double v, d
   for (const double f : {1.0, 0.75, 0.5, 0.25}) {
     if (safe(pose, v_now, f * v, w)) return GuardedCommand{f * v, w, f};
   }
-  return GuardedCommand{0.0, w, 0.0};
+  // A stop: braking takes a while, and the robot turns all the way at the turn rate it is
+  // given. Keep the command's turn when that braking path is safe, else half of it, else
+  // none; when none is safe, the one that keeps the most clearance.
+  double best_w = w, best = -std::numeric_limits<double>::infinity();
+  for (const double f : {1.0, 0.5, 0.0}) {
+    const double least = leastClearance(pose, v_now, 0.0, f * w);
+    if (least >= s_.margin) return GuardedCommand{0.0, f * w, 0.0};
+    if (least > best) best = least, best_w = f * w;
+  }
+  return GuardedCommand{0.0, best_w, 0.0};
 }
 
 }  // namespace rl2

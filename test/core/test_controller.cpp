@@ -214,6 +214,34 @@ TEST(Controller, TheStaticGuardActsWhereTheCommandActs) {
   EXPECT_NE(later.steps.back().step.note.find("static guard"), std::string::npos);
 }
 
+TEST(Controller, TheStaticGuardStopsForTheSpeedTheCommandsImply) {
+  // Driving at the east wall (inner face x = 19.95) at 0.9 m/s, the odometry's twist reads
+  // 0.6 (noise): from 0.6 the guard sees 0.31 m to stop, from 0.9 it is 0.5 m, and 0.45 m of
+  // clearance is left. A controller that sent 0.9 a cycle ago knows the robot cannot have
+  // slowed below 0.8; one without that history trusts the twist and lets the command pass.
+  const auto grid = room();
+  const std::pair<double, double> fast{0.9, 0.0};
+  const double x = 19.95 - 0.18 - 0.45;
+  const auto far = scanOf(17.0, 10.0, 0, {}, 360, 6.0), near = scanOf(x, 10.0, 0, {}, 360, 6.0);
+  Controller fresh(planner(false), ControllerSettings());
+  fresh.setMap(grid);
+  const ControlOutput trusting = fresh.compute(input(0.1, {x, 10.0, 0.0}, 0.6, near, 19.9, 10.0), &fast);
+  EXPECT_EQ(trusting.v, 0.9);
+  Controller driving(planner(false), ControllerSettings());
+  driving.setMap(grid);
+  ASSERT_EQ(driving.compute(input(0.0, {17.0, 10.0, 0.0}, 0.9, far, 19.9, 10.0), &fast).v, 0.9);
+  const ControlOutput knowing = driving.compute(input(0.1, {x, 10.0, 0.0}, 0.6, near, 19.9, 10.0), &fast);
+  EXPECT_LT(knowing.v, 0.9);
+  EXPECT_NE(knowing.steps.back().step.note.find("static guard"), std::string::npos);
+  // after a reset (a new goal) or a gap longer than max_latency the history says nothing
+  driving.reset();
+  EXPECT_EQ(driving.compute(input(0.2, {x, 10.0, 0.0}, 0.6, near, 19.9, 10.0), &fast).v, 0.9);
+  Controller idle(planner(false), ControllerSettings());
+  idle.setMap(grid);
+  idle.compute(input(0.0, {17.0, 10.0, 0.0}, 0.9, far, 19.9, 10.0), &fast);
+  EXPECT_EQ(idle.compute(input(1.0, {x, 10.0, 0.0}, 0.6, near, 19.9, 10.0), &fast).v, 0.9);
+}
+
 TEST(Controller, BadInputIsRefused) {
   ControllerSettings s;
   s.crowd_shield = true;

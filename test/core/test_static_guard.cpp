@@ -48,20 +48,24 @@ double refDistance(const OccupancyGrid& g, double x, double y) {
   return best;
 }
 
-/// Reference stopping arc, sampled every 10 mm, with the guard's rule; returns the least
-/// clearance along it minus the margin where the rule bites (> 0: safe), so that cases near
-/// the boundary can be told apart from clear ones.
+/// Reference stopping path, integrated every millisecond (speed toward the command for a
+/// period, then braking; the command's turn rate throughout), sampled every 10 mm, with the
+/// guard's rule; returns the least clearance along it minus the margin where the rule bites
+/// (> 0: safe), so that cases near the boundary can be told apart from clear ones.
 double refSlack(const OccupancyGrid& g, const StaticGuardSettings& s, const Pose2D& p, double v_now, double v, double w) {
   const double v1 = std::max(0.0, std::clamp(v, v_now - s.acc_v * s.period, v_now + s.acc_v * s.period));
-  const double dist = 0.5 * (v_now + v1) * s.period + v1 * v1 / (2 * s.acc_v);
   const double now = refDistance(g, p.x, p.y) - s.radius;
-  const double k = w / v;
   double slack = std::numeric_limits<double>::infinity();
-  for (double d = 0.01; d <= dist + 1e-9; d += 0.01) {
-    const double ax = std::fabs(k) < 1e-6 ? d : std::sin(k * d) / k;
-    const double ay = std::fabs(k) < 1e-6 ? 0.0 : (1 - std::cos(k * d)) / k;
-    const double cl = refDistance(g, p.x + std::cos(p.yaw) * ax - std::sin(p.yaw) * ay,
-                                  p.y + std::sin(p.yaw) * ax + std::cos(p.yaw) * ay) - s.radius;
+  double x = p.x, y = p.y, yaw = p.yaw, since = 0.0;
+  for (double t = 0.0; t < s.period + v1 / s.acc_v; t += 1e-3) {
+    const double speed = t < s.period ? v_now + (v1 - v_now) * t / s.period : std::max(0.0, v1 - s.acc_v * (t - s.period));
+    x += speed * 1e-3 * std::cos(yaw);
+    y += speed * 1e-3 * std::sin(yaw);
+    yaw += w * 1e-3;
+    since += speed * 1e-3;
+    if (since < 0.01) continue;
+    since = 0.0;
+    const double cl = refDistance(g, x, y) - s.radius;
     if (cl < now) slack = std::min(slack, cl - s.margin);
   }
   return slack;
@@ -108,6 +112,25 @@ TEST(StaticGuard, TurnsMatter) {
   const Pose2D p{4.4, 1.6, 0.0};
   EXPECT_LT(guard.filter(p, 0.8, 0.8, 1.0).scale, 1.0);
   EXPECT_DOUBLE_EQ(guard.filter(p, 0.8, 0.8, -1.0).scale, 1.0);
+}
+
+TEST(StaticGuard, AStopTurnsOnlyWhereBrakingWhileTurningIsSafe) {
+  const StaticGuard guard(room());
+  // 0.28 m below the pillar's south face (y = 1.8), heading east under it at 0.9 m/s and
+  // told to turn left at 0.7 rad/s: no forward speed is safe. Braking from 0.9 m/s takes
+  // about 0.5 m; turning left all the while winds the path up into the pillar, straight on
+  // it passes beneath. The stop keeps less of the turn then (half of it here), one that
+  // brakes safely.
+  const Pose2D p{4.45, 1.52, 0.0};
+  ASSERT_LT(guard.leastClearance(p, 0.9, 0.0, 0.7), guard.settings().margin);
+  ASSERT_GE(guard.leastClearance(p, 0.9, 0.0, 0.0), guard.settings().margin);
+  const GuardedCommand c = guard.filter(p, 0.9, 0.9, 0.7);
+  EXPECT_DOUBLE_EQ(c.v, 0.0);
+  EXPECT_DOUBLE_EQ(c.scale, 0.0);
+  EXPECT_LT(c.w, 0.7);
+  EXPECT_GE(guard.leastClearance(p, 0.9, 0.0, c.w), guard.settings().margin);
+  // turning right, away from it, the stop keeps the turn
+  EXPECT_DOUBLE_EQ(guard.filter(p, 0.9, 0.9, -0.7).w, -0.7);
 }
 
 TEST(StaticGuard, AgreesWithBruteForceReference) {
