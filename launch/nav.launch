@@ -18,6 +18,7 @@
   <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second (0 = as fast as possible)"/>
   <arg name="model" default="$(find rl2)/models/ppo/model.safetensors" doc="RL policy (rl, rl2)"/>
   <arg name="manager" default="rl2_manager"/>
+  <arg name="sim_nice" default="10" doc="niceness of the simulator process (launch/sim.launch); 0: as every other node"/>
   <arg name="max_vel_x" default="" doc="[m/s] the robot's limits for every node (launch/move_base.launch); '' = rl2::DiffDriveSettings' default"/>
   <arg name="min_vel_x" default="" doc="[m/s] (&lt;= 0)"/>
   <arg name="max_vel_theta" default="" doc="[rad/s]"/>
@@ -40,6 +41,7 @@
     <arg name="map_to_odom" value="false"/>
     <arg name="initial_pose" value="true"/>
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="sim_nice" value="$(arg sim_nice)"/>
   </include>
   <include file="$(find rl2)/launch/localization.launch">
     <arg name="use_initial_pose" value="false"/>
