@@ -18,7 +18,7 @@
   <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second (0 = as fast as possible)"/>
   <arg name="model" default="$(find rl2)/models/ppo/model.safetensors" doc="RL policy (rl, rl2)"/>
   <arg name="manager" default="rl2_manager"/>
-  <arg name="sim_nice" default="10" doc="niceness of the simulator process (launch/sim.launch); 0: as every other node"/>
+  <arg name="sim_nice" default="0" doc="niceness of the simulator process (launch/sim.launch), e.g. 10 to let the stack have the CPU first on a loaded host"/>
   <arg name="max_vel_x" default="" doc="[m/s] the robot's limits for every node (launch/move_base.launch); '' = rl2::DiffDriveSettings' default"/>
   <arg name="min_vel_x" default="" doc="[m/s] (&lt;= 0)"/>
   <arg name="max_vel_theta" default="" doc="[rad/s]"/>

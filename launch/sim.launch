@@ -14,7 +14,7 @@
   <arg name="initial_pose" default="false" doc="publish the robot's true start pose on /initialpose (for a localizer)"/>
   <arg name="gui" default="false" doc="start rviz"/>
   <arg name="manager" default="rl2_manager"/>
-  <arg name="sim_nice" default="0" doc="niceness of the simulator process (crowd_sim); nav.launch runs it at 10"/>
+  <arg name="sim_nice" default="0" doc="niceness of the simulator process (crowd_sim), e.g. 10 to let the stack have the CPU first"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
   <param name="/use_sim_time" value="true"/>
 
@@ -32,9 +32,9 @@
     <param name="seed" value="$(arg seed)"/>
   </node>
 
-  <!-- the simulated world yields the CPU to the navigation stack (as a robot's own sensors do
-       not compete with its planner for cores): without it, on 2 cores, the local planner's
-       thread waited behind the simulator (docs/studies/latency.md) -->
+  <!-- sim_nice > 0: the simulated world yields the CPU to the navigation stack, as a robot's
+       sensors do not compete with its planner for cores (no difference measured on a quiet
+       2-core host: docs/studies/latency.md) -->
   <node pkg="rl2" type="crowd_sim" name="crowd_sim" output="screen" required="true"
         launch-prefix="$(eval 'nice -n ' + str(sim_nice) if int(sim_nice) else '')">
     <param name="scenario" value="$(arg scenario_file)"/>
