@@ -15,7 +15,7 @@ import unittest
 import actionlib
 import rospy
 import rostest
-from geometry_msgs.msg import Twist, TwistStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
@@ -55,6 +55,20 @@ class CmdLimitsTest(unittest.TestCase):
             time.sleep(0.1)
         assert cls.path, "no ground truth"
         assert all(s.get_num_connections() > 0 for s in cls.subs), "not connected to the command topics"
+        # a goal sent before the localizer has the initial pose is planned from its default pose
+        # (seen: "unreachable from the start" 2 s before crowd_sim's initial pose was taken)
+        end = time.monotonic() + 60
+        while time.monotonic() < end:
+            try:
+                est = rospy.wait_for_message("/amcl_pose", PoseWithCovarianceStamped, timeout=5.0).pose.pose.position
+            except rospy.ROSException:
+                continue
+            with cls.lock:
+                _, tx, ty = cls.path[-1]
+            if math.hypot(est.x - tx, est.y - ty) < 0.5:
+                break
+        else:
+            raise AssertionError("the localizer's estimate never came within 0.5 m of the truth")
 
     @classmethod
     def on_out(cls, msg):
