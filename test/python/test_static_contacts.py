@@ -10,7 +10,9 @@ from rl2.nav import navigation_config
 from rl2.sim.episode import Task, run_episode
 
 # (scenario, validation episode, seconds): episodes whose unpadded DWA touched a wall before then
-CONTACTS = [("corridor", 2, 8.0), ("airport", 28, 9.0), ("airport", 34, 10.0), ("supermarket", 12, 26.0)]
+# (chosen anew after the DWA's escape rule changed, git cf5bfc4: the first four, corridor 2,
+# airport 28 / 34, supermarket 12, no longer touch one unpadded either)
+CONTACTS = [("corridor", 16, 8.0), ("corridor", 47, 10.0), ("supermarket", 28, 24.0), ("airport", 52, 27.0)]
 OLD = {"costmap/footprint_padding": 0.0, "local_costmap/footprint_padding": 0.0,
        "dwa/max_scaling_factor": 0.0}  # before issue 41
 
