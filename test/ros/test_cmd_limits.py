@@ -22,6 +22,7 @@ from rosgraph_msgs.msg import Log
 
 from rl2 import _core
 from rl2.sim.scenario import load_scenario
+from wait_util import wait_until
 
 EPS = 1e-6  # [m/s, rad/s] float64 round-off of the limiter's arithmetic, nothing more
 
@@ -57,18 +58,22 @@ class CmdLimitsTest(unittest.TestCase):
         assert all(s.get_num_connections() > 0 for s in cls.subs), "not connected to the command topics"
         # a goal sent before the localizer has the initial pose is planned from its default pose
         # (seen: "unreachable from the start" 2 s before crowd_sim's initial pose was taken)
-        end = time.monotonic() + 60
-        while time.monotonic() < end:
-            try:
-                est = rospy.wait_for_message("/amcl_pose", PoseWithCovarianceStamped, timeout=5.0).pose.pose.position
-            except rospy.ROSException:
-                continue
-            with cls.lock:
-                _, tx, ty = cls.path[-1]
-            if math.hypot(est.x - tx, est.y - ty) < 0.5:
-                break
-        else:
-            raise AssertionError("the localizer's estimate never came within 0.5 m of the truth")
+        rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, cls.on_estimate, queue_size=1)
+        wait_until(cls.localized, 60, "the localizer's estimate within 0.5 m of the truth")
+
+    estimate = None  # (x, y) of the latest /amcl_pose
+
+    @classmethod
+    def on_estimate(cls, msg):
+        p = msg.pose.pose.position
+        with cls.lock:
+            cls.estimate = (p.x, p.y)
+
+    @classmethod
+    def localized(cls):
+        with cls.lock:
+            return cls.estimate is not None and math.hypot(cls.estimate[0] - cls.path[-1][1],
+                                                           cls.estimate[1] - cls.path[-1][2]) < 0.5
 
     @classmethod
     def on_out(cls, msg):
