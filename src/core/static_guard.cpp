@@ -17,6 +17,7 @@ void StaticGuardSettings::validate() const {
   positive(period, "period");
   positive(step, "step");
   if (!(margin >= 0.0) || !std::isfinite(margin)) throw std::invalid_argument("static guard: margin must be >= 0");
+  if (!(departure >= 0.0 && departure <= 1.0)) throw std::invalid_argument("static guard: departure must be in [0, 1]");
 }
 
 StaticGuard::StaticGuard(const OccupancyGrid& map, const StaticGuardSettings& settings)
@@ -32,7 +33,7 @@ double StaticGuard::clearance(double x, double y) const {
   return field_.interpolate(x, y, &gx, &gy) - 0.5 * field_.resolution() - s_.radius;
 }
 
-double StaticGuard::leastClearance(const Pose2D& pose, double v_now, double v, double w) const {
+double StaticGuard::slack(const Pose2D& pose, double v_now, double v, double w) const {
   // The motion as the base makes it: over one period the speed moves from the measured one
   // toward the command within the acceleration limit, then it brakes at that limit to a
   // stop; the turn rate is the command's throughout (a base follows a turn rate within a
@@ -50,21 +51,23 @@ double StaticGuard::leastClearance(const Pose2D& pose, double v_now, double v, d
   auto speed = [&](double t) {
     return t < s_.period ? vn + (v1 - vn) * t / s_.period : std::max(0.0, v1 - s_.acc_v * (t - s_.period));
   };
-  double x = pose.x, y = pose.y, yaw = pose.yaw, least = inf;
+  constexpr double kTolerance = 1e-3;  // [m] interpolation noise that does not count as closer
+  double x = pose.x, y = pose.y, yaw = pose.yaw, driven = 0.0, least = inf;
   for (int i = 0; i < n; ++i) {
     // midpoint rule for the speed, exact heading at the step's middle
     const double t = (i + 0.5) * dt, d = speed(t) * dt, mid = yaw + 0.5 * w * dt;
     x += d * std::cos(mid);
     y += d * std::sin(mid);
     yaw += w * dt;
-    const double cl = clearance(x, y);
-    if (cl < now - 1e-3) least = std::min(least, cl);
+    driven += d;
+    const double keep = std::min(s_.margin, now - kTolerance + s_.departure * driven);
+    least = std::min(least, clearance(x, y) - keep);
   }
   return least;
 }
 
 bool StaticGuard::safe(const Pose2D& pose, double v_now, double v, double w) const {
-  return leastClearance(pose, v_now, v, w) >= s_.margin;
+  return slack(pose, v_now, v, w) >= 0.0;
 }
 
 GuardedCommand StaticGuard::filter(const Pose2D& pose, double v_now, double v, double w) const {
@@ -80,8 +83,8 @@ GuardedCommand StaticGuard::filter(const Pose2D& pose, double v_now, double v, d
   // none; when none is safe, the one that keeps the most clearance.
   double best_w = w, best = -std::numeric_limits<double>::infinity();
   for (const double f : {1.0, 0.5, 0.0}) {
-    const double least = leastClearance(pose, v_now, 0.0, f * w);
-    if (least >= s_.margin) return GuardedCommand{0.0, f * w, 0.0};
+    const double least = slack(pose, v_now, 0.0, f * w);
+    if (least >= 0.0) return GuardedCommand{0.0, f * w, 0.0};
     if (least > best) best = least, best_w = f * w;
   }
   return GuardedCommand{0.0, best_w, 0.0};

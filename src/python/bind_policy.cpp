@@ -213,7 +213,8 @@ void bindPolicy(py::module_& m) {
       .def_readwrite("margin", &rl2::StaticGuardSettings::margin)
       .def_readwrite("acc_v", &rl2::StaticGuardSettings::acc_v)
       .def_readwrite("period", &rl2::StaticGuardSettings::period)
-      .def_readwrite("step", &rl2::StaticGuardSettings::step);
+      .def_readwrite("step", &rl2::StaticGuardSettings::step)
+      .def_readwrite("departure", &rl2::StaticGuardSettings::departure);
 
   py::class_<rl2::StaticGuard>(m, "StaticGuard", "the actor's command against the static map (rl2/static_guard.h)")
       .def(py::init([](const rl2::OccupancyGrid& g, const rl2::StaticGuardSettings& s) {
