@@ -69,6 +69,7 @@ add_library(rl2_core
   src/core/scan_input.cpp
   src/core/final_approach.cpp
   src/core/static_guard.cpp
+  src/core/scan_alignment.cpp
   src/core/scan_guard.cpp
   src/core/control_filters.cpp
   src/core/controller.cpp
@@ -159,6 +160,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_policy_network.cpp
     test/core/test_rl_planner.cpp
     test/core/test_static_guard.cpp
+    test/core/test_scan_alignment.cpp
     test/core/test_world_prediction.cpp
     test/core/test_crowd_prediction.cpp
     test/core/test_crowd_replay.cpp

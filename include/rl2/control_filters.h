@@ -13,6 +13,7 @@
 #include "rl2/command_filter.h"
 #include "rl2/crowd_shield.h"
 #include "rl2/final_approach.h"
+#include "rl2/scan_alignment.h"
 #include "rl2/scan_guard.h"
 #include "rl2/static_guard.h"
 
@@ -84,10 +85,15 @@ class StaticGuardFilter : public CommandFilter {
   bool ready(std::string* why) const override;
   FilterStep apply(const ControlContext& c, double v, double w) override;
   const StaticGuard* guard() const { return guard_.get(); }
+  const ScanAlignment* alignment() const { return align_.get(); }
+  /// The last command's scan alignment (ok false: none, or not trusted: its why).
+  const ScanAlignmentResult& lastAlignment() const { return last_; }
 
  private:
   StaticGuardSettings s_;
   std::unique_ptr<StaticGuard> guard_;
+  std::unique_ptr<ScanAlignment> align_;  ///< with s_.scan_alignment
+  ScanAlignmentResult last_;
 };
 
 }  // namespace rl2

@@ -11,11 +11,10 @@
 /// that limit, turning at the command's rate all the while (a base follows a turn rate at
 /// once, its speed only within its acceleration). The command is unsafe when a pose on that
 /// stopping path has less than `margin` clearance to the map *and* less than the robot has
-/// now. Inside the margin already, the robot may only leave: every pose must have gained at
-/// least `departure` metres of clearance per metre driven (up to the margin). Gaining nothing,
-/// sliding along a pillar's face, is what an estimate a few centimetres off turns into contact:
-/// the path the robot believes parallel runs into the pillar in truth when its heading is off by
-/// more than nothing, and `departure` covers a heading error of asin(0.25) = 14 deg. An unsafe command
+/// now (driving away from a wall it is already close to, or along it, stays allowed). With a
+/// second pose, where the latest scan puts the robot (rl2/scan_alignment.h), the command must be
+/// safe from both: an estimate a few centimetres and degrees off makes a slide along a pillar's
+/// face that runs into it in truth look parallel. An unsafe command
 /// keeps its turn rate and has its speed scaled down to the largest safe fraction of 1, 0.75,
 /// 0.5, 0.25; else it becomes a stop with the command's turn, half of it or none, whichever
 /// first brakes safely (none safe: the one that keeps the most clearance: braking from speed
@@ -39,7 +38,8 @@ struct StaticGuardSettings {
   double acc_v = 1.0;    ///< [m/s^2] braking (= acceleration) limit
   double period = 0.1;   ///< [s] control period: the command runs this long before braking
   double step = 0.05;    ///< [m] spacing of the checked poses along the arc
-  double departure = 0.25;  ///< [m/m] inside the margin, the least clearance gained per metre driven
+  /// Check each command at the scan-aligned pose as well (rl2/scan_alignment.h; StaticGuardFilter).
+  bool scan_alignment = true;
 
   void validate() const;  ///< throws std::invalid_argument naming the bad field
 };
@@ -57,13 +57,15 @@ class StaticGuard {
   /// `pose`: the robot in the map frame; v_now: measured forward speed; (v, w): the command.
   /// Throws std::invalid_argument for non-finite input. Reverse commands (v <= 0) pass.
   GuardedCommand filter(const Pose2D& pose, double v_now, double v, double w) const;
+  /// The same, safe only where it is safe from both poses (the estimate and where the scan
+  /// puts the robot: rl2/scan_alignment.h); `other` null: `pose` alone.
+  GuardedCommand filter(const Pose2D& pose, const Pose2D* other, double v_now, double v, double w) const;
   /// True when the robot can stop short of the map from `pose` under (v, w): slack() >= 0.
   bool safe(const Pose2D& pose, double v_now, double v, double w) const;
   /// [m] On the path the robot takes from `pose` when sent (v, w) for a period and then braking
   /// at acc_v with the same turn rate, the least of (a pose's clearance - the clearance it must
-  /// keep). A pose s metres along must keep min(margin, now - 1 mm + departure * s), `now` being
-  /// the clearance at `pose`: the margin, or, inside it, a clearance that grows as the robot
-  /// leaves (< 0: unsafe; +Inf: the robot does not move).
+  /// keep): min(margin, now - 1 mm), `now` being the clearance at `pose` (the margin, or inside
+  /// it no closer; < 0: unsafe; +Inf: the robot does not move).
   double slack(const Pose2D& pose, double v_now, double v, double w) const;
   /// Clearance [m] from the robot's body at a point to the map, measured as the World
   /// measures contact (its cell-centre distance, here interpolated, less half a cell, less

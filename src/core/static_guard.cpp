@@ -17,7 +17,6 @@ void StaticGuardSettings::validate() const {
   positive(period, "period");
   positive(step, "step");
   if (!(margin >= 0.0) || !std::isfinite(margin)) throw std::invalid_argument("static guard: margin must be >= 0");
-  if (!(departure >= 0.0 && departure <= 1.0)) throw std::invalid_argument("static guard: departure must be in [0, 1]");
 }
 
 StaticGuard::StaticGuard(const OccupancyGrid& map, const StaticGuardSettings& settings)
@@ -52,15 +51,14 @@ double StaticGuard::slack(const Pose2D& pose, double v_now, double v, double w) 
     return t < s_.period ? vn + (v1 - vn) * t / s_.period : std::max(0.0, v1 - s_.acc_v * (t - s_.period));
   };
   constexpr double kTolerance = 1e-3;  // [m] interpolation noise that does not count as closer
-  double x = pose.x, y = pose.y, yaw = pose.yaw, driven = 0.0, least = inf;
+  const double keep = std::min(s_.margin, now - kTolerance);
+  double x = pose.x, y = pose.y, yaw = pose.yaw, least = inf;
   for (int i = 0; i < n; ++i) {
     // midpoint rule for the speed, exact heading at the step's middle
     const double t = (i + 0.5) * dt, d = speed(t) * dt, mid = yaw + 0.5 * w * dt;
     x += d * std::cos(mid);
     y += d * std::sin(mid);
     yaw += w * dt;
-    driven += d;
-    const double keep = std::min(s_.margin, now - kTolerance + s_.departure * driven);
     least = std::min(least, clearance(x, y) - keep);
   }
   return least;
@@ -71,21 +69,29 @@ bool StaticGuard::safe(const Pose2D& pose, double v_now, double v, double w) con
 }
 
 GuardedCommand StaticGuard::filter(const Pose2D& pose, double v_now, double v, double w) const {
-  if (!pose.isFinite() || !std::isfinite(v_now) || !std::isfinite(v) || !std::isfinite(w)) {
+  return filter(pose, nullptr, v_now, v, w);
+}
+
+GuardedCommand StaticGuard::filter(const Pose2D& pose, const Pose2D* other, double v_now, double v, double w) const {
+  if (!pose.isFinite() || (other && !other->isFinite()) || !std::isfinite(v_now) || !std::isfinite(v) || !std::isfinite(w)) {
     throw std::invalid_argument("static guard: pose, velocity and command must be finite");
   }
+  auto least = [&](double cv, double cw) {
+    const double a = slack(pose, v_now, cv, cw);
+    return other ? std::min(a, slack(*other, v_now, cv, cw)) : a;
+  };
   if (v <= 0.0) return GuardedCommand{v, w, 1.0};
   for (const double f : {1.0, 0.75, 0.5, 0.25}) {
-    if (safe(pose, v_now, f * v, w)) return GuardedCommand{f * v, w, f};
+    if (least(f * v, w) >= 0.0) return GuardedCommand{f * v, w, f};
   }
   // A stop: braking takes a while, and the robot turns all the way at the turn rate it is
   // given. Keep the command's turn when that braking path is safe, else half of it, else
   // none; when none is safe, the one that keeps the most clearance.
   double best_w = w, best = -std::numeric_limits<double>::infinity();
   for (const double f : {1.0, 0.5, 0.0}) {
-    const double least = slack(pose, v_now, 0.0, f * w);
-    if (least >= 0.0) return GuardedCommand{0.0, f * w, 0.0};
-    if (least > best) best = least, best_w = f * w;
+    const double l = least(0.0, f * w);
+    if (l >= 0.0) return GuardedCommand{0.0, f * w, 0.0};
+    if (l > best) best = l, best_w = f * w;
   }
   return GuardedCommand{0.0, best_w, 0.0};
 }

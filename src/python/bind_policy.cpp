@@ -214,7 +214,7 @@ void bindPolicy(py::module_& m) {
       .def_readwrite("acc_v", &rl2::StaticGuardSettings::acc_v)
       .def_readwrite("period", &rl2::StaticGuardSettings::period)
       .def_readwrite("step", &rl2::StaticGuardSettings::step)
-      .def_readwrite("departure", &rl2::StaticGuardSettings::departure);
+      .def_readwrite("scan_alignment", &rl2::StaticGuardSettings::scan_alignment);
 
   py::class_<rl2::StaticGuard>(m, "StaticGuard", "the actor's command against the static map (rl2/static_guard.h)")
       .def(py::init([](const rl2::OccupancyGrid& g, const rl2::StaticGuardSettings& s) {

@@ -214,6 +214,28 @@ TEST(Controller, TheStaticGuardActsWhereTheCommandActs) {
   EXPECT_NE(later.steps.back().step.note.find("static guard"), std::string::npos);
 }
 
+TEST(Controller, TheStaticGuardChecksWhereTheScanPutsTheRobot) {
+  // The truth: 0.03 m from the north wall (inner face y = 19.95), heading 8 degrees into it at
+  // 0.3 m/s. The estimate: 0.03 m farther out, heading along the wall, where braking from the
+  // actor's (0.5, 0) keeps its clearance. The scan, taken at the truth, shows the wall nearer
+  // and converging: with the scan alignment the guard holds the command back, without it not.
+  const auto grid = room();
+  const double y = 19.95 - 0.18 - 0.03;
+  const auto scan = scanOf(10.0, y, 0.14, {}, 360, 6.0);
+  const ControlInput in = input(0.0, {10.0, y - 0.03, 0.0}, 0.3, scan, 15.0, y - 0.03);
+  const std::pair<double, double> along{0.5, 0.0};
+  ControllerSettings blind;
+  blind.guard.scan_alignment = false;
+  Controller estimate_only(planner(false), blind);
+  estimate_only.setMap(grid);
+  EXPECT_EQ(estimate_only.compute(in, &along).v, 0.5);
+  Controller aligned(planner(false), ControllerSettings());
+  aligned.setMap(grid);
+  const ControlOutput out = aligned.compute(in, &along);
+  EXPECT_LT(out.v, 0.5);
+  EXPECT_NE(out.steps.back().step.note.find("the scan puts the robot"), std::string::npos) << out.steps.back().step.note;
+}
+
 TEST(Controller, TheStaticGuardStopsForTheSpeedTheCommandsImply) {
   // Driving at the east wall (inner face x = 19.95) at 0.9 m/s, the odometry's twist reads
   // 0.6 (noise): from 0.6 the guard sees 0.31 m to stop, from 0.9 it is 0.5 m, and 0.45 m of

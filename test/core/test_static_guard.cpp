@@ -51,24 +51,23 @@ double refDistance(const OccupancyGrid& g, double x, double y) {
 /// Reference stopping path, integrated every millisecond (speed toward the command for a
 /// period, then braking; the command's turn rate throughout), sampled every 10 mm, with the
 /// guard's rule; returns the least of (clearance - what the pose must keep: the margin, or
-/// inside it the clearance now plus `departure` per metre driven) (> 0: safe), so that cases
-/// near the boundary can be told apart from clear ones.
+/// inside it the clearance now) (> 0: safe), so that cases near the boundary can be told apart
+/// from clear ones.
 double refSlack(const OccupancyGrid& g, const StaticGuardSettings& s, const Pose2D& p, double v_now, double v, double w) {
   const double v1 = std::max(0.0, std::clamp(v, v_now - s.acc_v * s.period, v_now + s.acc_v * s.period));
   const double now = refDistance(g, p.x, p.y) - s.radius;
   double slack = std::numeric_limits<double>::infinity();
-  double x = p.x, y = p.y, yaw = p.yaw, since = 0.0, driven = 0.0;
+  double x = p.x, y = p.y, yaw = p.yaw, since = 0.0;
   for (double t = 0.0; t < s.period + v1 / s.acc_v; t += 1e-3) {
     const double speed = t < s.period ? v_now + (v1 - v_now) * t / s.period : std::max(0.0, v1 - s.acc_v * (t - s.period));
     x += speed * 1e-3 * std::cos(yaw);
     y += speed * 1e-3 * std::sin(yaw);
     yaw += w * 1e-3;
     since += speed * 1e-3;
-    driven += speed * 1e-3;
     if (since < 0.01) continue;
     since = 0.0;
     const double cl = refDistance(g, x, y) - s.radius;
-    slack = std::min(slack, cl - std::min(s.margin, now + s.departure * driven));
+    slack = std::min(slack, cl - std::min(s.margin, now));
   }
   return slack;
 }
@@ -105,30 +104,6 @@ TEST(StaticGuard, LetsTheRobotDriveAwayAndPassesReverseCommands) {
   EXPECT_DOUBLE_EQ(guard.filter(Pose2D{4.58, 2.0, 0.0}, 0.0, 0.8, 0.0).v, 0.0);  // facing it
   EXPECT_DOUBLE_EQ(guard.filter(Pose2D{4.58, 2.0, 0.0}, 0.0, -0.1, 0.0).v, -0.1);
   EXPECT_DOUBLE_EQ(guard.filter(Pose2D{4.58, 2.0, 0.0}, 0.0, 0.0, 1.0).w, 1.0);
-}
-
-TEST(StaticGuard, InsideTheMarginTheRobotMayOnlyLeave) {
-  // 0.02 m from the pillar's south face (y = 1.8 - 0.3 radius - 0.02): inside the margin.
-  StaticGuardSettings s;
-  const double y = 1.8 - s.radius - 0.02;
-  const StaticGuard guard(room(), s);
-  ASSERT_NEAR(guard.clearance(5.0, y), 0.02, 0.01);
-  // Along the face, east, at 0.3 m/s (its stopping path about 0.12 m): it gets no closer on the
-  // map, but gains nothing either: an estimate a few degrees off in heading runs this path into
-  // the pillar. Stopped.
-  const Pose2D along{4.85, y, 0.0};
-  EXPECT_DOUBLE_EQ(guard.filter(along, 0.3, 0.5, 0.0).v, 0.0);
-  // The old rule (departure 0) let it slide.
-  StaticGuardSettings slide = s;
-  slide.departure = 0.0;
-  EXPECT_DOUBLE_EQ(StaticGuard(room(), slide).filter(along, 0.3, 0.5, 0.0).v, 0.5);
-  // Leaving at 30 deg (sin = 0.5 > 0.25) is allowed, at 5 deg (0.09) it is not.
-  EXPECT_DOUBLE_EQ(guard.filter(Pose2D{along.x, y, -M_PI / 6}, 0.3, 0.5, 0.0).v, 0.5);
-  EXPECT_DOUBLE_EQ(guard.filter(Pose2D{along.x, y, -5.0 * M_PI / 180}, 0.3, 0.5, 0.0).v, 0.0);
-  // Turning on the spot is always allowed.
-  EXPECT_DOUBLE_EQ(guard.filter(along, 0.0, 0.0, 0.8).w, 0.8);
-  // Outside the margin the rule is the margin's: 0.2 m off the face, along it, unchanged.
-  EXPECT_DOUBLE_EQ(guard.filter(Pose2D{along.x, 1.8 - s.radius - 0.2, 0.0}, 0.3, 0.5, 0.0).v, 0.5);
 }
 
 TEST(StaticGuard, TurnsMatter) {
@@ -187,9 +162,6 @@ TEST(StaticGuard, BadInput) {
   EXPECT_THROW(StaticGuard(g, s), std::invalid_argument);
   s = StaticGuardSettings();
   s.margin = -0.1;
-  EXPECT_THROW(StaticGuard(g, s), std::invalid_argument);
-  s = StaticGuardSettings();
-  s.departure = 1.5;
   EXPECT_THROW(StaticGuard(g, s), std::invalid_argument);
   const StaticGuard guard(g);
   EXPECT_THROW(guard.filter(Pose2D{std::nan(""), 1.0, 0.0}, 0.0, 0.5, 0.0), std::invalid_argument);
