@@ -1,4 +1,4 @@
-"""No robot-caused contact with walls (issue 41.1): the baseline (global plan + DWA, the
+"""No robot-caused contact with walls (issue 41.1). The baseline (global plan + DWA, the
 particle filter in the loop) on a fixed set of validation-seed episodes in which the DWA
 without footprint padding or speed scaling drove into a wall. With the settings nav.launch
 runs (config/navigation.yaml) none of them may touch one; with the old settings at least one
@@ -36,3 +36,36 @@ def test_the_baseline_keeps_off_the_walls():
 
 def test_without_padding_it_did_not():
     assert wall_contacts(OLD), "the episodes no longer test anything: pick ones where the old DWA hits a wall"
+
+
+# The RL actor under the static guard: a table episode (rl, corridor, ORCA crowd, seed
+# 40 000 066) in which the guard, checking commands at the localizer's estimate alone (0.03 m
+# and 8 degrees off among people), let the robot slide into a pillar at 7.0 s
+# (docs/studies/static_contacts.md). Checked also where the scan puts the robot, it does not.
+RL_CONTACT = ("corridor", 40_000_066, "orca", 8.0)
+MODEL = "models/ppo/model.pt"
+
+
+def rl_wall_contact(scan_alignment):
+    import os
+
+    from rl2 import _core
+    from rl2.learn.policy import load
+    from rl2.learn.rl_policy import RlPolicy
+    from rl2.nav.rl_planner import RlLocalPlanner
+
+    model = load(os.path.join(os.path.dirname(__file__), "..", "..", MODEL))
+    guard = _core.StaticGuardSettings()
+    guard.scan_alignment = scan_alignment
+    scenario, seed, crowd, seconds = RL_CONTACT
+    r = run_episode(Task(scenario, 100, seconds, crowd=crowd), seed, "rl",
+                    lambda: RlLocalPlanner(RlPolicy(model), guard_settings=guard), localization="pf", recovery="none")
+    return r.outcome == "collision" and r.hit == "wall"
+
+
+def test_the_rl_guard_keeps_off_a_pillar_the_estimate_misplaces():
+    assert not rl_wall_contact(scan_alignment=True)
+
+
+def test_at_the_estimate_alone_it_did_not():
+    assert rl_wall_contact(scan_alignment=False), "the episode no longer tests anything: pick one where it does"
