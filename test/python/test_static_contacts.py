@@ -2,7 +2,8 @@
 particle filter in the loop) on a fixed set of validation-seed episodes in which the DWA
 without footprint padding or speed scaling drove into a wall. With the settings nav.launch
 runs (config/navigation.yaml) none of them may touch one; with the old settings at least one
-must (so the test can fail)."""
+must (so the test can fail). The same for the RL actor's static guard on the table episode in
+which it touched a pillar with the localization 0.03 m off (below)."""
 
 from rl2.eval.bench import VALIDATION_SEED_BASE
 from rl2.eval.evaluation import DwaLocalPlanner
