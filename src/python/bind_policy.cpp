@@ -9,6 +9,7 @@
 #include "rl2/policy_network.h"
 #include "rl2/rl_planner.h"
 #include "rl2/safetensors.h"
+#include "rl2/scan_alignment.h"
 #include "rl2/scan_input.h"
 #include "rl2/static_guard.h"
 
@@ -234,6 +235,34 @@ void bindPolicy(py::module_& m) {
           "robot pose (x, y, yaw) in the map frame, measured speed, command -> (v, w, kept speed fraction)")
       .def("clearance", &rl2::StaticGuard::clearance, py::arg("x"), py::arg("y"),
            "distance [m] from the robot's body at (x, y) to the map");
+
+  py::class_<rl2::ScanAlignment>(m, "ScanAlignment",
+                                 "the pose estimate corrected by fitting a scan onto the map (rl2/scan_alignment.h)")
+      .def(py::init([](const rl2::OccupancyGrid& g) {
+             return valueErrors([&] { return std::make_unique<rl2::ScanAlignment>(g); });
+           }),
+           py::arg("map"))
+      .def(
+          "align",
+          [](const rl2::ScanAlignment& a, py::sequence pose, py::array_t<float, py::array::c_style | py::array::forcecast> ranges,
+             py::array_t<double, py::array::c_style | py::array::forcecast> angles) {
+            if (py::len(pose) != 3) throw py::value_error("scan alignment: pose must be (x, y, yaw)");
+            if (ranges.ndim() != 1 || angles.ndim() != 1 || ranges.shape(0) != angles.shape(0)) {
+              throw py::value_error("scan alignment: ranges and angles must be 1-D and of one length");
+            }
+            const rl2::Pose2D p{pose[0].cast<double>(), pose[1].cast<double>(), pose[2].cast<double>()};
+            const rl2::ScanAlignmentResult r = valueErrors(
+                [&] { return a.align(p, ranges.data(), angles.data(), static_cast<size_t>(ranges.shape(0))); });
+            py::dict out;
+            out["ok"] = r.ok;
+            out["pose"] = py::make_tuple(r.pose.x, r.pose.y, r.pose.yaw);
+            out["points"] = r.points;
+            out["rms"] = r.rms;
+            out["why"] = r.why;
+            return out;
+          },
+          py::arg("pose"), py::arg("ranges"), py::arg("angles"),
+          "estimate (x, y, yaw), ranges [m] at angles [rad] in the robot frame -> {ok, pose, points, rms, why}");
 
   py::class_<rl2::RlPlannerSettings>(m, "RlPlannerSettings")
       .def(py::init<>())
