@@ -85,15 +85,11 @@ class StaticGuardFilter : public CommandFilter {
   bool ready(std::string* why) const override;
   FilterStep apply(const ControlContext& c, double v, double w) override;
   const StaticGuard* guard() const { return guard_.get(); }
-  const ScanAlignment* alignment() const { return align_.get(); }
-  /// The last command's scan alignment (ok false: none, or not trusted: its why).
-  const ScanAlignmentResult& lastAlignment() const { return last_; }
 
  private:
   StaticGuardSettings s_;
   std::unique_ptr<StaticGuard> guard_;
   std::unique_ptr<ScanAlignment> align_;  ///< with s_.scan_alignment
-  ScanAlignmentResult last_;
 };
 
 }  // namespace rl2

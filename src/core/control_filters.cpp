@@ -129,7 +129,6 @@ FilterStep CrowdShieldFilter::apply(const ControlContext& c, double v, double w)
 void StaticGuardFilter::setMap(const std::shared_ptr<const OccupancyGrid>& grid) {
   guard_ = std::make_unique<StaticGuard>(*grid, s_);
   align_ = s_.scan_alignment ? std::make_unique<ScanAlignment>(*grid) : nullptr;
-  last_ = ScanAlignmentResult();
 }
 
 bool StaticGuardFilter::ready(std::string* why) const {
@@ -147,30 +146,30 @@ FilterStep StaticGuardFilter::apply(const ControlContext& c, double v, double w)
   // The scan was taken at in.pose; where it puts the robot then, driven on as the estimate is
   // to where the command acts.
   Pose2D aligned;
-  last_ = ScanAlignmentResult();
+  ScanAlignmentResult fit;  // ok false: no fit, or not trusted
   // Far enough from the map that no correction the fit is trusted with could make the
   // command unsafe: no fit (it costs a few hundred microseconds).
   const double reach = align_ ? align_->settings().max_shift + align_->settings().max_turn * kGuardReach : 0.0;
   if (align_ && guard_->slack(c.acting, c.v_bound, v, w) < reach) {
-    last_ = align_->align(c.in.pose, c.ranges, c.angles, c.beams);
-    if (last_.ok) {
+    fit = align_->align(c.in.pose, c.ranges, c.angles, c.beams);
+    if (fit.ok) {
       const Pose2D& e = c.in.pose;
       const double ce = std::cos(e.yaw), se = std::sin(e.yaw), dx = c.acting.x - e.x, dy = c.acting.y - e.y;
       const double fx = ce * dx + se * dy, fy = -se * dx + ce * dy;  // acting in the scan pose's frame
-      const double ca = std::cos(last_.pose.yaw), sa = std::sin(last_.pose.yaw);
-      aligned = Pose2D{last_.pose.x + ca * fx - sa * fy, last_.pose.y + sa * fx + ca * fy,
-                       normalizeAngle(last_.pose.yaw + c.acting.yaw - e.yaw)};
+      const double ca = std::cos(fit.pose.yaw), sa = std::sin(fit.pose.yaw);
+      aligned = Pose2D{fit.pose.x + ca * fx - sa * fy, fit.pose.y + sa * fx + ca * fy,
+                       normalizeAngle(fit.pose.yaw + c.acting.yaw - e.yaw)};
     }
   }
-  const GuardedCommand g = guard_->filter(c.acting, align_ && last_.ok ? &aligned : nullptr, c.v_bound, v, w);
+  const GuardedCommand g = guard_->filter(c.acting, fit.ok ? &aligned : nullptr, c.v_bound, v, w);
   FilterStep s = passed(g.v, g.w);
   s.value = g.scale;
   s.changed = g.scale < 1.0;
   if (s.changed) s.note = "static guard: kept " + figure("%.0f %%", 100.0 * g.scale) + " of the speed";
   if (g.w != w) s.note += figure(", turn %.2f", w) + figure(" -> %.2f rad/s", g.w);
-  if (s.changed && align_ && last_.ok) {
-    s.note += figure("; the scan puts the robot %.3f m", std::hypot(last_.pose.x - c.in.pose.x, last_.pose.y - c.in.pose.y)) +
-              figure(", %.3f rad from the estimate", normalizeAngle(last_.pose.yaw - c.in.pose.yaw));
+  if (s.changed && fit.ok) {
+    s.note += figure("; the scan puts the robot %.3f m", std::hypot(fit.pose.x - c.in.pose.x, fit.pose.y - c.in.pose.y)) +
+              figure(", %.3f rad from the estimate", normalizeAngle(fit.pose.yaw - c.in.pose.yaw));
   }
   return s;
 }

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
 namespace rl2 {
 
 void ScanAlignmentSettings::validate() const {
@@ -77,58 +79,45 @@ ScanAlignmentResult ScanAlignment::align(const Pose2D& estimate, const float* ra
     qx.push_back(range * std::cos(angles[i]));
     qy.push_back(range * std::sin(angles[i]));
   }
-  // the estimate as a prior, in the data's units (residuals in metres over the lidar's sigma)
-  const double wp = std::pow(s_.noise_sigma / s_.prior_sigma, 2), wyaw = std::pow(s_.noise_sigma / s_.prior_sigma_yaw, 2);
-  Pose2D p = estimate;
-  auto gateAt = [&](int k) {
-    return s_.iterations == 1 ? s_.final_gate
-                              : s_.gate + (s_.final_gate - s_.gate) * k / static_cast<double>(s_.iterations - 1);
-  };
-  for (int k = 0; k < s_.iterations; ++k) {
-    const double gate = gateAt(k), c = std::cos(p.yaw), s = std::sin(p.yaw);
-    // normal equations A d = b over (x, y, yaw)
-    double A[3][3] = {{wp, 0, 0}, {0, wp, 0}, {0, 0, wyaw}};
-    double b[3] = {-wp * (p.x - estimate.x), -wp * (p.y - estimate.y), -wyaw * normalizeAngle(p.yaw - estimate.yaw)};
+  // Calls f(d, j) for each point within `gate` of a mapped surface at pose p: d its signed
+  // surface distance, j = d d / d (x, y, yaw); returns how many there were.
+  auto forPoints = [&](const Pose2D& p, double gate, auto&& f) {
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
     int used = 0;
     for (size_t i = 0; i < qx.size(); ++i) {
       const double rx = c * qx[i] - s * qy[i], ry = s * qx[i] + c * qy[i];
       double gx, gy;
       const double d = surfaceDistance(p.x + rx, p.y + ry, &gx, &gy);
       if (std::fabs(d) > gate || (gx == 0.0 && gy == 0.0)) continue;
-      const double J[3] = {gx, gy, -gx * ry + gy * rx};
-      for (int a = 0; a < 3; ++a) {
-        b[a] -= J[a] * d;
-        for (int e = 0; e < 3; ++e) A[a][e] += J[a] * J[e];
-      }
+      f(d, Eigen::Vector3d(gx, gy, -gx * ry + gy * rx));
       ++used;
     }
+    return used;
+  };
+  // the estimate as a prior, in the data's units (residuals in metres over the lidar's sigma)
+  const Eigen::Vector3d prior(std::pow(s_.noise_sigma / s_.prior_sigma, 2), std::pow(s_.noise_sigma / s_.prior_sigma, 2),
+                              std::pow(s_.noise_sigma / s_.prior_sigma_yaw, 2));
+  Pose2D p = estimate;
+  for (int k = 0; k < s_.iterations; ++k) {
+    const double gate = s_.iterations == 1 ? s_.final_gate
+                                           : s_.gate + (s_.final_gate - s_.gate) * k / static_cast<double>(s_.iterations - 1);
+    // normal equations A d = b over (x, y, yaw); the prior alone makes A positive definite
+    Eigen::Matrix3d A = prior.asDiagonal();
+    Eigen::Vector3d b = -prior.cwiseProduct(Eigen::Vector3d(p.x - estimate.x, p.y - estimate.y, normalizeAngle(p.yaw - estimate.yaw)));
+    const int used = forPoints(p, gate, [&](double d, const Eigen::Vector3d& j) {
+      A += j * j.transpose();
+      b -= j * d;
+    });
     if (used < s_.min_points) {
       r.why = "only " + std::to_string(used) + " scan points on mapped surfaces (need " + std::to_string(s_.min_points) + ")";
       return r;
     }
-    // 3 x 3 solve (A is symmetric positive definite: the prior alone makes it so)
-    const double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
-                       A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
-    double d[3];
-    for (int col = 0; col < 3; ++col) {
-      double M[3][3];
-      for (int a = 0; a < 3; ++a)
-        for (int e = 0; e < 3; ++e) M[a][e] = e == col ? b[a] : A[a][e];
-      d[col] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
-                M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
-    }
-    p.x += d[0], p.y += d[1], p.yaw = normalizeAngle(p.yaw + d[2]);
+    const Eigen::Vector3d step = A.ldlt().solve(b);
+    p.x += step.x(), p.y += step.y(), p.yaw = normalizeAngle(p.yaw + step.z());
   }
   // the points that agree at the end, and how well
-  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
   double sum = 0.0;
-  for (size_t i = 0; i < qx.size(); ++i) {
-    double gx, gy;
-    const double d = surfaceDistance(p.x + c * qx[i] - s * qy[i], p.y + s * qx[i] + c * qy[i], &gx, &gy);
-    if (std::fabs(d) > s_.final_gate || (gx == 0.0 && gy == 0.0)) continue;
-    ++r.points;
-    sum += d * d;
-  }
+  r.points = forPoints(p, s_.final_gate, [&](double d, const Eigen::Vector3d&) { sum += d * d; });
   r.rms = r.points > 0 ? std::sqrt(sum / r.points) : 0.0;
   const double shift = std::hypot(p.x - estimate.x, p.y - estimate.y), turn = std::fabs(normalizeAngle(p.yaw - estimate.yaw));
   if (r.points < s_.min_points) {
