@@ -44,18 +44,15 @@ def test_without_padding_it_did_not():
 # and 8 degrees off among people), let the robot slide into a pillar at 7.0 s
 # (docs/studies/static_contacts.md). Checked also where the scan puts the robot, it does not.
 RL_CONTACT = ("corridor", 40_000_066, "orca", 8.0)
-MODEL = "models/ppo/model.pt"
 
 
 def rl_wall_contact(scan_alignment):
-    import os
-
     from rl2 import _core
     from rl2.learn.policy import load
-    from rl2.learn.rl_policy import RlPolicy
+    from rl2.learn.rl_policy import DEFAULT_MODEL, RlPolicy
     from rl2.nav.rl_planner import RlLocalPlanner
 
-    model = load(os.path.join(os.path.dirname(__file__), "..", "..", MODEL))
+    model = load(DEFAULT_MODEL)
     guard = _core.StaticGuardSettings()
     guard.scan_alignment = scan_alignment
     scenario, seed, crowd, seconds = RL_CONTACT
