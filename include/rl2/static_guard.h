@@ -11,7 +11,9 @@
 /// that limit, turning at the command's rate all the while (a base follows a turn rate at
 /// once, its speed only within its acceleration). The command is unsafe when a pose on that
 /// stopping path has less than `margin` clearance to the map *and* less than the robot has
-/// now (driving away from a wall it is already close to, or along it, stays allowed). With a
+/// now (driving away from a wall it is already close to, or along it, stays allowed), or when
+/// it enters a cell that the World counts as touching (cellClearance; from a touching cell: a
+/// deeper one). With a
 /// second pose, where the latest scan puts the robot (rl2/scan_alignment.h), the command must be
 /// safe from both: an estimate a few centimetres and degrees off makes a slide along a pillar's
 /// face that runs into it in truth look parallel. An unsafe command
@@ -65,12 +67,17 @@ class StaticGuard {
   /// [m] On the path the robot takes from `pose` when sent (v, w) for a period and then braking
   /// at acc_v with the same turn rate, the least of (a pose's clearance - the clearance it must
   /// keep): min(margin, now - 1 mm), `now` being the clearance at `pose` (the margin, or inside
-  /// it no closer; < 0: unsafe; +Inf: the robot does not move).
+  /// it no closer), and of (its cellClearance - min(0, cellClearance at `pose`)): never into a
+  /// cell that touches, nor deeper from one that does (< 0: unsafe; +Inf: the robot does not move).
   double slack(const Pose2D& pose, double v_now, double v, double w) const;
   /// Clearance [m] from the robot's body at a point to the map, measured as the World
   /// measures contact (its cell-centre distance, here interpolated, less half a cell, less
   /// the radius; < 0: touching).
   double clearance(double x, double y) const;
+  /// Clearance [m] exactly as the World's contact rule has it (rl2::World::wallGap): the distance
+  /// from the centre of the cell holding (x, y) to the nearest obstacle cell's centre, less half a
+  /// cell, less the radius; a step function, which clearance() interpolates (< 0: touching).
+  double cellClearance(double x, double y) const;
   const StaticGuardSettings& settings() const { return s_; }
 
  private:

@@ -32,6 +32,10 @@ double StaticGuard::clearance(double x, double y) const {
   return field_.interpolate(x, y, &gx, &gy) - 0.5 * field_.resolution() - s_.radius;
 }
 
+double StaticGuard::cellClearance(double x, double y) const {
+  return field_.at(x, y) - 0.5 * field_.resolution() - s_.radius;
+}
+
 double StaticGuard::slack(const Pose2D& pose, double v_now, double v, double w) const {
   // The motion as the base makes it: over one period the speed moves from the measured one
   // toward the command within the acceleration limit, then it brakes at that limit to a
@@ -50,8 +54,16 @@ double StaticGuard::slack(const Pose2D& pose, double v_now, double v, double w) 
   auto speed = [&](double t) {
     return t < s_.period ? vn + (v1 - vn) * t / s_.period : std::max(0.0, v1 - s_.acc_v * (t - s_.period));
   };
-  constexpr double kTolerance = 1e-3;  // [m] interpolation noise that does not count as closer
-  const double keep = std::min(s_.margin, now - kTolerance);
+  // Interpolation noise that does not count as closer: 1 mm, but never below contact, and none
+  // once touching (a tolerance there let a robot creep on into a pillar, 1 mm per command).
+  constexpr double kTolerance = 1e-3;  // [m]
+  const double keep = std::min(s_.margin, now - std::clamp(now, 0.0, kTolerance));
+  // The World's own contact rule, which is the cell's and exact (no tolerance): never into a
+  // touching cell, and from one already touching never into a deeper one. The interpolated
+  // clearance can read up to half a cell more than it (a straight face: a cell that touches
+  // starts 0.02 m short of interpolated contact), so "no closer" by interpolation alone let a
+  // slide, or a creep within the tolerance, cross into one.
+  const double keep_cell = std::min(0.0, cellClearance(pose.x, pose.y));
   double x = pose.x, y = pose.y, yaw = pose.yaw, least = inf;
   for (int i = 0; i < n; ++i) {
     // midpoint rule for the speed, exact heading at the step's middle
@@ -59,7 +71,7 @@ double StaticGuard::slack(const Pose2D& pose, double v_now, double v, double w) 
     x += d * std::cos(mid);
     y += d * std::sin(mid);
     yaw += w * dt;
-    least = std::min(least, clearance(x, y) - keep);
+    least = std::min({least, clearance(x, y) - keep, cellClearance(x, y) - keep_cell});
   }
   return least;
 }

@@ -234,7 +234,9 @@ void bindPolicy(py::module_& m) {
           py::arg("pose"), py::arg("v_now"), py::arg("v"), py::arg("w"),
           "robot pose (x, y, yaw) in the map frame, measured speed, command -> (v, w, kept speed fraction)")
       .def("clearance", &rl2::StaticGuard::clearance, py::arg("x"), py::arg("y"),
-           "distance [m] from the robot's body at (x, y) to the map");
+           "distance [m] from the robot's body at (x, y) to the map")
+      .def("cell_clearance", &rl2::StaticGuard::cellClearance, py::arg("x"), py::arg("y"),
+           "the same as the World's contact rule has it (its cell's, not interpolated)");
 
   py::class_<rl2::ScanAlignment>(m, "ScanAlignment",
                                  "the pose estimate corrected by fitting a scan onto the map (rl2/scan_alignment.h)")

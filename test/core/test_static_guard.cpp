@@ -106,6 +106,27 @@ TEST(StaticGuard, LetsTheRobotDriveAwayAndPassesReverseCommands) {
   EXPECT_DOUBLE_EQ(guard.filter(Pose2D{4.58, 2.0, 0.0}, 0.0, 0.0, 1.0).w, 1.0);
 }
 
+TEST(StaticGuard, NeverIntoACellThatTouches) {
+  const StaticGuard guard(room());
+  // Facing the pillar's west face (x = 4.8) with radius 0.18 m: the cells from x = 4.60 on
+  // touch (cell centre 4.625: 0.2 - 0.025 - 0.18 < 0) while the interpolated clearance there is
+  // still 0.02 m. From x = 4.5999 (interpolated 0.0201 m, inside the margin) a creep of 0.95 mm
+  // ends 0.95 mm closer, within the "no closer" tolerance of 1 mm, but in a touching cell.
+  const Pose2D p{4.5999, 2.0, 0.0};
+  ASSERT_NEAR(guard.clearance(p.x, p.y), 0.0201, 1e-4);
+  ASSERT_GT(guard.cellClearance(p.x, p.y), 0.0);
+  ASSERT_LT(guard.cellClearance(p.x + 0.00095, p.y), 0.0);
+  ASSERT_GT(guard.clearance(p.x + 0.00095, p.y), guard.clearance(p.x, p.y) - 1e-3);
+  EXPECT_DOUBLE_EQ(guard.filter(p, 0.0, 0.0163, 0.0).v, 0.0);
+  EXPECT_DOUBLE_EQ(guard.filter(p, 0.0, 0.0, 0.5).w, 0.5);  // turning on the spot passes
+  EXPECT_DOUBLE_EQ(guard.filter(Pose2D{4.5999, 2.0, M_PI}, 0.0, 0.5, 0.0).v, 0.5);  // and away
+  // Already touching (x = 4.61): along the face stays allowed, deeper (toward it) does not.
+  const Pose2D in{4.61, 2.0, 0.0};
+  ASSERT_LT(guard.cellClearance(in.x, in.y), 0.0);
+  EXPECT_DOUBLE_EQ(guard.filter(Pose2D{4.61, 1.95, M_PI / 2}, 0.0, 0.05, 0.0).v, 0.05);
+  EXPECT_DOUBLE_EQ(guard.filter(in, 0.0, 0.3, 0.0).v, 0.0);
+}
+
 TEST(StaticGuard, TurnsMatter) {
   const StaticGuard guard(room());
   // 0.45 m from the pillar's south-west corner (4.8, 1.8), heading east at 0.8 m/s:
