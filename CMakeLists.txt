@@ -112,7 +112,8 @@ add_library(rl2_ros
   src/ros/localizer.cpp
   src/ros/costmap_server.cpp
   src/ros/local_planner.cpp
-  src/ros/cmd_limiter.cpp)
+  src/ros/cmd_limiter.cpp
+  src/ros/control_spinner.cpp)
 target_include_directories(rl2_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
 target_link_libraries(rl2_ros PUBLIC rl2_core ${catkin_LIBRARIES} ${PCL_LIBRARIES})
 add_dependencies(rl2_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)

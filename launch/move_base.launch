@@ -25,6 +25,7 @@
   <arg name="base_frame" default="base_footprint" doc="the robot's base frame (rl2/frames.h)"/>
   <arg name="costmap_sources" default="" doc="a YAML of costmap_2d observation sources (lasers, point clouds: config/costmap_sources_example.yaml); '' = the laser on scan alone"/>
   <arg name="odom_frame" default="odom" doc="the odometry frame"/>
+  <arg name="realtime_priority" default="" doc="SCHED_FIFO priority of the local planner's and the command limiter's threads, 0 = normal scheduling ('' = 10, rl2/ros/control_spinner.h; needs CAP_SYS_NICE or an rtprio limit, else a warning and normal)"/>
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
   <!-- The costmaps' one owner (rl2/ros/costmap_server.h): the global costmap (+ _updates) and
        the local window for rviz, the local window's exact costs for the navigator's DWA, the
@@ -66,6 +67,7 @@
     <param if="$(eval max_vel_theta != '')" name="max_vel_theta" type="double" value="$(arg max_vel_theta)"/>
     <param if="$(eval acc_lim_x != '')" name="acc_lim_x" type="double" value="$(arg acc_lim_x)"/>
     <param if="$(eval acc_lim_theta != '')" name="acc_lim_theta" type="double" value="$(arg acc_lim_theta)"/>
+    <param if="$(eval realtime_priority != '')" name="realtime_priority" type="int" value="$(arg realtime_priority)"/>
     <remap from="subgoal" to="move_base/local_goal"/>
     <remap from="cmd_vel" to="cmd_vel_raw"/>
   </node>
@@ -100,6 +102,7 @@
     <param if="$(eval acc_lim_x != '')" name="acc_lim_x" type="double" value="$(arg acc_lim_x)"/>
     <param if="$(eval acc_lim_theta != '')" name="acc_lim_theta" type="double" value="$(arg acc_lim_theta)"/>
     <param if="$(eval planner in ('rl', 'rl_torch'))" name="stamped_input" value="local_planner/cmd_stamped"/>
+    <param if="$(eval realtime_priority != '')" name="realtime_priority" type="int" value="$(arg realtime_priority)"/>
   </node>
   <!-- recovery:=rl2: the mode switcher (normal <-> recovery, restarts the localizer) and the
        critic-based recovery-point selector. -->

@@ -30,6 +30,7 @@
   <arg name="max_vel_theta" default="" doc="[rad/s]"/>
   <arg name="acc_lim_x" default="" doc="[m/s^2]"/>
   <arg name="acc_lim_theta" default="" doc="[rad/s^2]"/>
+  <arg name="realtime_priority" default="" doc="SCHED_FIFO priority of the local planner's and command limiter's threads, 0 = normal ('' = 10; launch/move_base.launch)"/>
   <arg name="torch_model" default="" doc="a TorchScript actor of your own for method rl / rl2 (scripts/rl_torch_planner); '' = the C++ nodelet with model"/>
   <arg name="planner" value="$(eval 'rl_torch' if torch_model and method != 'baseline' else {'baseline': 'dwa', 'rl': 'rl', 'rl2': 'rl'}[method])"/>
   <arg name="recovery" value="$(eval {'baseline': 'rotate', 'rl': 'none', 'rl2': 'rl2'}[method])"/>
@@ -66,6 +67,7 @@
     <arg name="max_vel_theta" value="$(arg max_vel_theta)"/>
     <arg name="acc_lim_x" value="$(arg acc_lim_x)"/>
     <arg name="acc_lim_theta" value="$(arg acc_lim_theta)"/>
+    <arg name="realtime_priority" value="$(arg realtime_priority)"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
     <arg name="costmap_sources" value="$(arg costmap_sources)"/>
     <arg name="base_frame" value="$(arg base_frame)"/>

@@ -20,17 +20,18 @@ CmdLimiter::CmdLimiter(ros::NodeHandle nh_in, ros::NodeHandle pnh_in)
   timer_ = nh_.createTimer(ros::Duration(0.5 / s.frequency), &CmdLimiter::onTimer, this);
   // a thread of its own: a planner's command is answered at once, not after the manager's
   // shared workers are done with scan updates (as the LocalPlanner's queue, rl2/ros/local_planner.h)
-  spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
-  spinner_->start();
+  spinner_ = std::make_unique<ControlSpinner>(&queue_, 1, "rl2_limiter",
+                                              pnh.param("realtime_priority", kDefaultRealtimePriority));
   ROS_INFO("cmd_limiter: %s -> %s within v [%.2f, %.2f] m/s, |w| <= %.2f rad/s, accelerations %.2f m/s^2, "
-           "%.2f rad/s^2 (planners at %.1f Hz; a stop after %.2f s without a command%s)%s%s",
+           "%.2f rad/s^2 (planners at %.1f Hz; a stop after %.2f s without a command%s; its thread at %s)%s%s",
            cmd_sub_.getTopic().c_str(), cmd_pub_.getTopic().c_str(), s.robot.v_min, s.robot.v_max, s.robot.w_max,
            s.robot.acc_v, s.robot.acc_w, s.frequency, s.cmd_timeout, s.cmd_timeout > 0 ? "" : ": never",
+           spinner_->priority() > 0 ? ("SCHED_FIFO " + std::to_string(spinner_->priority())).c_str() : "normal priority",
            stamped_input_.empty() ? "" : "; stamps from ", stamped_input_.c_str());
 }
 
 CmdLimiter::~CmdLimiter() {
-  if (spinner_) spinner_->stop();
+  spinner_.reset();
   ROS_INFO("cmd_limiter: %ld commands: %ld clamped to the velocity limits, %ld non-finite, %ld sent short of their "
            "target by the acceleration limits; %ld of its own, %ld planner timeouts",
            limiter_.commands(), limiter_.clamped(), limiter_.rejected(), limiter_.rateLimited(), limiter_.own(),

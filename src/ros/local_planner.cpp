@@ -74,20 +74,19 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   // scan watchdog: commands answer scans, so without scans a stop must come from here
   watchdog_ = nh.createTimer(ros::Duration(0.05), &LocalPlanner::onWatchdog, this);
   // two threads: a scan is answered while a critic request or odometry is being handled
-  spinner_ = std::make_unique<ros::AsyncSpinner>(2, &queue_);
-  spinner_->start();
+  spinner_ = std::make_unique<ControlSpinner>(&queue_, 2, "rl2_planner",
+                                              pnh.param("realtime_priority", kDefaultRealtimePriority));
   const auto& s = controller_->planner().settings();
   std::string filters;
   for (const auto& f : controller_->filters()) filters += std::string(filters.empty() ? "" : " -> ") + f->name();
   ROS_INFO("local_planner: RL policy %s (%d beams x %d frames, every %d. scan); filters: %s; limits v [%.2f, %.2f] m/s, "
-           "|w| <= %.2f rad/s%s%s", model_.c_str(), s.network.beams, s.network.frames, s.frame_stride,
+           "|w| <= %.2f rad/s; threads at %s%s%s", model_.c_str(), s.network.beams, s.network.frames, s.frame_stride,
            filters.empty() ? "none" : filters.c_str(), cs.robot.v_min, cs.robot.v_max, cs.robot.w_max,
+           spinner_->priority() > 0 ? ("SCHED_FIFO " + std::to_string(spinner_->priority())).c_str() : "normal priority",
            record_ ? "; recording inputs to " : "", record_ ? record_->path().c_str() : "");
 }
 
-LocalPlanner::~LocalPlanner() {
-  if (spinner_) spinner_->stop();
-}
+LocalPlanner::~LocalPlanner() { spinner_.reset(); }
 
 void LocalPlanner::stop(const char* why) {
   if (driving_) {

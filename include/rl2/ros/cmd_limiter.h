@@ -32,6 +32,7 @@
 #include <string>
 
 #include "rl2/command_limiter.h"
+#include "rl2/ros/control_spinner.h"
 
 namespace rl2 {
 namespace ros_glue {
@@ -55,7 +56,7 @@ class CmdLimiter {
 
   ros::NodeHandle nh_;
   ros::CallbackQueue queue_;
-  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  std::unique_ptr<ControlSpinner> spinner_;  // at ~realtime_priority where allowed (rl2/ros/control_spinner.h)
   std::mutex mutex_;
   CommandLimiter limiter_;
   std::string stamped_input_;

@@ -51,6 +51,7 @@
 
 #include "rl2/control_log.h"
 #include "rl2/controller.h"
+#include "rl2/ros/control_spinner.h"
 
 namespace rl2 {
 namespace ros_glue {
@@ -82,11 +83,12 @@ class LocalPlanner {
               const ros::Time& at = ros::Time(0));
   void stop(const char* why);  ///< one zero command if driving (call with mutex_ held)
 
-  // The planner's callbacks run on a queue and thread of their own: in a nodelet manager
+  // The planner's callbacks run on a queue and threads of their own: in a nodelet manager
   // the shared worker threads (2 on a 2-core machine) can be busy for tens of ms with the
-  // localizer's and the costmap's scan updates, and a scan must not wait behind them.
+  // localizer's and the costmap's scan updates, and a scan must not wait behind them; the
+  // threads run at ~realtime_priority where allowed (rl2/ros/control_spinner.h).
   ros::CallbackQueue queue_;
-  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  std::unique_ptr<ControlSpinner> spinner_;
   std::mutex mutex_;
   std::unique_ptr<Controller> controller_;
   std::unique_ptr<ControlLog> record_;         // ~record_inputs (null: off)
