@@ -433,7 +433,7 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
   const CrowdSettings& s = settings_;
   fx_.resize(n);
   fy_.resize(n);
-  buildGrid();
+  if (s.people_interact) buildGrid();  // the hash serves the pair passes alone (ORCA builds its own below)
   const double cutoff2 = s.cutoff * s.cutoff;
   const double half_cell = 0.5 * df_->resolution();
   ex_.resize(n);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +19,25 @@ double leastGap(const DistanceField& df, const Crowd& crowd, double x, double y,
   return gap;
 }
 
+/// Whether the robot (agents[0], the only agent) moves nobody but by touching them: social
+/// force with robot_weight 0 (the shield's default robot_regard), no routes (no respawns, which
+/// look for a spot clear of the agents) and no replay. The people's steps are then the same for
+/// every candidate until the robot overlaps someone (the body force), bit for bit: the robot's
+/// other terms are exact zeros.
+bool robotOnlyPushes(const Crowd& c, size_t n_agents) {
+  return n_agents == 1 && c.settings().model == CrowdModel::kSocialForce && c.settings().robot_weight == 0.0 &&
+         c.flows().empty() && !c.replaying();
+}
+
+/// Whether the robot disc at (x, y) overlaps a person (Crowd::step's body force on them).
+bool overlapsSomeone(const Crowd& crowd, double x, double y, double r) {
+  for (const Pedestrian& q : crowd.pedestrians()) {
+    const double dx = q.x - x, dy = q.y - y, d2 = dx * dx + dy * dy, rr = q.radius + r;
+    if (d2 < rr * rr && d2 >= 1e-12) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriveSettings& robot, double dt,
@@ -27,24 +47,40 @@ void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriv
   if (self < 0 || self >= static_cast<int>(agents.size()))
     throw std::invalid_argument("rolloutClearance: agent " + std::to_string(self) + " out of range");
   const double r = robot.radius;
-  for (int c = 0; c < n_candidates; ++c) {
-    Crowd crowd = base;
-    RobotState st = start;
-    double here = leastGap(df, crowd, st.pose.x, st.pose.y, r);  // gap where the robot stands now
+  // People the robot moves only by touching them: their steps once for all candidates
+  // (ahead[k]: the crowd after k steps), each candidate on them until it touches someone,
+  // then on its own copy from there. The same figures as a copy per candidate throughout,
+  // at a fraction of the cost (a crowd step per step, not per candidate and step).
+  std::vector<Crowd> ahead;
+  if (robotOnlyPushes(base, agents.size())) {
+    ahead.reserve(static_cast<size_t>(steps) + 1);
+    ahead.push_back(base);
     for (int k = 0; k < steps; ++k) {
+      ahead.push_back(ahead.back());
+      ahead.back().step(dt, nullptr, 0);
+    }
+  }
+  for (int c = 0; c < n_candidates; ++c) {
+    std::optional<Crowd> own;  // this candidate's copy (always without `ahead`)
+    if (ahead.empty()) own.emplace(base);
+    RobotState st = start;
+    double here = leastGap(df, own ? *own : ahead[0], st.pose.x, st.pose.y, r);  // gap where the robot stands now
+    for (int k = 0; k < steps; ++k) {
+      const Crowd& before = own ? *own : ahead[k];
       const double* cmd = cmds + (static_cast<size_t>(c) * steps + k) * 2;
       const DriveCommand dc = sanitizeCommand(robot, cmd[0], cmd[1]);
       accelerate(robot, dc.v, dc.w, dt, &st);
       Pose2D next = integrateArc(st.pose, st.v, st.w, dt);
-      double gap = leastGap(df, crowd, next.x, next.y, r);
+      double gap = leastGap(df, before, next.x, next.y, r);
       if (gap <= 0.0 && gap < here) {  // into contact, deeper: reported; the translation is refused,
         st.v = 0.0;                     // the turn kept
         next = Pose2D{st.pose.x, st.pose.y, next.yaw};
       }
       st.pose = next;
       agents[self] = Agent{st.pose.x, st.pose.y, st.v * std::cos(st.pose.yaw), st.v * std::sin(st.pose.yaw), r};
-      crowd.step(dt, agents.data(), static_cast<int>(agents.size()));
-      here = leastGap(df, crowd, st.pose.x, st.pose.y, r);  // people walking into it; next step's start
+      if (!own && overlapsSomeone(ahead[k], st.pose.x, st.pose.y, r)) own.emplace(ahead[k]);  // it pushes: its own
+      if (own) own->step(dt, agents.data(), static_cast<int>(agents.size()));
+      here = leastGap(df, own ? *own : ahead[k + 1], st.pose.x, st.pose.y, r);  // people walking into it; next step's start
       gap = std::min(gap, here);
       clearance[static_cast<size_t>(c) * steps + k] = gap;
       if (poses != nullptr) {

@@ -81,6 +81,38 @@ TEST(CrowdPrediction, InertPeopleGiveTheGeometricGap) {
   EXPECT_THROW(CrowdPredictor(room(), s, robot, 0.0), std::invalid_argument);
 }
 
+TEST(CrowdPrediction, SharedStepsForPeopleWhoIgnoreTheRobotGiveTheSameFigures) {
+  // robot_weight 0 (the shield's default): the people's steps are computed once for all the
+  // candidates, each on its own crowd copy only from when it touches someone. Against the
+  // copy per candidate throughout (forced by a second agent beyond every cutoff, which adds
+  // exact zeros), bit for bit, in a crowd where some candidates run into people.
+  const RoomWorld w;
+  CrowdSettings s;
+  s.robot_weight = 0.0;
+  std::vector<Pedestrian> people;
+  for (int i = 0; i < 12; ++i) people.push_back(person(6.0 + 0.7 * (i % 4), 8.5 + 1.1 * (i / 4), -0.6 + 0.1 * i, 0.05 * (i % 3) - 0.05));
+  Crowd base(w.df, w.caster, s, people);
+  const DiffDriveSettings robot;
+  RobotState st;
+  st.pose = Pose2D{4.8, 9.6, 0.0};
+  st.v = 0.6;
+  const int steps = 10, n = 15;
+  std::vector<double> cmds;
+  for (int c = 0; c < n; ++c)
+    for (int k = 0; k < steps; ++k) cmds.insert(cmds.end(), {0.1 * (c % 5) + 0.4, -1.0 + 0.5 * (c / 5) + 0.05 * k});
+  std::vector<double> fast(n * steps), slow(n * steps), fast_poses(n * steps * 3), slow_poses(n * steps * 3);
+  rolloutClearance(base, w.df, robot, 0.1, st, std::vector<Agent>(1), 0, cmds.data(), n, steps, fast.data(),
+                   fast_poses.data());
+  rolloutClearance(base, w.df, robot, 0.1, st, {Agent{}, Agent{1.0, 1.0, 0.0, 0.0, 0.2}}, 0, cmds.data(), n, steps,
+                   slow.data(), slow_poses.data());
+  int touching = 0;
+  for (int c = 0; c < n; ++c) touching += *std::min_element(&slow[c * steps], &slow[c * steps] + steps) <= 0.0;
+  ASSERT_GT(touching, 2) << touching;  // the copy-on-touch path is exercised
+  ASSERT_LT(touching, n) << touching;  // and the shared one
+  for (int i = 0; i < n * steps; ++i) EXPECT_EQ(fast[i], slow[i]) << "candidate " << i / steps << " step " << i % steps;
+  EXPECT_EQ(fast_poses, slow_poses);
+}
+
 TEST(CrowdPrediction, PeopleAloneAsTheCrowdWouldWalkThem) {
   // predictPeople: no robot among them; each step is the crowd's own (reference: a Crowd of
   // the same people stepped by hand), a lone walker far from all goes on at constant velocity
