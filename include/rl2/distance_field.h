@@ -41,6 +41,9 @@ class DistanceField {
   /// Bilinearly interpolated distance [m] and its gradient (unit-less, points away from
   /// the nearest obstacle) at a world point; 0 and (0, 0) off the map.
   float interpolate(double wx, double wy, double* gx, double* gy) const;
+  /// [m] Gap between a disc of radius r at a world point and the nearest obstacle cell, as the
+  /// World counts contact: at() less half a cell less r (< 0: overlap; a step function).
+  double discGap(double wx, double wy, double r) const { return at(wx, wy) - 0.5 * resolution_ - r; }
 
   bool isObstacleCell(int cx, int cy) const { return atCell(cx, cy) <= 0.0f; }
   const std::vector<float>& data() const { return dist_; }

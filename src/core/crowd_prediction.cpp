@@ -11,7 +11,7 @@ namespace {
 
 /// Least gap between the robot disc at (x, y) and the static map or any person.
 double leastGap(const DistanceField& df, const Crowd& crowd, double x, double y, double r) {
-  double gap = df.at(x, y) - 0.5 * df.resolution() - r;
+  double gap = df.discGap(x, y, r);
   for (const Pedestrian& q : crowd.pedestrians()) {
     const double d = std::hypot(q.x - x, q.y - y) - q.radius - r;
     gap = std::min(gap, d);
@@ -64,7 +64,7 @@ void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriv
     std::optional<Crowd> own;  // this candidate's copy (always without `ahead`)
     if (ahead.empty()) own.emplace(base);
     RobotState st = start;
-    double here = leastGap(df, own ? *own : ahead[0], st.pose.x, st.pose.y, r);  // gap where the robot stands now
+    double here = leastGap(df, base, st.pose.x, st.pose.y, r);  // gap where the robot stands now
     for (int k = 0; k < steps; ++k) {
       const Crowd& before = own ? *own : ahead[k];
       const double* cmd = cmds + (static_cast<size_t>(c) * steps + k) * 2;

@@ -33,7 +33,7 @@ double StaticGuard::clearance(double x, double y) const {
 }
 
 double StaticGuard::cellClearance(double x, double y) const {
-  return field_.at(x, y) - 0.5 * field_.resolution() - s_.radius;
+  return field_.discGap(x, y, s_.radius);
 }
 
 double StaticGuard::slack(const Pose2D& pose, double v_now, double v, double w) const {

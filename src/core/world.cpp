@@ -56,7 +56,7 @@ void World::setRecording(std::shared_ptr<const std::vector<RecordedTrack>> track
   scanAll();
 }
 
-double World::wallGap(double x, double y, double r) const { return df_.at(x, y) - 0.5 * grid_->resolution() - r; }
+double World::wallGap(double x, double y, double r) const { return df_.discGap(x, y, r); }
 
 bool World::hitsWall(double x, double y, double r) const { return wallGap(x, y, r) < 0.0; }
 

@@ -26,7 +26,7 @@ CmdLimiter::CmdLimiter(ros::NodeHandle nh_in, ros::NodeHandle pnh_in)
            "%.2f rad/s^2 (planners at %.1f Hz; a stop after %.2f s without a command%s; its thread at %s)%s%s",
            cmd_sub_.getTopic().c_str(), cmd_pub_.getTopic().c_str(), s.robot.v_min, s.robot.v_max, s.robot.w_max,
            s.robot.acc_v, s.robot.acc_w, s.frequency, s.cmd_timeout, s.cmd_timeout > 0 ? "" : ": never",
-           spinner_->priority() > 0 ? ("SCHED_FIFO " + std::to_string(spinner_->priority())).c_str() : "normal priority",
+           spinner_->describe().c_str(),
            stamped_input_.empty() ? "" : "; stamps from ", stamped_input_.c_str());
 }
 

@@ -21,6 +21,10 @@ ControlSpinner::ControlSpinner(ros::CallbackQueue* queue, int threads, const std
   while (started_ < threads) std::this_thread::yield();  // priority() is then the threads'
 }
 
+std::string ControlSpinner::describe() const {
+  return priority() > 0 ? "SCHED_FIFO " + std::to_string(priority()) : "normal priority";
+}
+
 ControlSpinner::~ControlSpinner() {
   stop_ = true;
   for (auto& t : threads_) t.join();

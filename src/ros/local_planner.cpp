@@ -82,7 +82,7 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   ROS_INFO("local_planner: RL policy %s (%d beams x %d frames, every %d. scan); filters: %s; limits v [%.2f, %.2f] m/s, "
            "|w| <= %.2f rad/s; threads at %s%s%s", model_.c_str(), s.network.beams, s.network.frames, s.frame_stride,
            filters.empty() ? "none" : filters.c_str(), cs.robot.v_min, cs.robot.v_max, cs.robot.w_max,
-           spinner_->priority() > 0 ? ("SCHED_FIFO " + std::to_string(spinner_->priority())).c_str() : "normal priority",
+           spinner_->describe().c_str(),
            record_ ? "; recording inputs to " : "", record_ ? record_->path().c_str() : "");
 }
 

@@ -39,6 +39,8 @@ class ControlSpinner {
 
   /// The priority the threads got: realtime_priority, or 0 when the system refused it.
   int priority() const { return granted_.load(); }
+  /// "SCHED_FIFO <priority>" or "normal priority", for the nodes' start-up line.
+  std::string describe() const;
 
  private:
   void run(int index);
