@@ -4,8 +4,7 @@
 ///
 /// On a 2-core robot computer the scan that a command answers arrives at the localizer,
 /// the costmap and the local planner at once; at equal priority the planner's thread
-/// waits behind their scan updates (latency_s36: p50 2.5 ms at normal priority, 0.8 ms with
-/// the manager's threads at SCHED_FIFO). With `realtime_priority` > 0 each thread runs at
+/// waits behind their scan updates (docs/studies/latency.md, session 36). With `realtime_priority` > 0 each thread runs at
 /// SCHED_FIFO of that priority, so that it preempts every normal thread when a scan or a
 /// command comes; the callbacks it runs are bounded (a few ms per scan) and sleep on the
 /// queue otherwise. Without the privilege (CAP_SYS_NICE, or `ulimit -r` / an rtprio entry in
