@@ -20,6 +20,8 @@ namespace rl2 {
 namespace ros_glue {
 namespace {
 
+constexpr double kTfWaitReport = 0.005;  // [s] a wait for a scan's tf longer than this is reported
+
 bool endsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
@@ -42,10 +44,11 @@ double positiveParam(ros::NodeHandle& pnh, const std::string& name, double fallb
 
 }  // namespace
 
-LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_listener_(tf_buffer_) {
-  ros::NodeHandle nh(nh_in), pnh(pnh_in);
+LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) {
+  ros::NodeHandle nh(nh_in), pnh(pnh_in), tf_nh(nh_in);
   nh.setCallbackQueue(&queue_);
   pnh.setCallbackQueue(&queue_);
+  tf_nh.setCallbackQueue(&tf_queue_);
   model_ = pnh.param<std::string>("model", "");
   if (model_.empty()) throw std::invalid_argument("parameter " + pnh.resolveName("model") + " (policy .safetensors) is not set");
   const ControllerParams params = controllerParams(RosParams(pnh));  // throws std::invalid_argument naming the parameter
@@ -74,8 +77,10 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
   // scan watchdog: commands answer scans, so without scans a stop must come from here
   watchdog_ = nh.createTimer(ros::Duration(0.05), &LocalPlanner::onWatchdog, this);
   // two threads: a scan is answered while a critic request or odometry is being handled
-  spinner_ = std::make_unique<ControlSpinner>(&queue_, 2, "rl2_planner",
-                                              pnh.param("realtime_priority", kDefaultRealtimePriority));
+  const int priority = pnh.param("realtime_priority", kDefaultRealtimePriority);
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, tf_nh, false);
+  tf_spinner_ = std::make_unique<ControlSpinner>(&tf_queue_, 1, "rl2_planner_tf", priority);
+  spinner_ = std::make_unique<ControlSpinner>(&queue_, 2, "rl2_planner", priority);
   const auto& s = controller_->planner().settings();
   std::string filters;
   for (const auto& f : controller_->filters()) filters += std::string(filters.empty() ? "" : " -> ") + f->name();
@@ -86,7 +91,10 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) : tf_l
            record_ ? "; recording inputs to " : "", record_ ? record_->path().c_str() : "");
 }
 
-LocalPlanner::~LocalPlanner() { spinner_.reset(); }
+LocalPlanner::~LocalPlanner() {
+  spinner_.reset();
+  tf_spinner_.reset();
+}
 
 void LocalPlanner::stop(const char* why) {
   if (driving_) {
@@ -223,9 +231,15 @@ bool LocalPlanner::lookup(const std::string& target, const std::string& source, 
   // it up to 50 ms on the wall clock. (tf2's own timeout sleeps on ROS time, which under the
   // simulator's clock lasts until its next 0.1 s tick: a 100 ms stall at real-time factor 1,
   // the ~100 ms outliers of measure_latency, docs/studies/latency.md.)
-  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(0.05);
+  const ros::WallTime start = ros::WallTime::now(), give_up = start + ros::WallDuration(0.05);
   while (!tf_buffer_.canTransform(target, source, at) && ros::WallTime::now() < give_up) {
     ros::WallDuration(0.0005).sleep();
+  }
+  const double waited = (ros::WallTime::now() - start).toSec();
+  if (waited > kTfWaitReport) {
+    ROS_WARN_THROTTLE(30.0, "local_planner: waited %.1f ms for tf %s -> %s at %.3f s (it came after the scan: a "
+                      "late odometry or localizer transform adds to the command's latency)",
+                      1e3 * waited, source.c_str(), target.c_str(), at.toSec());
   }
   geometry_msgs::TransformStamped tf;
   try {

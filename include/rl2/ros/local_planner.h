@@ -99,7 +99,13 @@ class LocalPlanner {
   geometry_msgs::PointStamped subgoal_;
   ros::Time subgoal_received_, last_scan_;
   tf2_ros::Buffer tf_buffer_;
-  tf2_ros::TransformListener tf_listener_;
+  // tf on a queue and a thread of its own at the same priority: the pose at a scan's stamp
+  // comes on /tf, and a listener thread at normal priority queued behind the localizer's
+  // and the costmap's scan updates kept the scan's command waiting for it (up to tens of
+  // ms on 2 cores, docs/studies/latency.md, session 37)
+  ros::CallbackQueue tf_queue_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<ControlSpinner> tf_spinner_;
   ros::Publisher cmd_pub_, stamped_pub_, people_pub_, veto_pub_;
   ros::Subscriber scan_sub_, odom_sub_, subgoal_sub_, map_sub_;
   ros::ServiceServer score_srv_;
