@@ -66,6 +66,8 @@ class RlPlanner {
   /// frames x beams in [0, 1], oldest first: the network's input (every frame_stride-th scan)
   const std::vector<float>& frames() const { return frames_; }
   const std::vector<float>& ranges() const { return ranges_; }  ///< the latest scan [m], training layout
+  /// The actor-critic (a copy can score goals on another thread, from a copy of frames()).
+  const PolicyNetwork& network() const { return net_; }
 
  private:
   void requireScan() const;

@@ -53,6 +53,7 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) {
   if (model_.empty()) throw std::invalid_argument("parameter " + pnh.resolveName("model") + " (policy .safetensors) is not set");
   const ControllerParams params = controllerParams(RosParams(pnh));  // throws std::invalid_argument naming the parameter
   controller_ = std::make_unique<Controller>(loadPlanner(model_, params.final_approach), params.settings);
+  critic_ = std::make_unique<PolicyNetwork>(controller_->planner().network());
   base_frame_ = pnh.param<std::string>("base_frame", frames::kBase);
   global_frame_ = pnh.param<std::string>("global_frame", frames::kGlobal);
   subgoal_timeout_ = positiveParam(pnh, "subgoal_timeout", subgoal_timeout_);
@@ -362,11 +363,18 @@ bool LocalPlanner::onScore(rl2::ScoreGoals::Request& req, rl2::ScoreGoals::Respo
       return false;
     }
   }
-  std::lock_guard<std::mutex> lock(mutex_);
-  RlPlanner& planner = controller_->planner();
-  if (!planner.hasScan()) {
-    ROS_WARN_THROTTLE(2.0, "local_planner: score_goals: no scan received yet; request refused");
-    return false;
+  // the observation under the lock (a copy: a few kB), the rest outside it
+  std::vector<float> frames;
+  Eigen::Vector2f velocity;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const RlPlanner& planner = controller_->planner();
+    if (!planner.hasScan()) {
+      ROS_WARN_THROTTLE(2.0, "local_planner: score_goals: no scan received yet; request refused");
+      return false;
+    }
+    frames = planner.frames();
+    velocity = Eigen::Vector2f(static_cast<float>(v_), static_cast<float>(w_));
   }
   if (goals.rows() == 0) return true;
   Planar t;
@@ -381,7 +389,12 @@ bool LocalPlanner::onScore(rl2::ScoreGoals::Request& req, rl2::ScoreGoals::Respo
     goals(i, 0) = static_cast<float>(t.x + t.c * x - t.s * y);
     goals(i, 1) = static_cast<float>(t.y + t.s * x + t.c * y);
   }
-  const Eigen::VectorXf values = planner.scoreGoals(goals, v_, w_);
+  if (!goals.allFinite()) {
+    ROS_WARN("local_planner: score_goals: a candidate goal is not finite in %s; request refused", base_frame_.c_str());
+    return false;
+  }
+  std::lock_guard<std::mutex> lock(critic_mutex_);
+  const Eigen::VectorXf values = critic_->criticValues(frames.data(), goals, velocity);
   res.values.assign(values.data(), values.data() + values.size());
   return true;
 }

@@ -263,4 +263,27 @@ TEST(RlPlanner, FrameStrideStacksEveryStrideThScan) {
   EXPECT_THROW(rl2::RlPlanner(s, randomWeights(36)), std::invalid_argument);
 }
 
+TEST(RlPlanner, ACopyOfTheNetworkScoresTheFramesAsThePlannerDoes) {
+  // the local planner nodelet scores ~score_goals on a copy of the network from a copy of the
+  // frames, outside its lock: the values must be the planner's own
+  rl2::RlPlannerSettings s;
+  s.network.beams = 36;
+  rl2::RlPlanner planner(s, randomWeights(36));
+  rl2::PolicyNetwork copy = planner.network();
+  const double inc = 2 * M_PI / 36;
+  for (float r : {1.0f, 2.5f, 4.0f}) {
+    std::vector<float> scan(36);
+    for (int i = 0; i < 36; ++i) scan[i] = r + 0.05f * i;
+    planner.pushScan(scan.data(), scan.size(), -M_PI, inc);
+  }
+  rl2::PolicyNetwork::RowMatrix goals(4, 2);
+  goals << 3.0f, 0.0f, -1.0f, 2.0f, 0.5f, -0.5f, 8.0f, 8.0f;
+  const std::vector<float> frames = planner.frames();
+  const Eigen::VectorXf mine = planner.scoreGoals(goals, 0.4, -0.2);
+  const Eigen::VectorXf theirs = copy.criticValues(frames.data(), goals, Eigen::Vector2f(0.4f, -0.2f));
+  ASSERT_EQ(mine.size(), 4);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(mine[k], theirs[k]) << k;
+  EXPECT_NE(mine[0], mine[3]);  // the goals matter (a test that could not fail otherwise)
+}
+
 }  // namespace

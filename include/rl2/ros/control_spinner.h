@@ -1,6 +1,7 @@
 /// @file control_spinner.h
 /// @brief The threads that serve a control-path nodelet's own callback queue (the local
-/// planner's, the command limiter's), at real-time priority where the system allows it.
+/// planner's and its tf listener's, the command limiter's), at real-time priority where the
+/// system allows it.
 ///
 /// On a 2-core robot computer the scan that a command answers arrives at the localizer,
 /// the costmap and the local planner at once; at equal priority the planner's thread

@@ -91,6 +91,10 @@ class LocalPlanner {
   std::unique_ptr<ControlSpinner> spinner_;
   std::mutex mutex_;
   std::unique_ptr<Controller> controller_;
+  // ~score_goals runs on a copy of the network, outside mutex_: a critic batch (and the tf
+  // lookup before it) must not hold up the scan being answered on the other thread
+  std::mutex critic_mutex_;
+  std::unique_ptr<PolicyNetwork> critic_;
   std::unique_ptr<ControlLog> record_;         // ~record_inputs (null: off)
   std::string model_, base_frame_, global_frame_;
   double subgoal_timeout_ = 0.5, scan_timeout_ = 0.5;
