@@ -105,6 +105,7 @@ set_target_properties(_core PROPERTIES
 add_library(rl2_ros
   src/ros/conversions.cpp
   src/ros/frame_id.cpp
+  src/ros/tf_wait.cpp
   src/ros/map_param.cpp
   src/ros/observation_sources.cpp
   src/ros/map_publisher.cpp

@@ -14,6 +14,7 @@
 #include "rl2/ros/conversions.h"
 #include "rl2/ros/frame_id.h"
 #include "rl2/ros/ros_params.h"
+#include "rl2/ros/tf_wait.h"
 
 namespace rl2 {
 namespace ros_glue {
@@ -125,8 +126,9 @@ void CostmapServer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   if (!global_) return;
   geometry_msgs::TransformStamped t;
   try {
-    t = tf_buffer_.lookupTransform(s_.global_frame, tfFrameId(msg->header.frame_id, "rl2 costmap"), msg->header.stamp,
-                                   ros::Duration(0.1));
+    const std::string laser = tfFrameId(msg->header.frame_id, "rl2 costmap");
+    waitForTransform(tf_buffer_, s_.global_frame, laser, msg->header.stamp, kScanTfWait);  // wall clock: tf_wait.h
+    t = tf_buffer_.lookupTransform(s_.global_frame, laser, msg->header.stamp);
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(5.0, "rl2 costmap: no transform for the scan (%s)", e.what());
     return;
@@ -173,7 +175,8 @@ bool CostmapServer::sensorTransform(const ObservationSourceSettings& s, const st
                                     geometry_msgs::TransformStamped* t) {
   const std::string from = s.sensor_frame.empty() ? tfFrameId(frame, "rl2 costmap") : s.sensor_frame;
   try {
-    *t = tf_buffer_.lookupTransform(s_.global_frame, from, stamp, ros::Duration(0.1));
+    waitForTransform(tf_buffer_, s_.global_frame, from, stamp, kScanTfWait);  // wall clock: tf_wait.h
+    *t = tf_buffer_.lookupTransform(s_.global_frame, from, stamp);
     return true;
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(5.0, "rl2 costmap: observation source %s: no transform %s -> %s (%s)", s.name.c_str(),

@@ -16,6 +16,7 @@
 #include "rl2/ros/conversions.h"
 #include "rl2/ros/frame_id.h"
 #include "rl2/ros/ros_params.h"
+#include "rl2/ros/tf_wait.h"
 
 namespace rl2 {
 namespace ros_glue {
@@ -217,9 +218,13 @@ void Localizer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
 
   geometry_msgs::TransformStamped odom_base, base_laser;
   try {
-    odom_base = tf_buffer_.lookupTransform(odom_frame_, base_frame_, msg->header.stamp, ros::Duration(0.1));
-    base_laser = tf_buffer_.lookupTransform(base_frame_, tfFrameId(msg->header.frame_id, "rl2 localizer"), msg->header.stamp,
-                                            ros::Duration(0.05));
+    // on the wall clock (rl2/ros/tf_wait.h): tf2's timeout on the simulator's clock stalled
+    // this thread 100 ms for an odometry tf a few ms behind the scan
+    const std::string laser = tfFrameId(msg->header.frame_id, "rl2 localizer");
+    waitForTransform(tf_buffer_, odom_frame_, base_frame_, msg->header.stamp, kScanTfWait);
+    odom_base = tf_buffer_.lookupTransform(odom_frame_, base_frame_, msg->header.stamp);
+    waitForTransform(tf_buffer_, base_frame_, laser, msg->header.stamp, kScanTfWait);
+    base_laser = tf_buffer_.lookupTransform(base_frame_, laser, msg->header.stamp);
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(2.0, "rl2 localizer: no transform for scan at %.3f s (%s); no update", msg->header.stamp.toSec(),
                       e.what());
