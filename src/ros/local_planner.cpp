@@ -10,6 +10,7 @@
 #include "rl2/ros/conversions.h"
 #include "rl2/ros/frame_id.h"
 #include "rl2/ros/ros_params.h"
+#include "rl2/ros/tf_wait.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,7 +21,9 @@ namespace rl2 {
 namespace ros_glue {
 namespace {
 
+constexpr double kTfWait = 0.05;  // [s, wall clock] the longest wait for a scan's tf
 constexpr double kTfWaitReport = 0.005;  // [s] a wait for a scan's tf longer than this is reported
+constexpr double kTfWaitReportPeriod = 30.0;  // [s, wall clock] at most one such report per period
 
 bool endsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -95,6 +98,12 @@ LocalPlanner::LocalPlanner(ros::NodeHandle nh_in, ros::NodeHandle pnh_in) {
 LocalPlanner::~LocalPlanner() {
   spinner_.reset();
   tf_spinner_.reset();
+  std::string links;
+  for (const auto& l : tf_late_links_) {
+    links += (links.empty() ? "; late: " : ", ") + l.first + " " + std::to_string(l.second);
+  }
+  ROS_INFO("local_planner: %ld of %ld tf lookups at a scan's stamp waited > %.0f ms for it (longest %.1f ms%s)",
+           tf_late_, tf_stamped_lookups_, 1e3 * kTfWaitReport, 1e3 * tf_longest_wait_, links.c_str());
 }
 
 void LocalPlanner::stop(const char* why) {
@@ -226,21 +235,54 @@ void LocalPlanner::publishPeople(const ros::Time& stamp) {
   people_pub_.publish(out);
 }
 
+std::string LocalPlanner::lateLink(const std::string& target, const std::string& source, const ros::Time& at) {
+  // up the tree from source (its parents as tf knows them now) to target: the first link
+  // without data at `at`
+  std::string child = source, parent;
+  for (int depth = 0; depth < 16 && child != target; ++depth, child = parent) {
+    if (!tf_buffer_._getParent(child, ros::Time(0), parent)) return "no parent of " + child;
+    if (!tf_buffer_.canTransform(parent, child, at)) return child + " -> " + parent;
+  }
+  return "none (every link came in meanwhile)";
+}
+
 bool LocalPlanner::lookup(const std::string& target, const std::string& source, Planar* t, std::string* why,
                           const ros::Time& at) {
   // A scan can reach this thread before the tf at its stamp reaches the listener's: wait for
-  // it up to 50 ms on the wall clock. (tf2's own timeout sleeps on ROS time, which under the
-  // simulator's clock lasts until its next 0.1 s tick: a 100 ms stall at real-time factor 1,
-  // the ~100 ms outliers of measure_latency, docs/studies/latency.md.)
-  const ros::WallTime start = ros::WallTime::now(), give_up = start + ros::WallDuration(0.05);
-  while (!tf_buffer_.canTransform(target, source, at) && ros::WallTime::now() < give_up) {
-    ros::WallDuration(0.0005).sleep();
+  // it up to 50 ms on the wall clock (rl2/ros/tf_wait.h: tf2's own timeout sleeps on ROS time,
+  // the ~100 ms outliers of measure_latency, docs/studies/latency.md).
+  std::string missing;  // the link that was late the first time round
+  double waited = 0;
+  if (!tf_buffer_.canTransform(target, source, at)) {
+    missing = lateLink(target, source, at);
+    waited = waitForTransform(tf_buffer_, target, source, at, kTfWait);
   }
-  const double waited = (ros::WallTime::now() - start).toSec();
-  if (waited > kTfWaitReport) {
-    ROS_WARN_THROTTLE(30.0, "local_planner: waited %.1f ms for tf %s -> %s at %.3f s (it came after the scan: a "
-                      "late odometry or localizer transform adds to the command's latency)",
-                      1e3 * waited, source.c_str(), target.c_str(), at.toSec());
+  if (!at.isZero()) {
+    long late, lookups;
+    double longest;
+    bool report = false;
+    {
+      std::lock_guard<std::mutex> lock(tf_wait_mutex_);
+      ++tf_stamped_lookups_;
+      tf_longest_wait_ = std::max(tf_longest_wait_, waited);
+      if (waited > kTfWaitReport) {
+        ++tf_late_;
+        ++tf_late_links_[missing];
+        // throttled on the wall clock (ROS_WARN_THROTTLE's sim-time clock hides the first 30 s)
+        const ros::WallTime now = ros::WallTime::now();
+        report = tf_late_reported_.isZero() || (now - tf_late_reported_).toSec() >= kTfWaitReportPeriod;
+        if (report) tf_late_reported_ = now;
+      }
+      late = tf_late_;
+      lookups = tf_stamped_lookups_;
+      longest = tf_longest_wait_;
+    }
+    if (report) {
+      ROS_WARN("local_planner: waited %.1f ms for tf %s -> %s at %.3f s (it came after the scan: a late odometry or "
+               "localizer transform adds to the command's latency); %ld of %ld such lookups so far, longest %.1f ms "
+               "(%s)", 1e3 * waited, source.c_str(), target.c_str(), at.toSec(), late, lookups, 1e3 * longest,
+               missing.c_str());
+    }
   }
   geometry_msgs::TransformStamped tf;
   try {

@@ -45,6 +45,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -81,6 +82,9 @@ class LocalPlanner {
   /// waiting up to 0.05 s; false (and why) if tf cannot.
   bool lookup(const std::string& target, const std::string& source, Planar* t, std::string* why,
               const ros::Time& at = ros::Time(0));
+  /// For a report: the first link on the way from `source` up to `target` that tf has no
+  /// data for at `at` (e.g. "base_footprint -> odom").
+  std::string lateLink(const std::string& target, const std::string& source, const ros::Time& at);
   void stop(const char* why);  ///< one zero command if driving (call with mutex_ held)
 
   // The planner's callbacks run on a queue and threads of their own: in a nodelet manager
@@ -108,6 +112,13 @@ class LocalPlanner {
   // and the costmap's scan updates kept the scan's command waiting for it (up to tens of
   // ms on 2 cores, docs/studies/latency.md, session 37)
   ros::CallbackQueue tf_queue_;
+  // lookups at a scan's stamp, and those that waited > kTfWaitReport for it: logged with the
+  // warning and when the planner goes (the figures latency_set prints per run)
+  std::mutex tf_wait_mutex_;
+  long tf_stamped_lookups_ = 0, tf_late_ = 0;
+  double tf_longest_wait_ = 0;  // [s]
+  ros::WallTime tf_late_reported_;
+  std::map<std::string, long> tf_late_links_;  // lateLink() of each late lookup: how often
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<ControlSpinner> tf_spinner_;
   ros::Publisher cmd_pub_, stamped_pub_, people_pub_, veto_pub_;
