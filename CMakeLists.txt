@@ -175,6 +175,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_core rl2_core ${OpenCV_LIBS})
   target_compile_definitions(test_core PRIVATE RL2_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
+  # the ROS glue's own helpers that need no running graph (rl2/ros/tf_wait.h)
+  catkin_add_gtest(test_ros_glue test/ros/test_tf_wait.cpp)
+  target_link_libraries(test_ros_glue rl2_ros)
+
   find_package(rostest REQUIRED)
   add_rostest(test/ros/map_publisher.test)
   add_rostest(test/ros/sim.test)
