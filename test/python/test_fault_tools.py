@@ -108,3 +108,25 @@ def test_fault_table_judges_goals_and_models(fault_table):
     table = fault_table.markdown([{**goal, "fault": "goal_outside_map", "injected": "goal", "as_expected": True,
                                    "reaction": "ABORTED", "messages": []}], {"command": "tools/fault_table"})
     assert "| goal_outside_map | goal | ABORTED | 1.3 |" in table and "`tools/fault_table`" in table
+
+
+def _contact(t, kind="wall", other=-1, by_robot=True):
+    stamp = SimpleNamespace(to_sec=lambda: t)
+    return SimpleNamespace(header=SimpleNamespace(stamp=stamp), kind=kind, other=other, by_robot=by_robot,
+                           position=SimpleNamespace(x=1.0, y=2.0))
+
+
+def test_soak_counts_a_contact_once_over_its_steps_with_its_fault_and_localization(soak):
+    # the simulator reports every 0.1 s step in contact: a run of steps is one contact, a gap
+    # over CONTACT_GAP starts another; the kind and fault are the first step's
+    run = SimpleNamespace(collisions=0, contacts=[], in_contact={}, truth=(0.0, 0.0), estimate=(0.1, 0.0))
+    for t in (10.0, 10.1, 10.2, 10.3):  # one wall contact of four steps, robot-at-fault
+        soak.Soak.on_collision(run, _contact(t))
+    soak.Soak.on_collision(run, _contact(10.2, "pedestrian", 7, by_robot=False))  # a person, meanwhile
+    soak.Soak.on_collision(run, _contact(10.3, "pedestrian", 7, by_robot=True))  # the same contact going on
+    run.estimate = (2.0, 0.0)  # lost by 2 m from here on
+    soak.Soak.on_collision(run, _contact(12.0))  # the wall again after a gap: a second contact
+    assert run.collisions == 7 and len(run.contacts) == 3
+    assert [c["fault"] for c in run.contacts] == ["robot", "person", "robot"]
+    assert run.contacts[0]["localization_error_m"] == pytest.approx(0.1)
+    assert soak.Soak.contact_summary(run) == {"wall, robot-at-fault": [2, 1], "pedestrian, person-at-fault": [1, 1]}
