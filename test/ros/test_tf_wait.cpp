@@ -1,6 +1,6 @@
-// gtest for rl2/ros/tf_wait.h: the wait for a scan's transform runs on the wall clock, so it
-// ends when the transform comes or after its timeout even while the ROS clock (the simulator's
-// /clock) stands still; tf2's own timeout would sleep until the clock moved.
+// gtest for rl2/ros/tf_wait.h: the wait for a scan's transform polls on the wall clock, so it
+// ends when the transform comes, and while the ROS clock (the simulator's /clock) stands still
+// it gives up after kStoppedClockWait of wall time; tf2's own wait sleeps until the clock moves.
 #include "rl2/ros/tf_wait.h"
 
 #include <geometry_msgs/TransformStamped.h>
@@ -38,10 +38,10 @@ TEST_F(TfWait, ReturnsAtOnceWhenTheTransformIsThere) {
   EXPECT_TRUE(buffer_.canTransform("odom", "base_footprint", ros::Time(10.05)));
 }
 
-TEST_F(TfWait, GivesUpAfterItsWallClockTimeoutWhileTheRosClockStandsStill) {
+TEST_F(TfWait, GivesUpOnTheWallClockWhileTheRosClockStandsStill) {
   const double waited = rl2::ros_glue::waitForTransform(buffer_, "odom", "base_footprint", ros::Time(10.3), 0.05);
-  EXPECT_GE(waited, 0.05);  // it waited its timeout ...
-  EXPECT_LT(waited, 5.0);   // ... and came back, with ROS time still at 10 s
+  EXPECT_GE(waited, 0.9 * rl2::ros_glue::kStoppedClockWait);  // the ROS timeout never came ...
+  EXPECT_LT(waited, 5.0 * rl2::ros_glue::kStoppedClockWait);  // ... and it came back, ROS time still at 10 s
   EXPECT_EQ(ros::Time::now(), ros::Time(10.0));
   EXPECT_FALSE(buffer_.canTransform("odom", "base_footprint", ros::Time(10.3)));
 }
@@ -58,9 +58,9 @@ TEST_F(TfWait, EndsWhenTheTransformComesFromAnotherThread) {
   EXPECT_TRUE(buffer_.canTransform("odom", "base_footprint", ros::Time(10.3)));
 }
 
-TEST_F(TfWait, AnUnknownFrameWaitsItsTimeoutAndTheLookupThenThrows) {
+TEST_F(TfWait, TheLookupAfterAFailedWaitThrows) {
   const double waited = rl2::ros_glue::waitForTransform(buffer_, "map", "base_footprint", ros::Time(10.05), 0.02);
-  EXPECT_GE(waited, 0.02);
+  EXPECT_GE(waited, 0.9 * rl2::ros_glue::kStoppedClockWait);  // the ROS clock stands still here
   EXPECT_THROW(buffer_.lookupTransform("map", "base_footprint", ros::Time(10.05)), tf2::TransformException);
 }
 
