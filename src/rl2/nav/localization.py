@@ -12,11 +12,6 @@ import yaml
 
 from rl2 import _core
 
-# [m^2, m^2, rad^2] the variances of the localizer's first cloud around the true start: in the
-# benchmark's episodes and in crowd_sim's /initialpose (its ~initial_pose_std is their square
-# root), so that the ROS graph starts as the benchmark does
-INITIAL_POSE_COV = (0.1, 0.1, 0.05)
-
 CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "config", "localizer.yaml")
 
 # the node's own parameters (frames, tf, scan limits, initial pose), not the filter's
@@ -49,7 +44,7 @@ class Tracker:
     localizer does on /odom tf and /scan."""
 
     def __init__(self, world, robot: int = 0, settings: Optional["_core.ParticleFilterSettings"] = None,
-                 initial_cov=INITIAL_POSE_COV):
+                 initial_cov=(0.1, 0.1, 0.05)):
         self.world, self.robot = world, robot
         lidar = world.settings.lidar
         self.scan_args = dict(angle_min=lidar.angle_min, angle_increment=lidar.angle_increment,

@@ -31,7 +31,7 @@ from typing import Callable, List, Optional, Tuple
 import numpy as np
 
 from rl2 import _core
-from rl2.nav.localization import INITIAL_POSE_COV, load_settings as localizer_settings
+from rl2.nav.localization import load_settings as localizer_settings
 from rl2.nav import navigation_config
 from rl2.nav.mode_switcher import ModeSwitcher, SwitcherSettings, compose, inverse
 from rl2.nav.navigator import Navigator, NavigatorSettings, Observation, Status
@@ -129,7 +129,7 @@ class PfLocalization:
     and the scan when the robot moved enough; between updates the estimate follows the
     odometry from the last update (amcl's map -> odom transform)."""
 
-    def __init__(self, grid, lidar, true_pose, odom_pose, initial_cov=INITIAL_POSE_COV, overrides=None):
+    def __init__(self, grid, lidar, true_pose, odom_pose, initial_cov=(0.1, 0.1, 0.05), overrides=None):
         self.settings = localizer_settings(overrides=overrides)
         self.pf = _core.ParticleFilter(grid, self.settings)
         self.grid = grid
