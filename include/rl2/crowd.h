@@ -278,7 +278,9 @@ class Crowd {
   std::vector<double> step_scale_;              ///< ORCA: the part of its chosen step each one takes
   std::vector<std::pair<int, int>> near_pairs_; ///< ORCA: pairs that could touch within this step
   std::vector<std::pair<double, int>> orca_near_;  ///< ORCA: scratch, one person's neighbours (squared distance, index)
-  std::vector<double> orca_xy_;                    ///< ORCA: scratch, positions in the hash's order (x, y pairs)
+  std::vector<double> orca_xyr_;                   ///< ORCA: scratch, positions and radii in the hash's order (x, y, r)
+  std::vector<OrcaPlane> orca_proj_;               ///< ORCA: scratch, the least-violation program's planes
+  std::vector<double> orca_lim2_;                 ///< ORCA: [m^2] per person, how far its nearest were last step (grown)
   std::vector<std::pair<int, int>> near_robots_;   ///< ORCA: (person, robot) pairs that could touch this step
   std::vector<OrcaPlane> orca_planes_;             ///< ORCA: scratch, one person's planes (hard ones first)
   long orca_fallbacks_ = 0;                     ///< ORCA: choices with no velocity inside every half-plane

@@ -27,8 +27,8 @@ OrcaPlane orcaPlane(double rel_x, double rel_y, double vel_ax, double vel_ay, do
 /// The velocity closest to (pref_x, pref_y) within every plane and |v| <= v_max; when they leave
 /// nothing, the one that minimizes the largest violation of the planes from `hard` on while the
 /// first `hard` (robots, walls) still hold (if even those leave nothing: of all of them). Returns
-/// false in that second case.
+/// false in that second case. `scratch` (optional) holds the second case's working planes.
 bool orcaVelocity(const std::vector<OrcaPlane>& planes, double v_max, double pref_x, double pref_y, double* vx,
-                  double* vy, size_t hard = 0);
+                  double* vy, size_t hard = 0, std::vector<OrcaPlane>* scratch = nullptr);
 
 }  // namespace rl2

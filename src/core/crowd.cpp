@@ -433,7 +433,8 @@ void Crowd::step(double dt, const Agent* agents, int n_agents) {
   const CrowdSettings& s = settings_;
   fx_.resize(n);
   fy_.resize(n);
-  if (s.people_interact) buildGrid();  // the hash serves the pair passes alone (ORCA builds its own below)
+  // the hash serves the pair passes alone (ORCA builds its own below, after pass 1's respawns)
+  if (s.people_interact && s.model != CrowdModel::kOrca) buildGrid();
   const double cutoff2 = s.cutoff * s.cutoff;
   const double half_cell = 0.5 * df_->resolution();
   ex_.resize(n);

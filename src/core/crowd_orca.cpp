@@ -38,14 +38,6 @@ bool partKeepingApart(double rx, double ry, double mx, double my, double floor2,
   return true;
 }
 
-/// The index of the farthest of `near` (squared distance, index) pairs.
-size_t farthest(const std::vector<std::pair<double, int>>& near) {
-  size_t at = 0;
-  for (size_t q = 1; q < near.size(); ++q)
-    if (near[q].first > near[at].first) at = q;
-  return at;
-}
-
 }  // namespace
 
 void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
@@ -58,21 +50,28 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
   double fastest = 0.0;  // [m/s] the speed cap of the fastest: pairs farther apart than twice its step cannot touch
   for (const Pedestrian& p : peds_) fastest = std::max(fastest, s.max_speed_factor * std::max(p.v0, s.speed_min));
   const double reach_step = 2.0 * fastest * dt;
+  double max_radius = 0.0;  // [m] the largest body: with reach_step, how far apart a pair that could touch may be
+  for (const Pedestrian& p : peds_) max_radius = std::max(max_radius, p.radius);
   // people: reciprocal, half each, against the orca_max_neighbors nearest within orca_range (RVO2's
   // maxNeighbors: a choice against everyone in reach of a dense crowd is over-constrained and, more
   // often than not, left with no velocity at all), from the hash's cells within reach
   const int reach = static_cast<int>(std::ceil(s.orca_range / cell_));
+  const double inv_cell = 1.0 / cell_;
   const size_t most = static_cast<size_t>(s.orca_max_neighbors);
   std::vector<std::pair<double, int>>& near = orca_near_;
   std::vector<OrcaPlane>& planes = orca_planes_;
-  // the people's positions in the hash's order, packed (the scan below reads them cell by cell)
-  orca_xy_.resize(2 * n);
+  // the people's positions and radii in the hash's order, packed (the scan below reads them cell by cell)
+  orca_xyr_.resize(3 * n);
   for (size_t k = 0; k < n; ++k) {
-    orca_xy_[2 * k] = peds_[cell_items_[k]].x;
-    orca_xy_[2 * k + 1] = peds_[cell_items_[k]].y;
+    const Pedestrian& p = peds_[cell_items_[k]];
+    orca_xyr_[3 * k] = p.x;
+    orca_xyr_[3 * k + 1] = p.y;
+    orca_xyr_[3 * k + 2] = p.radius;
   }
   new_vx_.resize(n);
   new_vy_.resize(n);
+  if (orca_lim2_.size() != n) orca_lim2_.assign(n, range2);  // (a new crowd: no last step to start from)
+  near.resize(n + 1);  // room for everyone (the scan writes one past the last it keeps)
   for (size_t i = 0; i < n; ++i) {
     const Pedestrian& a = peds_[i];
     planes.clear();  // the hard ones first (kept when the program has to give): the wall, then robots
@@ -100,44 +99,72 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
     // the nearest people
     const int cx = ped_cell_[i] % gw_, cy = ped_cell_[i] / gw_;
     const int x0 = std::max(0, cx - reach), x1 = std::min(gw_ - 1, cx + reach);
-    near.clear();
-    double worst = range2;  // once `most` are found: the farthest of them (a nearer one replaces it)
-    size_t worst_at = 0;
     double gx, gy;  // the person in the grid's frame (the hash's cells)
     df_->grid().worldToGrid(a.x, a.y, &gx, &gy);
-    for (int y = std::max(0, cy - reach); y <= std::min(gh_ - 1, cy + reach); ++y) {
-      // the row's cells that reach within orca_range are one run of the counting-sorted items
-      const double off = y > cy ? y * cell_ - gy : (y < cy ? gy - (y + 1) * cell_ : 0.0);
-      const double half = std::sqrt(std::max(0.0, range2 - off * off));
-      const int xa = std::max(x0, static_cast<int>(std::floor((gx - half) / cell_)));
-      const int xb = std::min(x1, static_cast<int>(std::floor((gx + half) / cell_)));
-      if (xa > xb) continue;
-      const int end = cell_start_[y * gw_ + xb + 1];
-      for (int k = cell_start_[y * gw_ + xa]; k < end; ++k) {
-        const double dx = orca_xy_[2 * k] - a.x, dy = orca_xy_[2 * k + 1] - a.y, d2 = dx * dx + dy * dy;
-        if (d2 > range2) continue;
-        const int j = cell_items_[k];
-        if (static_cast<size_t>(j) == i) continue;
-        const double r = a.radius + peds_[j].radius;
-        if (static_cast<size_t>(j) > i && d2 < (r + reach_step) * (r + reach_step))
-          near_pairs_.emplace_back(static_cast<int>(i), j);
-        if (near.size() < most) {
-          near.emplace_back(d2, j);
-          if (near.size() == most) worst = near[worst_at = farthest(near)].first;
-        } else if (d2 < worst) {
-          near[worst_at] = {d2, j};
-          worst = near[worst_at = farthest(near)].first;
+    // everyone within sqrt(lim2) (at most orca_range) into `near`: (squared distance, place in the
+    // hash's order), without a branch per candidate (the list keeps whoever counts)
+    auto scan = [&](double lim2) {
+      size_t m = 0;
+      // the rows within the limit (the person's own always: it may stand clamped into it)
+      const double lim = std::sqrt(lim2);
+      const int y0 = std::min(cy, std::max(std::max(0, cy - reach), static_cast<int>((gy - lim) * inv_cell)));
+      const int y1 = std::max(cy, std::min(std::min(gh_ - 1, cy + reach), static_cast<int>((gy + lim) * inv_cell)));
+      for (int y = y0; y <= y1; ++y) {
+        // the row's cells that reach within the limit are one run of the counting-sorted items (a row
+        // wholly beyond it holds nobody who counts; the run's ends are truncated, not floored: below 0
+        // both clamp to x0 >= 0)
+        const double off = y > cy ? y * cell_ - gy : (y < cy ? gy - (y + 1) * cell_ : 0.0);
+        const double half2 = lim2 - off * off;
+        if (half2 < 0.0) continue;
+        const double half = std::sqrt(half2);
+        const int xa = std::max(x0, static_cast<int>((gx - half) * inv_cell));
+        const int xb = std::min(x1, static_cast<int>((gx + half) * inv_cell));
+        if (xa > xb) continue;
+        const int end = cell_start_[y * gw_ + xb + 1];
+        for (int k = cell_start_[y * gw_ + xa]; k < end; ++k) {
+          const double dx = orca_xyr_[3 * k] - a.x, dy = orca_xyr_[3 * k + 1] - a.y, d2 = dx * dx + dy * dy;
+          near[m] = {d2, k};
+          m += static_cast<size_t>((d2 <= lim2) & (cell_items_[k] != static_cast<int>(i)));
         }
       }
+      return m;
+    };
+    // The `most` nearest: first within the last step's `most`-th nearest distance grown by what a
+    // step can close (reach_step; never less than this step's pairs' reach). Exact whenever `most` are
+    // found there (the `most`-th nearest is then no farther); otherwise (people respawned, a crowd
+    // thinning) the whole orca_range again.
+    const double pair_reach = a.radius + max_radius + reach_step;  // this step's: the pairs are never missed
+    const double lim2 = std::min(range2, std::max(orca_lim2_[i], pair_reach * pair_reach));
+    size_t m = scan(lim2);
+    if (m < most && lim2 < range2) m = scan(range2);
+    for (size_t q = 0; q < m; ++q) {  // the pairs that could touch within this step (each once); indices
+      const int k = near[q].second, j = cell_items_[k];
+      const double r = a.radius + orca_xyr_[3 * k + 2] + reach_step;
+      if ((static_cast<size_t>(j) > i) & (near[q].first < r * r)) near_pairs_.emplace_back(static_cast<int>(i), j);
+      near[q].second = j;
+    }
+    if (m > most) {  // (nth_element: O(candidates), in no particular order)
+      std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(most) - 1,
+                       near.begin() + static_cast<std::ptrdiff_t>(m),
+                       [](const auto& u, const auto& v) { return u.first < v.first; });
+      m = most;
+    }
+    if (m == most) {
+      double far2 = 0.0;
+      for (size_t q = 0; q < m; ++q) far2 = std::max(far2, near[q].first);
+      const double lim = std::sqrt(far2) + reach_step + 1e-6;
+      orca_lim2_[i] = lim * lim;
+    } else {
+      orca_lim2_[i] = range2;
     }
     // (in any order: the program's answer does not depend on it)
-    for (const auto& [d2, j] : near) {
-      const Pedestrian& b = peds_[j];
+    for (size_t q = 0; q < m; ++q) {
+      const Pedestrian& b = peds_[near[q].second];
       planes.push_back(orcaPlane(b.x - a.x, b.y - a.y, a.vx, a.vy, b.vx, b.vy, a.radius + b.radius + s.orca_margin,
                                  s.orca_time_horizon, dt, 0.5));
     }
     const double v_max = s.max_speed_factor * std::max(a.v0, s.speed_min);
-    if (!orcaVelocity(planes, v_max, fx_[i], fy_[i], &new_vx_[i], &new_vy_[i], hard)) ++orca_fallbacks_;
+    if (!orcaVelocity(planes, v_max, fx_[i], fy_[i], &new_vx_[i], &new_vy_[i], hard, &orca_proj_)) ++orca_fallbacks_;
   }
   // Bodies do not pass through each other: in a jam the program's least-violation answer can close a
   // pair past contact, so each one's step is cut to the part that keeps every pair at least as far

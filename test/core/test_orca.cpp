@@ -1,4 +1,5 @@
-// ORCA (rl2/orca.h): the linear program against a brute-force search over the speed disc, the
+// ORCA (rl2/orca.h): the linear program against a brute-force search over the speed disc (with
+// room, the nearest allowed velocity; without, the least largest violation), the
 // half-plane keeping a pair apart, and the crowd's ORCA model: agents swapping places across a
 // circle never overlap and arrive; 100 people on crossing routes in open space never overlap and
 // keep walking; people through a doorway never enter or cross a wall.
@@ -61,6 +62,58 @@ TEST(Orca, TheProgramFindsTheNearestAllowedVelocity) {
     }
   }
   EXPECT_GT(feasible, 100);
+}
+
+TEST(Orca, WithNoRoomTheProgramViolatesTheSoftPlanesLeast) {
+  // crowded programs (6-12 planes about the origin) that leave nothing; the first `hard` must hold.
+  // Reference: over a fine grid of the disc, the least largest violation of the soft planes among
+  // the points the hard ones allow (if they allow none: of every plane)
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int infeasible = 0, with_hard = 0;
+  const double v_max = 1.2, h = 0.004;
+  auto worstOf = [](const std::vector<OrcaPlane>& planes, size_t from, double x, double y) {
+    double w = -1e9;
+    for (size_t k = from; k < planes.size(); ++k)
+      w = std::max(w, -((x - planes[k].px) * planes[k].nx + (y - planes[k].py) * planes[k].ny));
+    return w;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<OrcaPlane> planes;
+    const int n = 6 + trial % 7;
+    for (int k = 0; k < n; ++k) {  // planes facing outward from points near the origin: they conflict
+      const double a = 3.14159 * u(rng), r = 0.3 + 0.5 * std::fabs(u(rng));
+      planes.push_back(OrcaPlane{r * std::cos(a), r * std::sin(a), std::cos(a), std::sin(a)});
+    }
+    const size_t hard = trial % 3;  // 0, 1 or 2 hard planes first
+    const double px = 0.8 * u(rng), py = 0.8 * u(rng);
+    double vx, vy;
+    std::vector<OrcaPlane> scratch;
+    if (orcaVelocity(planes, v_max, px, py, &vx, &vy, hard, &scratch)) continue;
+    ++infeasible;
+    bool hard_room = false;
+    double best = 1e9, best_all = 1e9;
+    for (double x = -v_max; x <= v_max; x += h)
+      for (double y = -v_max; y <= v_max; y += h) {
+        if (x * x + y * y > v_max * v_max) continue;
+        best_all = std::min(best_all, worstOf(planes, 0, x, y));
+        if (worstOf(std::vector<OrcaPlane>(planes.begin(), planes.begin() + hard), 0, x, y) <= 0.0) {
+          hard_room = true;
+          best = std::min(best, worstOf(planes, hard, x, y));
+        }
+      }
+    EXPECT_LE(std::hypot(vx, vy), v_max + 1e-9) << "trial " << trial;
+    if (hard_room) {
+      if (hard > 0) ++with_hard;
+      for (size_t k = 0; k < hard; ++k)
+        EXPECT_GE((vx - planes[k].px) * planes[k].nx + (vy - planes[k].py) * planes[k].ny, -1e-6) << "trial " << trial;
+      EXPECT_NEAR(worstOf(planes, hard, vx, vy), best, 2 * h) << "trial " << trial;
+    } else {
+      EXPECT_NEAR(worstOf(planes, 0, vx, vy), best_all, 2 * h) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(infeasible, 100);
+  EXPECT_GT(with_hard, 30);
 }
 
 TEST(Orca, APairWithinItsPlanesStaysApart) {
