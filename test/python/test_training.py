@@ -120,3 +120,47 @@ def test_resume_without_total_steps_keeps_the_checkpoints(tmp_path):
     assert main(["--resume", str(out / "checkpoint.pt"), "--max-hours", "0"]) == 0
     meta = json.load(open(out / "model.json"))
     assert meta["env_steps"] >= 4096 and meta["config"]["total_steps"] == 4096
+
+
+def test_a_stage_draws_its_worlds_crowd_from_the_variant():
+    orca = CrowdNavEnv(StageConfig(robots=2, pedestrians=10, crowd="orca"), seed=4)
+    assert orca.settings.crowd.model == "orca" and orca.crowd_params == {"model": "orca"}
+    draws = [CrowdNavEnv(StageConfig(robots=2, pedestrians=10, crowd="randomized"), seed=s).crowd_params for s in (1, 2)]
+    assert draws[0]["robot_weight"] != draws[1]["robot_weight"]  # each world its own draw, from its seed
+    assert 0.2 <= draws[0]["robot_weight"] <= 1.0
+    assert CrowdNavEnv(StageConfig(robots=2, pedestrians=10), seed=4).crowd_params == {}
+    obs = orca.reset()
+    for _ in range(20):
+        obs, r, d, info = orca.step(np.c_[np.full(2, 0.4), np.zeros(2)])
+    assert np.all(np.isfinite(r))
+    with pytest.raises(ValueError, match="unknown crowd 'nobody'"):
+        CrowdNavEnv(StageConfig(robots=2, pedestrians=10, crowd="nobody"), seed=4)
+
+
+def test_training_starts_from_init_weights_across_crowds(tmp_path):
+    import torch
+    from rl2.learn.policy import load
+    from rl2.learn.train import main
+    first = tmp_path / "first"
+    base = ["--stages", "trivial", "--worlds", "2", "--progress", "false", "--seed", "6", "--total-steps", "2048"]
+    assert main(base + ["--out", str(first)]) == 0
+    start = load(str(first / "model.pt"))
+    # a fine-tune with a vanishing learning rate ends where it started; its worlds take the crowds in turn
+    tuned = tmp_path / "tuned"
+    assert main(base + ["--out", str(tuned), "--init", str(first / "model.pt"), "--crowds", "default+orca",
+                        "--lr", "1e-12", "--seed", "7"]) == 0
+    end = load(str(tuned / "model.pt"))
+    for a, b in zip(start.state_dict().values(), end.state_dict().values()):
+        torch.testing.assert_close(a, b, atol=1e-6, rtol=0)
+    meta = json.load(open(tuned / "model.json"))
+    assert meta["config"]["crowds"] == "default+orca" and meta["config"]["init"] == str(first / "model.pt")
+    # every stage of a mix meets every crowd: world k takes stage k % 2 and crowd k // 2
+    from rl2.learn.train import TrainConfig, Trainer
+    t = Trainer(TrainConfig(stages="trivial+open_arena", crowds="default+orca", worlds=4, progress=False,
+                            out=str(tmp_path / "mix"), total_steps=1))
+    assert [(e.stage.name, e.stage.crowd) for e in t.envs] == [
+        ("trivial", "default"), ("open_arena", "default"), ("trivial", "orca"), ("open_arena", "orca")]
+    with pytest.raises(ValueError, match="unknown crowd"):
+        main(base + ["--out", str(tmp_path / "bad"), "--crowds", "default+nobody"])
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        main(base + ["--out", str(tmp_path / "bad2"), "--init", str(tmp_path / "missing.pt")])

@@ -8,7 +8,8 @@ and the sub-goal `subgoal_lookahead` metres along the global planner's path, in 
 frame. Reward after Long et al.: 2.5 x progress toward the goal (geodesic), +15 on
 arrival, -15 on collision, -0.1 |w| when |w| > 0.7 rad/s; optionally (rl2's addition) a
 proximity penalty per step, proportional to how far the clearance to the nearest scan
-point is below proximity_clearance.
+point is below proximity_clearance. A stage may name a crowd variant (config/crowds.yaml: ORCA,
+randomized parameters, people who ignore the robot): each world draws its crowd from it.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 
 from rl2 import _core
 from rl2.nav.observation import PolicyConfig, goal_in_robot_frame, preprocess_scans
+from rl2.sim import crowd_variants
 from rl2.sim.arena import make_arena
 from rl2.sim.sampling import sample_points
 from rl2.sim.scenario import load_scenario
@@ -49,6 +51,7 @@ class StageConfig:
     arena_size: float = 16.0    # [m] side of the generated arena
     arena_boxes: int = 8
     arena_flows: int = 4        # ping-pong pedestrian flows between random spots of the arena
+    crowd: str = "default"      # crowd variant (rl2.sim.crowd_variants): its ranges drawn once per world
 
 
 @dataclass
@@ -82,6 +85,9 @@ class CrowdNavEnv:
             self.grid, flows = sc.grid, sc.core_flows()
             self.settings = sc.world_settings()
             self.df = _core.DistanceField(self.grid)
+        # the world's crowd: the variant's fixed settings and, from this world's seed, its draws
+        # (an unknown variant or a bad file fails here, naming the file and the field)
+        self.crowd_params = crowd_variants.draw(stage.crowd, self.settings, seed)
         self.costmap = _core.Costmap(self.grid)
         self.planner = _core.GlobalPlanner()
         self.n = stage.robots

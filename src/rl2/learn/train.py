@@ -5,6 +5,8 @@
     python -m rl2.learn.train --resume runs/ppo1/checkpoint.pt              (continue a run; flags
                                                                             given here override its config)
     python -m rl2.learn.train --export runs/ppo1/checkpoint.pt models/ppo1  (model.pt + model.json now)
+    python -m rl2.learn.train --init models/ppo/model.pt --crowds default+orca+randomized --stages corridor+supermarket+airport ...
+                                                                            (fine-tune across crowd variants)
 
 Every field of TrainConfig is a command-line flag (--horizon 128, --lr 3e-4, ...). A run
 writes progress.csv (one row per update: env steps, env steps/s, episodes, success /
@@ -26,17 +28,18 @@ import sys
 import time
 from collections import deque
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import List, Optional
 
 import numpy as np
 import torch
 
 from rl2.learn.crowd_env import CrowdNavEnv, RewardConfig, StageConfig
-from rl2.learn.policy import ActorCritic, PolicyConfig, export_safetensors, save
+from rl2.learn.policy import ActorCritic, PolicyConfig, export_safetensors, load, save
 from rl2.learn.ppo import PPOConfig, compute_gae, ppo_update
 from rl2.learn.rollout_policy import RolloutPolicy
 from rl2.provenance import provenance
+from rl2.sim import crowd_variants
 
 DEFAULT_CURRICULUM = [
     # A trivial task for smoke tests: short hops in an empty room.
@@ -85,6 +88,13 @@ class TrainConfig:
     """... over this many recent episodes (and at least that many were played)."""
     stages: str = DEFAULT_STAGES
     """Curriculum: comma-separated steps, each a '+'-joined mix of DEFAULT_CURRICULUM names."""
+    crowds: str = "default"
+    """'+'-joined crowd variants (rl2.sim.crowd_variants: config/crowds.yaml names or files): world k
+    takes stage k of the curriculum step's mix and crowd k // (stages in the mix), both cycled, so
+    --worlds = stages x crowds gives every pair; each world draws its crowd from its seed."""
+    init: str = ""
+    """Path of a model.pt (rl2.learn.policy.save) whose weights the run starts from (fine-tuning);
+    empty: a fresh network."""
     max_hours: float = 0.0
     """Stop (and write the model) after this much wall time, resumed runs included (0 = no limit)."""
     bf16: bool = True
@@ -215,8 +225,19 @@ class Trainer:
             raise ValueError(f"unknown curriculum stages {unknown} (known: {', '.join(by_name)})")
         self.stages = [[by_name[n] for n in step] for step in steps]
         self.stage_names = [s for s in cfg.stages.split(",")]
+        self.crowds = [c.strip() for c in cfg.crowds.split("+")]
+        if not all(self.crowds):
+            raise ValueError(f"crowds must be '+'-joined crowd variant names, got {cfg.crowds!r}")
+        for c in self.crowds:
+            crowd_variants.variant(c)  # unknown or bad: an error naming the file and the field
         self.policy_cfg = PolicyConfig(frame_stride=cfg.frame_stride)
         self.model = ActorCritic(self.policy_cfg)
+        if cfg.init and not cfg.resume:
+            start = load(cfg.init)  # weights-only; a bad or missing file fails naming it
+            if start.cfg != self.policy_cfg:
+                raise ValueError(f"--init {cfg.init}: its network ({start.cfg}) differs from this run's "
+                                 f"({self.policy_cfg}); give the same --frame-stride")
+            self.model.load_state_dict(start.state_dict())
         self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr)
         self.ppo = PPOConfig(clip=cfg.clip, epochs=cfg.epochs, minibatch=cfg.minibatch, lr=cfg.lr,
                              bf16=cfg.bf16 and bf16_is_fast())
@@ -239,7 +260,10 @@ class Trainer:
         seed0 = self.cfg.seed * 1000 + self.stage_idx * 100 + self.updates
         reward = RewardConfig(proximity_penalty=self.cfg.proximity_penalty,
                               proximity_clearance=self.cfg.proximity_clearance)
-        self.envs = [CrowdNavEnv(mix[k % len(mix)], seed=seed0 + k, policy=self.policy_cfg, reward=reward)
+        # world k: stage k of the mix, cycled, and crowd k // len(mix), cycled (with len(mix) x
+        # len(crowds) worlds every stage meets every crowd)
+        self.envs = [CrowdNavEnv(replace(mix[k % len(mix)], crowd=self.crowds[(k // len(mix)) % len(self.crowds)]),
+                                 seed=seed0 + k, policy=self.policy_cfg, reward=reward)
                      for k in range(max(self.cfg.worlds, len(mix)))]
         # each world's action noise (its own stream: the rollout does not depend on threading)
         self.env_rngs = [np.random.default_rng([self.cfg.seed, self.stage_idx, self.updates, k])
