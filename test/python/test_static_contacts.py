@@ -39,11 +39,14 @@ def test_without_padding_it_did_not():
     assert wall_contacts(OLD), "the episodes no longer test anything: pick ones where the old DWA hits a wall"
 
 
-# The RL actor under the static guard: a table episode (rl, corridor, ORCA crowd, seed
-# 40 000 066) in which the guard, checking commands at the localizer's estimate alone (0.03 m
-# and 8 degrees off among people), let the robot slide into a pillar at 7.0 s
-# (docs/studies/static_contacts.md). Checked also where the scan puts the robot, it does not.
-RL_CONTACT = ("corridor", 40_000_066, "orca", 8.0)
+# The RL actor under the static guard: an episode (rl, corridor, ORCA crowd) in which the guard,
+# checking commands at the localizer's estimate alone, let the robot into a wall; checked also where
+# the scan puts the robot, it does not (docs/studies/static_contacts.md). First the table episode
+# 40 000 066 (the estimate 0.03 m and 8 degrees off, a pillar at 7.0 s); since ORCA's exact
+# least-violation program (git 5459880) its crowd walks otherwise and it touches nothing, so now
+# validation episode 31 (seed 30 000 031): a wall at 3.4 s with the estimate 0.10 m off, none
+# within 6 s with the scan check (the estimate 0.015 m off).
+RL_CONTACT = ("corridor", 30_000_031, "orca", 6.0)
 
 
 def rl_wall_contact(scan_alignment):
