@@ -277,7 +277,7 @@ class Crowd {
   std::vector<double> new_vx_, new_vy_;         ///< ORCA: the velocities chosen this step
   std::vector<double> step_scale_;              ///< ORCA: the part of its chosen step each one takes
   std::vector<std::pair<int, int>> near_pairs_; ///< ORCA: pairs that could touch within this step
-  std::vector<std::pair<double, int>> orca_near_;  ///< ORCA: scratch, one person's neighbours (squared distance, index)
+  std::vector<std::pair<double, int>> orca_near_;  ///< ORCA: scratch, one person's candidates (squared distance, hash place, then index)
   std::vector<double> orca_xyr_;                   ///< ORCA: scratch, positions and radii in the hash's order (x, y, r)
   std::vector<OrcaPlane> orca_proj_;               ///< ORCA: scratch, the least-violation program's planes
   std::vector<double> orca_lim2_;                 ///< ORCA: [m^2] per person, how far its nearest were last step (grown)

@@ -48,10 +48,12 @@ void Crowd::orcaMove(double dt, const Agent* agents, int n_agents) {
   near_pairs_.clear();
   near_robots_.clear();
   double fastest = 0.0;  // [m/s] the speed cap of the fastest: pairs farther apart than twice its step cannot touch
-  for (const Pedestrian& p : peds_) fastest = std::max(fastest, s.max_speed_factor * std::max(p.v0, s.speed_min));
-  const double reach_step = 2.0 * fastest * dt;
   double max_radius = 0.0;  // [m] the largest body: with reach_step, how far apart a pair that could touch may be
-  for (const Pedestrian& p : peds_) max_radius = std::max(max_radius, p.radius);
+  for (const Pedestrian& p : peds_) {
+    fastest = std::max(fastest, s.max_speed_factor * std::max(p.v0, s.speed_min));
+    max_radius = std::max(max_radius, p.radius);
+  }
+  const double reach_step = 2.0 * fastest * dt;
   // people: reciprocal, half each, against the orca_max_neighbors nearest within orca_range (RVO2's
   // maxNeighbors: a choice against everyone in reach of a dense crowd is over-constrained and, more
   // often than not, left with no velocity at all), from the hash's cells within reach

@@ -8,6 +8,9 @@ namespace {
 
 constexpr double kEps = 1e-9;
 
+/// How far v lies outside `p` (<= 0 inside).
+double violation(const OrcaPlane& p, double x, double y) { return -((x - p.px) * p.nx + (y - p.py) * p.ny); }
+
 /// The point of `planes[k]`'s boundary line within the planes [0, k) and the speed disc that is
 /// closest to (ox, oy), or with `along` the farthest along the unit direction (ox, oy); false if
 /// the line has no such point. The line: q + t d, d = (n.y, -n.x).
@@ -60,7 +63,7 @@ size_t program2(const OrcaPlane* planes, size_t n, double v_max, double ox, doub
   }
   for (size_t k = 0; k < n; ++k) {
     const OrcaPlane& p = planes[k];
-    if ((x - p.px) * p.nx + (y - p.py) * p.ny >= -kEps) continue;
+    if (violation(p, x, y) <= kEps) continue;
     double nx, ny;
     if (!onLine(planes, k, v_max, ox, oy, along, &nx, &ny)) {
       *vx = x;
@@ -74,9 +77,6 @@ size_t program2(const OrcaPlane* planes, size_t n, double v_max, double ox, doub
   *vy = y;
   return n;
 }
-
-/// How far v lies outside `p` (<= 0 inside).
-double violation(const OrcaPlane& p, double x, double y) { return -((x - p.px) * p.nx + (y - p.py) * p.ny); }
 
 /// The least-violation program (the 3-D one, solved plane by plane as in RVO2): from `begin` on, with
 /// (vx, vy) holding the planes before it, the velocity in the disc that minimizes the largest violation of

@@ -72,9 +72,9 @@ TEST(Orca, WithNoRoomTheProgramViolatesTheSoftPlanesLeast) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int infeasible = 0, with_hard = 0;
   const double v_max = 1.2, h = 0.004;
-  auto worstOf = [](const std::vector<OrcaPlane>& planes, size_t from, double x, double y) {
-    double w = -1e9;
-    for (size_t k = from; k < planes.size(); ++k)
+  auto worstOf = [](const std::vector<OrcaPlane>& planes, size_t from, size_t to, double x, double y) {
+    double w = -1e9;  // the largest violation of the planes [from, to)
+    for (size_t k = from; k < to; ++k)
       w = std::max(w, -((x - planes[k].px) * planes[k].nx + (y - planes[k].py) * planes[k].ny));
     return w;
   };
@@ -96,20 +96,19 @@ TEST(Orca, WithNoRoomTheProgramViolatesTheSoftPlanesLeast) {
     for (double x = -v_max; x <= v_max; x += h)
       for (double y = -v_max; y <= v_max; y += h) {
         if (x * x + y * y > v_max * v_max) continue;
-        best_all = std::min(best_all, worstOf(planes, 0, x, y));
-        if (worstOf(std::vector<OrcaPlane>(planes.begin(), planes.begin() + hard), 0, x, y) <= 0.0) {
+        best_all = std::min(best_all, worstOf(planes, 0, planes.size(), x, y));
+        if (worstOf(planes, 0, hard, x, y) <= 0.0) {
           hard_room = true;
-          best = std::min(best, worstOf(planes, hard, x, y));
+          best = std::min(best, worstOf(planes, hard, planes.size(), x, y));
         }
       }
     EXPECT_LE(std::hypot(vx, vy), v_max + 1e-9) << "trial " << trial;
     if (hard_room) {
       if (hard > 0) ++with_hard;
-      for (size_t k = 0; k < hard; ++k)
-        EXPECT_GE((vx - planes[k].px) * planes[k].nx + (vy - planes[k].py) * planes[k].ny, -1e-6) << "trial " << trial;
-      EXPECT_NEAR(worstOf(planes, hard, vx, vy), best, 2 * h) << "trial " << trial;
+      EXPECT_LE(worstOf(planes, 0, hard, vx, vy), 1e-6) << "trial " << trial;  // the hard planes hold
+      EXPECT_NEAR(worstOf(planes, hard, planes.size(), vx, vy), best, 2 * h) << "trial " << trial;
     } else {
-      EXPECT_NEAR(worstOf(planes, 0, vx, vy), best_all, 2 * h) << "trial " << trial;
+      EXPECT_NEAR(worstOf(planes, 0, planes.size(), vx, vy), best_all, 2 * h) << "trial " << trial;
     }
   }
   EXPECT_GT(infeasible, 100);
