@@ -3,6 +3,7 @@
     from rl2.provenance import provenance
     doc = {"provenance": provenance(), ...}            (JSON results: a top-level object)
     write_sidecar("runs/x/episodes.csv", provenance())  (CSV results: episodes.csv.provenance.json)
+    with recorded_output("docs/bench/x.txt"): ...       (printed figures: the text and its sidecar)
     python -m rl2.provenance                            (prints this checkout's provenance)
     python -m rl2.provenance --into model.json --key finalize -- tools/finalize_model.sh RUN DWA
 
@@ -296,6 +297,36 @@ def write_sidecar(path: str, prov: dict, **extra) -> str:
     with open(out, "w") as f:
         json.dump({"file": os.path.basename(path), "provenance": prov, **extra}, f, indent=1)
     return out
+
+
+class recorded_output:
+    """`with recorded_output(path):` copies what the block prints to stdout into `path` and, at
+    the end, writes its sidecar (write_sidecar) with this process's provenance: for benchmark
+    scripts whose results are the figures they print. path None or empty: does nothing."""
+
+    def __init__(self, path: Optional[str], argv: Optional[Sequence[str]] = None):
+        self.path, self.argv, self.file, self.stdout = path, argv, None, None
+
+    def write(self, text: str) -> int:
+        self.stdout.write(text)
+        return self.file.write(text)
+
+    def flush(self) -> None:
+        self.stdout.flush()
+        self.file.flush()
+
+    def __enter__(self):
+        if self.path:
+            os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
+            self.file, self.stdout = open(self.path, "w"), sys.stdout
+            sys.stdout = self
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.file is not None:
+            sys.stdout = self.stdout
+            self.file.close()
+            write_sidecar(self.path, provenance(self.argv))
 
 
 def read_record(path: str) -> Optional[dict]:
