@@ -11,7 +11,7 @@
 /// crowd_shield_margin [m], crowd_shield_people_radius [m], crowd_shield_robot_regard,
 /// crowd_shield_heading_spread [rad], crowd_shield_people_interact, crowd_shield_intent (speed | heading; routes needs the
 /// scene's routes, which only the in-process benchmark has, and is refused),
-/// crowd_shield_shallow_contact_first, crowd_shield_fit_bodies, crowd_shield_step [s];
+/// crowd_shield_shallow_contact_first, crowd_shield_passive_safety, crowd_shield_fit_bodies, crowd_shield_step [s];
 /// max_latency [s]; unseen_from_map, rear_half_angle [rad] (a laser short of 360 degrees).
 #pragma once
 

@@ -28,9 +28,13 @@ namespace rl2 {
 ///   clearance: out [n_candidates, steps] the least gap [m] to any person or wall in each step,
 ///              after the robot's move (the attempted one, when refused) and after the people's
 ///   poses:     out [n_candidates, steps, 3] (may be null)
+///   pushed:    out [n_candidates, steps] (may be null) 1 where the robot's own move that step went
+///              into contact, deeper (the refused move: the robot's doing), else 0 (also where people
+///              walked into a robot that stood, or it moved out of an overlap)
 void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriveSettings& robot, double dt,
                       const RobotState& start, std::vector<Agent> agents, int self, const double* cmds,
-                      int n_candidates, int steps, double* clearance, double* poses);
+                      int n_candidates, int steps, double* clearance, double* poses,
+                      unsigned char* pushed = nullptr);
 
 /// Where the robot assumes people go when it knows the routes they walk (a scene's pedestrian
 /// flows, a map prior like the map itself): someone walking at least `min_speed` whose heading
@@ -54,10 +58,10 @@ class CrowdPredictor {
 
   /// people: x, y, vx, vy, radius each (map frame), and an intent (hx, hy at v0 > 0) where one
   /// is known; without one a person walks a known route (setRoutes) or on as it walks. See
-  /// rolloutClearance for cmds / clearance / poses. Throws std::invalid_argument on bad people,
-  /// a non-finite robot state or non-positive sizes.
+  /// rolloutClearance for cmds / clearance / poses / pushed. Throws std::invalid_argument on bad
+  /// people, a non-finite robot state or non-positive sizes.
   void predict(const RobotState& robot, const std::vector<Pedestrian>& people, const double* cmds, int n_candidates,
-               int steps, double* clearance, double* poses = nullptr) const;
+               int steps, double* clearance, double* poses = nullptr, unsigned char* pushed = nullptr) const;
 
   /// The people alone rolled forward `steps` steps of dt (no robot among them: recorded people,
   /// to score the prediction against what they did), each as predict() would take it.

@@ -65,6 +65,13 @@ struct ShieldRanking {
   /// own command, wins. Off by default: on 700 paired corridor episodes it changed nothing
   /// beyond noise (README, "Crowd shield: same-step contacts").
   bool shallow_contact_first = false;
+  /// Passive safety (Fraichard's: if a contact happens, the robot is not the one moving into
+  /// it): only the contacts the robot's own move makes (rolloutClearance's `pushed`) count as
+  /// contacts in the ranking; a rollout in which people walk into a robot that brakes, stands
+  /// or moves out of their way ranks among those that touch nothing, its negative least gap
+  /// counted in its clearance. The candidates then also include braking to a stop (v = 0 at
+  /// each of the window's turn rates). false (the default): every predicted contact counts.
+  bool passive_safety = false;
   void validate() const;          ///< throws std::invalid_argument naming the bad field
 };
 
@@ -107,16 +114,20 @@ struct ShieldDecision {
 
 /// v_samples x w_samples commands (v outer, w inner) reachable from (v0, w0) within
 /// `window` seconds, clipped to [0, max_v] x [-max_w, max_w] (a measured velocity beyond a
-/// limit gives commands at the limit); row-major [n, 2].
+/// limit gives commands at the limit), then with passive_safety w_samples braking ones
+/// (v = 0 at the same turn rates); row-major [n, 2].
 std::vector<double> candidateCommands(const ShieldRanking& r, double v0, double w0);
 
 /// Scores of rollouts (clearance [n, steps] row-major, end points ex, ey [n]) from `pose`
 /// toward `goal`: progress toward it plus clearance_weight x the least gap (up to
-/// clearance_margin) for those with no gap <= 0; those with one score -1000 + the step of
+/// clearance_margin) for those with no contact; those with one score -1000 + the step of
 /// their first contact (+ 0.5 x max(least gap, -1 m) with shallow_contact_first, which orders
-/// same-step contacts and never outranks a later one).
+/// same-step contacts and never outranks a later one). A contact is a gap <= 0, or with
+/// passive_safety a step the robot pushed into (`pushed` [n, steps], rolloutClearance's; then
+/// required: std::invalid_argument without it).
 std::vector<double> rankRollouts(const ShieldRanking& r, const Pose2D& pose, double goal_x, double goal_y,
-                                 const double* clearance, int n, int steps, const double* ex, const double* ey);
+                                 const double* clearance, int n, int steps, const double* ex, const double* ey,
+                                 const unsigned char* pushed = nullptr);
 
 class CrowdShield {
  public:

@@ -11,6 +11,7 @@ const std::vector<std::string>& controllerParamNames() {
       "static_guard", "static_guard_margin", "static_guard_period", "static_guard_scan_alignment", "scan_guard", "crowd_shield",
       "crowd_shield_horizon", "crowd_shield_margin", "crowd_shield_people_radius", "crowd_shield_robot_regard",
       "crowd_shield_heading_spread", "crowd_shield_people_interact", "crowd_shield_intent", "crowd_shield_shallow_contact_first",
+      "crowd_shield_passive_safety",
       "crowd_shield_fit_bodies", "crowd_shield_step", "max_latency", "unseen_from_map", "rear_half_angle"};
   return names;
 }
@@ -55,6 +56,7 @@ ControllerParams controllerParams(const ParamReader& p) {
                                 "speed or heading");
   }
   p.get("crowd_shield_shallow_contact_first", &cs.ranking.shallow_contact_first);
+  p.get("crowd_shield_passive_safety", &cs.ranking.passive_safety);
   p.get("crowd_shield_fit_bodies", &cs.tracker.fit_bodies);
   number("crowd_shield_step", &s.shield_step);
   number("max_latency", &s.max_latency);

@@ -42,7 +42,7 @@ bool overlapsSomeone(const Crowd& crowd, double x, double y, double r) {
 
 void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriveSettings& robot, double dt,
                       const RobotState& start, std::vector<Agent> agents, int self, const double* cmds,
-                      int n_candidates, int steps, double* clearance, double* poses) {
+                      int n_candidates, int steps, double* clearance, double* poses, unsigned char* pushed) {
   if (n_candidates <= 0 || steps <= 0) throw std::invalid_argument("rolloutClearance: sizes must be positive");
   if (self < 0 || self >= static_cast<int>(agents.size()))
     throw std::invalid_argument("rolloutClearance: agent " + std::to_string(self) + " out of range");
@@ -72,10 +72,12 @@ void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriv
       accelerate(robot, dc.v, dc.w, dt, &st);
       Pose2D next = integrateArc(st.pose, st.v, st.w, dt);
       double gap = leastGap(df, before, next.x, next.y, r);
-      if (gap <= 0.0 && gap < here) {  // into contact, deeper: reported; the translation is refused,
-        st.v = 0.0;                     // the turn kept
+      const bool pushes = gap <= 0.0 && gap < here;
+      if (pushes) {  // into contact, deeper: reported; the translation is refused, the turn kept
+        st.v = 0.0;
         next = Pose2D{st.pose.x, st.pose.y, next.yaw};
       }
+      if (pushed != nullptr) pushed[static_cast<size_t>(c) * steps + k] = pushes ? 1 : 0;
       st.pose = next;
       agents[self] = Agent{st.pose.x, st.pose.y, st.v * std::cos(st.pose.yaw), st.v * std::sin(st.pose.yaw), r};
       if (!own && overlapsSomeone(ahead[k], st.pose.x, st.pose.y, r)) own.emplace(ahead[k]);  // it pushes: its own
@@ -107,7 +109,8 @@ CrowdPredictor::CrowdPredictor(std::shared_ptr<const OccupancyGrid> grid, const 
 }
 
 void CrowdPredictor::predict(const RobotState& robot, const std::vector<Pedestrian>& people, const double* cmds,
-                             int n_candidates, int steps, double* clearance, double* poses) const {
+                             int n_candidates, int steps, double* clearance, double* poses,
+                             unsigned char* pushed) const {
   if (!std::isfinite(robot.pose.x) || !std::isfinite(robot.pose.y) || !std::isfinite(robot.pose.yaw) ||
       !std::isfinite(robot.v) || !std::isfinite(robot.w))
     throw std::invalid_argument("CrowdPredictor: the robot's state must be finite");
@@ -115,7 +118,7 @@ void CrowdPredictor::predict(const RobotState& robot, const std::vector<Pedestri
   Crowd base = routes_ ? *routes_ : Crowd(df_, caster_, crowd_, std::vector<Pedestrian>{});
   base.setPeople(withIntent(people));
   std::vector<Agent> agents(1);
-  rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses);
+  rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses, pushed);
 }
 
 void CrowdPredictor::predictPeople(const std::vector<Pedestrian>& people, int steps, double* positions) const {

@@ -106,10 +106,16 @@ std::vector<double> candidateCommands(const ShieldRanking& r, double v0, double 
   const auto w = linspace(std::clamp(w0 - r.acc_w * r.window, -r.max_w, r.max_w),
                           std::clamp(w0 + r.acc_w * r.window, -r.max_w, r.max_w), r.w_samples);
   std::vector<double> out;
-  out.reserve(v.size() * w.size() * 2);
+  out.reserve((v.size() + 1) * w.size() * 2);
   for (double vi : v) {
     for (double wi : w) {
       out.push_back(vi);
+      out.push_back(wi);
+    }
+  }
+  if (r.passive_safety) {  // braking to a stop (the rollout decelerates within the robot's limit)
+    for (double wi : w) {
+      out.push_back(0.0);
       out.push_back(wi);
     }
   }
@@ -117,15 +123,20 @@ std::vector<double> candidateCommands(const ShieldRanking& r, double v0, double 
 }
 
 std::vector<double> rankRollouts(const ShieldRanking& r, const Pose2D& pose, double goal_x, double goal_y,
-                                 const double* clearance, int n, int steps, const double* ex, const double* ey) {
+                                 const double* clearance, int n, int steps, const double* ex, const double* ey,
+                                 const unsigned char* pushed) {
+  if (r.passive_safety && pushed == nullptr) bad("passive_safety ranks by the rollouts' pushed flags: none given");
+  const bool by_push = r.passive_safety;
   const double d0 = std::hypot(goal_x - pose.x, goal_y - pose.y);
   std::vector<double> score(static_cast<size_t>(n));
   for (int c = 0; c < n; ++c) {
     const double* row = clearance + static_cast<size_t>(c) * steps;
     int first_hit = steps;
     double least = row[0];
+    const unsigned char* push = by_push ? pushed + static_cast<size_t>(c) * steps : nullptr;
     for (int k = 0; k < steps; ++k) {
-      if (row[k] <= 0.0 && first_hit == steps) first_hit = k;
+      const bool contact = by_push ? push[k] != 0 : row[k] <= 0.0;
+      if (contact && first_hit == steps) first_hit = k;
       least = std::min(least, row[k]);
     }
     const double progress = d0 - std::hypot(goal_x - ex[c], goal_y - ey[c]);
@@ -219,18 +230,25 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   std::vector<std::vector<Pedestrian>> turned_ways;
   if (s_.heading_spread > 0.0) turned_ways = {turned(people, s_.heading_spread), turned(people, -s_.heading_spread)};
   std::vector<double> other;
-  auto rollout = [&](const std::vector<double>& seq, int count, double* clear, double* poses) {
-    predictor_.predict(robot, people, seq.data(), count, k, clear, poses);
+  std::vector<unsigned char> other_pushed;
+  auto rollout = [&](const std::vector<double>& seq, int count, double* clear, double* poses, unsigned char* pushed) {
+    predictor_.predict(robot, people, seq.data(), count, k, clear, poses, pushed);
     other.resize(static_cast<size_t>(count) * k);
+    other_pushed.resize(other.size());
     for (const auto& way : turned_ways) {
-      predictor_.predict(robot, way, seq.data(), count, k, other.data());
-      for (size_t i = 0; i < other.size(); ++i) clear[i] = std::min(clear[i], other[i]);
+      predictor_.predict(robot, way, seq.data(), count, k, other.data(), nullptr, pushed ? other_pushed.data() : nullptr);
+      for (size_t i = 0; i < other.size(); ++i) {
+        clear[i] = std::min(clear[i], other[i]);
+        if (pushed) pushed[i] |= other_pushed[i];
+      }
     }
   };
   // the actor's command alone first: most cycles it stands and the candidates are not needed
   std::vector<double> cmds{v_cmd, w_cmd};
   std::vector<double> clear(static_cast<size_t>(k)), poses(static_cast<size_t>(k) * 3);
-  rollout(held(cmds), 1, clear.data(), poses.data());
+  const bool passive = s_.ranking.passive_safety;
+  std::vector<unsigned char> pushed(passive ? static_cast<size_t>(k) : 0);
+  rollout(held(cmds), 1, clear.data(), poses.data(), passive ? pushed.data() : nullptr);
   ShieldDecision d;
   d.gap = *std::min_element(clear.begin(), clear.end());
   if (d.gap > s_.margin) {
@@ -246,13 +264,16 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   const int n = static_cast<int>(cmds.size() / 2);
   clear.resize(static_cast<size_t>(n) * k);
   poses.resize(static_cast<size_t>(n) * k * 3);
-  rollout(held(cand), n - 1, clear.data() + k, poses.data() + static_cast<size_t>(k) * 3);
+  if (passive) pushed.resize(static_cast<size_t>(n) * k);
+  rollout(held(cand), n - 1, clear.data() + k, poses.data() + static_cast<size_t>(k) * 3,
+          passive ? pushed.data() + k : nullptr);
   std::vector<double> ex(n), ey(n);
   for (int c = 0; c < n; ++c) {
     ex[c] = poses[(static_cast<size_t>(c) * k + k - 1) * 3];
     ey[c] = poses[(static_cast<size_t>(c) * k + k - 1) * 3 + 1];
   }
-  const auto score = rankRollouts(s_.ranking, robot.pose, goal_x, goal_y, clear.data(), n, k, ex.data(), ey.data());
+  const auto score = rankRollouts(s_.ranking, robot.pose, goal_x, goal_y, clear.data(), n, k, ex.data(), ey.data(),
+                                  passive ? pushed.data() : nullptr);
   const int best = static_cast<int>(std::max_element(score.begin(), score.end()) - score.begin());
   d.v = cmds[2 * best];
   d.w = cmds[2 * best + 1];

@@ -272,6 +272,8 @@ void bindPrediction(py::module_& m) {
       .def_readwrite("clearance_weight", &rl2::ShieldRanking::clearance_weight, "score per metre of clearance")
       .def_readwrite("shallow_contact_first", &rl2::ShieldRanking::shallow_contact_first,
                      "rollouts first touching someone at the same step: the shallower contact ranks higher")
+      .def_readwrite("passive_safety", &rl2::ShieldRanking::passive_safety,
+                     "only contacts the robot's own move makes count; braking candidates added")
       .def("validate", [](const rl2::ShieldRanking& s) { valueErrors([&] { s.validate(); }); });
 
   m.def("candidate_commands",

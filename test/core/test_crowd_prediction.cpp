@@ -81,6 +81,53 @@ TEST(CrowdPrediction, InertPeopleGiveTheGeometricGap) {
   EXPECT_THROW(CrowdPredictor(room(), s, robot, 0.0), std::invalid_argument);
 }
 
+TEST(CrowdPrediction, PushedMarksOnlyTheContactsTheRobotsOwnMoveMakes) {
+  // people who ignore the robot (robot_weight 0) and each other: the robot driving at someone
+  // standing pushes (its move into contact, refused); the robot standing while someone walks
+  // into it does not, though the gap is as negative; nor does backing out of an overlap
+  CrowdSettings s;
+  s.robot_weight = 0.0;
+  s.ped_strength = 0.0;
+  const DiffDriveSettings robot;
+  CrowdPredictor pred(room(), s, robot, 0.1);
+  const int steps = 15;
+  RobotState st;
+  st.pose = Pose2D{5.0, 10.0, 0.0};
+  st.v = 0.5;
+  std::vector<double> drive, stand, back;
+  for (int k = 0; k < steps; ++k) {
+    drive.insert(drive.end(), {0.5, 0.0});
+    stand.insert(stand.end(), {0.0, 0.0});
+    back.insert(back.end(), {-0.2, 0.0});
+  }
+  std::vector<double> clear(steps);
+  std::vector<unsigned char> pushed(steps, 7);
+  // someone standing 0.8 m ahead: the robot (radius 0.18) reaches them (radius 0.25) at 0.37 m driven
+  pred.predict(st, {person(5.8, 10.0, 0.0, 0.0)}, drive.data(), 1, steps, clear.data(), nullptr, pushed.data());
+  int first = -1;
+  for (int k = 0; k < steps; ++k) {
+    EXPECT_TRUE(pushed[k] == 0 || pushed[k] == 1) << "step " << k;
+    if (pushed[k] && first < 0) first = k;
+    if (pushed[k]) EXPECT_LE(clear[k], 0.0) << "a push is a contact, step " << k;
+  }
+  ASSERT_GE(first, 0) << "driving into a standing person pushes";
+  EXPECT_GT(clear[first - 1], 0.0) << "the first push is the first contact";
+  // standing (braked from 0.5 m/s, 0.125 m) while a walker comes at 1 m/s from 1.2 m ahead
+  const std::vector<Pedestrian> walker = {person(6.2, 10.0, -1.0, 0.0)};
+  pred.predict(st, walker, stand.data(), 1, steps, clear.data(), nullptr, pushed.data());
+  EXPECT_LE(*std::min_element(clear.begin(), clear.end()), 0.0) << "the walker reaches the robot";
+  EXPECT_EQ(std::count(pushed.begin(), pushed.end(), 1), 0) << "but the robot did not move into them";
+  // driving at the same walker: the robot's own moves into them count
+  pred.predict(st, walker, drive.data(), 1, steps, clear.data(), nullptr, pushed.data());
+  EXPECT_GT(std::count(pushed.begin(), pushed.end(), 1), 0);
+  // inside someone's body and backing out of it: no push
+  RobotState inside = st;
+  inside.v = 0.0;
+  pred.predict(inside, {person(5.3, 10.0, 0.0, 0.0)}, back.data(), 1, steps, clear.data(), nullptr, pushed.data());
+  EXPECT_LE(clear[0], 0.0);
+  EXPECT_EQ(std::count(pushed.begin(), pushed.end(), 1), 0);
+}
+
 TEST(CrowdPrediction, SharedStepsForPeopleWhoIgnoreTheRobotGiveTheSameFigures) {
   // robot_weight 0 (the shield's default): the people's steps are computed once for all the
   // candidates, each on its own crowd copy only from when it touches someone. Against the

@@ -139,6 +139,68 @@ TEST(CrowdShield, RankingPutsTheShallowerOfSameStepContactsFirst) {
   EXPECT_DOUBLE_EQ(tie[2], -1000.0 + 2);
 }
 
+TEST(CrowdShield, PassiveSafetyCountsOnlyTheRobotsPushes) {
+  ShieldRanking r;
+  r.passive_safety = true;
+  const Pose2D pose{0, 0, 0};
+  // three rollouts of 3 steps toward (5, 0): walked into at step 1 (no push), pushes at step 2,
+  // touches nothing
+  const std::vector<double> clear = {0.3, -0.2, -0.1, 0.4, 0.2, -0.05, 0.6, 0.7, 0.8};
+  const std::vector<unsigned char> pushed = {0, 0, 0, 0, 0, 1, 0, 0, 0};
+  const std::vector<double> ex = {0.2, 1.0, 0.5}, ey = {0.0, 0.0, 0.0};
+  const auto s = rankRollouts(r, pose, 5.0, 0.0, clear.data(), 3, 3, ex.data(), ey.data(), pushed.data());
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_NEAR(s[0], 0.2 + 4 * -0.2, 1e-12);  // no push: ranked as safe, its least gap (-0.2 m) counted
+  EXPECT_DOUBLE_EQ(s[1], -1000.0 + 2);       // the push at step 2 is its contact
+  EXPECT_NEAR(s[2], 0.5 + 4 * 0.5, 1e-12);
+  EXPECT_GT(s[2], s[0]);
+  EXPECT_GT(s[0], s[1]);
+  // off (the default): every gap <= 0 is a contact, the pushes ignored
+  r.passive_safety = false;
+  const auto off = rankRollouts(r, pose, 5.0, 0.0, clear.data(), 3, 3, ex.data(), ey.data(), pushed.data());
+  EXPECT_DOUBLE_EQ(off[0], -1000.0 + 1);
+  EXPECT_DOUBLE_EQ(off[1], -1000.0 + 2);
+  EXPECT_EQ(ShieldRanking{}.passive_safety, false);
+  r.passive_safety = true;  // without the pushes there is nothing to rank by
+  EXPECT_THROW(rankRollouts(r, pose, 5.0, 0.0, clear.data(), 3, 3, ex.data(), ey.data()), std::invalid_argument);
+  // the candidates gain braking to a stop at each of the window's turn rates
+  const auto plain = candidateCommands(ShieldRanking{}, 0.8, 0.2);
+  const auto braking = candidateCommands(r, 0.8, 0.2);
+  ASSERT_EQ(braking.size(), plain.size() + 2 * 7);
+  EXPECT_TRUE(std::equal(plain.begin(), plain.end(), braking.begin()));
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_EQ(braking[plain.size() + 2 * j], 0.0);
+    EXPECT_EQ(braking[plain.size() + 2 * j + 1], plain[2 * j + 1]);  // the turn rates of the first row
+  }
+}
+
+TEST(CrowdShield, PassiveSafetyBrakesForSomeoneWhoWillNotGiveWay) {
+  // the robot at 0.8 m/s, someone 1.2 m ahead walking at it at 1 m/s who ignores it (the
+  // default prediction): every candidate of the window (0.5-1 m/s) touches them within 0.8 s;
+  // without passive safety the latest contact wins (driving on), with it the robot brakes to a
+  // stop (0.32 m in 0.8 s, the walker 0.8 m meanwhile) and is walked into standing
+  const std::vector<Pedestrian> people = {person(5.0 + 1.2 + 0.43, 10.0, -1.0, 0.0)};
+  const RobotState robot = robotAt(5.0, 10.0, 0.0, 0.8);
+  CrowdShieldSettings s;
+  CrowdShield plain = makeShield(s);
+  const ShieldDecision d0 = plain.filterAmong(people, robot, 15.0, 10.0, 0.8, 0.0);
+  s.ranking.passive_safety = true;
+  CrowdShield passive = makeShield(s);
+  const ShieldDecision d1 = passive.filterAmong(people, robot, 15.0, 10.0, 0.8, 0.0);
+  EXPECT_TRUE(d0.vetoed);
+  EXPECT_TRUE(d1.vetoed);
+  EXPECT_GT(d0.v, 0.4);
+  EXPECT_EQ(d1.v, 0.0);
+  // the chosen command's rollout: walked into, but the robot never moves into the walker
+  std::vector<double> seq;
+  for (int k = 0; k < passive.steps(); ++k) seq.insert(seq.end(), {d1.v, d1.w});
+  std::vector<double> clear(passive.steps());
+  std::vector<unsigned char> pushed(passive.steps());
+  passive.predictor().predict(robot, people, seq.data(), 1, passive.steps(), clear.data(), nullptr, pushed.data());
+  EXPECT_LE(*std::min_element(clear.begin(), clear.end()), 0.0);
+  EXPECT_EQ(std::count(pushed.begin(), pushed.end(), 1), 0);
+}
+
 TEST(CrowdShield, LeavesACommandAloneThatTouchesNobody) {
   CrowdShield shield = makeShield();
   const RobotState robot = robotAt(5.0, 10.0, 0.0, 0.6);

@@ -239,29 +239,31 @@ def _typed(name: str, value, default):
 def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
     """The crowd shield's settings of an episode: rl2.nav.crowd_shield.CrowdShieldSettings' defaults
     with `overrides` (name, value) among its plain fields, the ranking's shallow_contact_first and
+    passive_safety and
     the people tracker's fields as "tracker.<field>" (typed as their defaults); None when there is
     nothing to change.
     Raises ValueError for an unknown name or a bad value."""
     if not overrides:
         return None
+    ranking_flags = ("shallow_contact_first", "passive_safety")  # the ranking's (rl2/crowd_shield.h ShieldRanking)
     known = ("horizon", "margin", "people_radius", "robot_regard", "heading_spread", "people_interact", "knowledge",
-             "shallow_contact_first")
+             *ranking_flags)
     tracker_fields = _tracker_fields()  # "tracker.<field>": the people tracker's (rl2/people_tracker.h)
     values = dict(overrides)
     bad = sorted(k for k in values if k not in known and not (k.startswith("tracker.") and k[8:] in tracker_fields))
     if bad:
         raise ValueError(f"unknown crowd shield settings {bad} (known: {', '.join(known)}, "
                          f"tracker.<{'|'.join(tracker_fields)}>)")
-    plain = {k: v for k, v in values.items() if k in known and k != "shallow_contact_first"}
+    plain = {k: v for k, v in values.items() if k in known and k not in ranking_flags}
     try:
         s = CrowdShieldSettings(**{k: (str(v) if k == "knowledge" else
                                        _typed(k, v, True) if k == "people_interact" else float(v))
                                    for k, v in plain.items()})
-        if "shallow_contact_first" in values:  # the ranking's (rl2/crowd_shield.h ShieldRanking)
-            r = s.ranking
-            r.shallow_contact_first = _typed("shallow_contact_first", values["shallow_contact_first"],
-                                             r.shallow_contact_first)
-            s.ranking = r
+        r = s.ranking
+        for k in ranking_flags:
+            if k in values:
+                setattr(r, k, _typed(k, values[k], getattr(r, k)))
+        s.ranking = r
         t = s.tracker
         for k, v in values.items():
             if k.startswith("tracker."):
@@ -861,7 +863,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--shield-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.nav.crowd_shield.CrowdShieldSettings: "
                          "horizon, margin, people_radius, robot_regard, heading_spread, people_interact, knowledge, the ranking's "
-                         "shallow_contact_first and the people tracker's tracker.<field> (rl2/people_tracker.h); "
+                         "shallow_contact_first and passive_safety, and the people tracker's tracker.<field> (rl2/people_tracker.h); "
                          "e.g. robot_regard=1 or tracker.fit_bodies=true)")
     ap.add_argument("--localizer-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
                     help="localizer parameters over config/localizer.yaml, amcl names (e.g. do_beamskip=false)")
