@@ -35,10 +35,14 @@ struct Collision {
   double x = 0, y = 0;  ///< robot position [m]
   /// Fault: walls and robots, always the robot's; a pedestrian, the robot's when it was moving
   /// toward the person at contact (its velocity has a component toward the person's centre:
-  /// HuNavSim's robot-on-person), otherwise the person's (a stopped robot is never at fault, as
-  /// in nuPlan's at-fault collisions).
+  /// HuNavSim's robot-on-person), otherwise the person's (a stopped robot, slower than
+  /// kStoppedSpeed, is never at fault, as in nuPlan's at-fault collisions).
   bool by_robot = true;
 };
+
+/// [m/s] Slower than this a robot counts as stopped: a person's contact with it is the person's
+/// fault (nuPlan's STOPPED_SPEED_THRESHOLD for an ego vehicle, 0.05 m/s).
+constexpr double kStoppedSpeed = 0.05;
 
 class World {
  public:
@@ -96,7 +100,8 @@ class World {
   /// True if robot i moving from `from` to `to` overlaps anything it touches at `to`
   /// more than at `from` (a robot already in contact may turn in place or back off).
   bool movesDeeper(int i, const Pose2D& from, const Pose2D& to) const;
-  /// Whether robot i, at `pose` moving at v [m/s] along its heading, moves toward pedestrian `id`.
+  /// Whether robot i, at `pose` moving at v [m/s] along its heading (|v| >= kStoppedSpeed),
+  /// moves toward pedestrian `id`.
   bool movingToward(const Pose2D& pose, double v, int id) const;
 
   std::shared_ptr<const OccupancyGrid> grid_;

@@ -91,7 +91,7 @@ bool World::robotHitsSomething(int i, const Pose2D& p, Collision* c) const {
 }
 
 bool World::movingToward(const Pose2D& pose, double v, int id) const {
-  if (std::fabs(v) < 1e-6) return false;
+  if (std::fabs(v) < kStoppedSpeed) return false;
   for (const Pedestrian& q : crowd_->pedestrians()) {
     if (static_cast<int>(q.id) != id) continue;
     return v * (std::cos(pose.yaw) * (q.x - pose.x) + std::sin(pose.yaw) * (q.y - pose.y)) > 0.0;

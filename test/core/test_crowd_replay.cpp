@@ -125,7 +125,8 @@ TEST(CrowdReplay, ReactivePeopleWalkAroundTheRobotAndBackOntoTheirPath) {
 
 TEST(CrowdReplay, ContactsByFault) {
   // recorded people do not dodge: contacts are set up exactly. The fault: the robot's when it was
-  // moving toward the person at contact, else the person's (rl2/world.h Collision::by_robot).
+  // moving toward the person at contact (at kStoppedSpeed or faster), else the person's (rl2/world.h
+  // Collision::by_robot).
   WorldSettings ws;
   ws.odometry = OdometrySettings{};
   struct Case {
@@ -139,6 +140,9 @@ TEST(CrowdReplay, ContactsByFault) {
       {"the robot drives into a standing person", 0.6, line(2, 0.0, 0.4, 12.0, 12.0, 10.0, 60), true},
       {"a faster person catches the robot from behind", 0.3, line(3, 0.0, 0.4, 6.0, 18.0, 10.0, 16), false},
       {"both walk into each other", 0.5, line(4, 0.0, 0.4, 16.0, 10.0, 10.0, 16), true},
+      // below kStoppedSpeed (0.05 m/s) the robot counts as stopped, from it as moving
+      {"a person walks into a robot creeping at 0.04 m/s", 0.04, line(5, 0.0, 0.4, 14.0, 8.0, 10.0, 16), false},
+      {"a person walks into a robot driving at 0.06 m/s", 0.06, line(6, 0.0, 0.4, 14.0, 8.0, 10.0, 16), true},
   };
   for (const Case& c : cases) {
     World w(room(), ws, {}, 0, {Pose2D{9.0, 10.0, 0.0}}, 1);

@@ -272,6 +272,9 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     assert bench.shield_settings((("margin", 0.05),)).ranking.shallow_contact_first is False  # the default
     with pytest.raises(ValueError, match="true or false"):
         bench.shield_settings((("shallow_contact_first", 1.0),))
+    passive = bench.shield_settings((("passive_safety", True),)).ranking  # the other ranking flag
+    assert passive.passive_safety is True and passive.shallow_contact_first is False
+    assert bench.shield_settings((("margin", 0.05),)).ranking.passive_safety is False  # the default
     fitted = bench.shield_settings((("tracker.fit_bodies", True), ("tracker.split_cost", 8), ("tracker.min_points", 3)))
     assert fitted.tracker.fit_bodies is True and fitted.tracker.split_cost == 8.0 and fitted.tracker.min_points == 3
     assert bench.shield_settings((("margin", 0.05),)).tracker.fit_bodies is False  # the default
