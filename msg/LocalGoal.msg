@@ -6,3 +6,4 @@ uint8 FOLLOW = 1              # drive toward `target`
 Header header                 # stamp: when sent (the local planner stops when FOLLOW goes stale); frame_id: the frame of `target`
 uint8 action
 geometry_msgs/Point target    # [m] the sub-goal along the global plan (FOLLOW)
+bool localization_doubtful    # FOLLOW on a pose the mode switcher doubts ((RL)^2 recovery): the planner also stops short of what its lidar sees

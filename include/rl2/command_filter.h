@@ -38,6 +38,9 @@ struct ControlInput {
   double v = 0.0, w = 0.0;        ///< [m/s, rad/s] the measured (odometry) twist
   double goal_x = 0.0, goal_y = 0.0;  ///< [m] the sub-goal in the map frame
   double latency = 0.0;           ///< [s] from t until the command acts (0 in lockstep)
+  /// The navigator drives on a pose the mode switcher doubts ((RL)^2 recovery): the map-based
+  /// filters may check commands against walls that are not where the estimate puts them.
+  bool localization_doubtful = false;
   ScanView scan;
 };
 

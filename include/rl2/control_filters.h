@@ -34,12 +34,16 @@ class FinalApproachFilter : public CommandFilter {
 /// The stopping-distance check against the latest scan (people included).
 class ScanGuardFilter : public CommandFilter {
  public:
-  explicit ScanGuardFilter(const ScanGuardSettings& s) : guard_(s) {}
-  const char* name() const override { return "scan_guard"; }
+  /// only_when_doubtful: it acts only on a ControlInput::localization_doubtful cycle (and
+  /// passes every other command on), named "doubtful_scan_guard".
+  explicit ScanGuardFilter(const ScanGuardSettings& s, bool only_when_doubtful = false)
+      : guard_(s), only_when_doubtful_(only_when_doubtful) {}
+  const char* name() const override { return only_when_doubtful_ ? "doubtful_scan_guard" : "scan_guard"; }
   FilterStep apply(const ControlContext& c, double v, double w) override;
 
  private:
   ScanGuard guard_;
+  bool only_when_doubtful_;
 };
 
 /// The crowd-prediction shield: people tracked in every scan (observe, from the lidar's

@@ -6,7 +6,8 @@
 /// Line: kind ("O": observed only, "C": observed and commanded, "M": the map was set; an M
 /// line holds nothing else), then t, pose (x, y, yaw),
 /// lidar (x, y, yaw), v, w, goal_x, goal_y, latency, angle_min, angle_increment, range_min,
-/// range_max, the beam count n, the n ranges, and for "C" the command (v, w). Read it with
+/// range_max, the beam count n, the n ranges, and for "C" the command (v, w) and whether the
+/// pose was doubted (ControlInput::localization_doubtful, 0 / 1). Read it with
 /// rl2.nav.control_log.read (Python).
 #pragma once
 

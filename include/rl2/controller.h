@@ -4,7 +4,8 @@
 ///
 ///   scan -> actor (rl2/rl_planner.h: the last scans, the sub-goal, the odometry twist)
 ///        -> filters (rl2/control_filters.h, in this order: final approach, scan guard,
-///           crowd shield, static guard; each on or off by ControllerSettings)
+///           crowd shield, static guard, the scan guard of a doubted pose; each on or off
+///           by ControllerSettings)
 ///        -> the command, within the robot's velocity limits.
 ///
 /// Each scan: observe(in) (the actor's scan history and every filter's observe, e.g. the
@@ -37,6 +38,10 @@ struct ControllerSettings {
   StaticGuardSettings guard;      ///< (its radius and acc_v are the robot's)
   bool scan_guard = false;        ///< stop short of every scan point (people too); off: docs/studies
   ScanGuardSettings scan;         ///< (its radius and acc_v are the robot's)
+  /// On a ControlInput::localization_doubtful cycle, after every other filter, the scan guard
+  /// (`scan`): a robot that drives on a doubted pose stops short of what its lidar sees, not
+  /// only of the map where the estimate puts it (docs/studies/doubtful_pose_guard.md).
+  bool doubtful_scan_guard = true;
   bool crowd_shield = false;      ///< roll the command forward among the tracked people (needs setMap)
   CrowdShieldSettings shield;     ///< (its ranking's limits are the actor's, its accelerations the robot's)
   CrowdSettings crowd;            ///< the people's model the shield assumes (the simulator's)

@@ -32,6 +32,11 @@ FilterStep FinalApproachFilter::apply(const ControlContext& c, double v, double 
 }
 
 FilterStep ScanGuardFilter::apply(const ControlContext& c, double v, double w) {
+  if (only_when_doubtful_ && !c.in.localization_doubtful) {
+    FilterStep s = passed(v, w);
+    s.value = 1.0;
+    return s;
+  }
   const ScanGuardResult g = guard_.filter(v, w, c.v_bound, c.ranges, c.angles, c.beams);
   FilterStep s = passed(g.v, g.w);
   s.value = g.scale;

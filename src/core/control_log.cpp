@@ -28,7 +28,7 @@ void ControlLog::observed(const ControlInput& in) {
 
 void ControlLog::commanded(const ControlInput& in, double v, double w) {
   input('C', in);
-  std::fprintf(f_, " %a %a\n", v, w);
+  std::fprintf(f_, " %a %a %d\n", v, w, in.localization_doubtful ? 1 : 0);
   std::fflush(f_);
 }
 

@@ -56,6 +56,7 @@ Controller::Controller(std::shared_ptr<RlPlanner> planner, const ControllerSetti
     guard_ = f.get();
     filters_.push_back(std::move(f));
   }
+  if (s_.doubtful_scan_guard) filters_.push_back(std::make_unique<ScanGuardFilter>(s_.scan, true));
   const int n = ps.network.beams;
   angles_.resize(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) angles_[i] = -M_PI + (2.0 * M_PI / n) * i;

@@ -8,7 +8,7 @@ namespace rl2 {
 const std::vector<std::string>& controllerParamNames() {
   static const std::vector<std::string> names{
       "robot_radius", "max_vel_x", "min_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta", "final_approach",
-      "static_guard", "static_guard_margin", "static_guard_period", "static_guard_scan_alignment", "scan_guard", "crowd_shield",
+      "static_guard", "static_guard_margin", "static_guard_period", "static_guard_scan_alignment", "scan_guard", "doubtful_scan_guard", "crowd_shield",
       "crowd_shield_horizon", "crowd_shield_margin", "crowd_shield_people_radius", "crowd_shield_robot_regard",
       "crowd_shield_heading_spread", "crowd_shield_people_interact", "crowd_shield_intent", "crowd_shield_shallow_contact_first",
       "crowd_shield_passive_safety",
@@ -35,6 +35,7 @@ ControllerParams controllerParams(const ParamReader& p) {
   number("static_guard_period", &s.guard.period);
   p.get("static_guard_scan_alignment", &s.guard.scan_alignment);
   p.get("scan_guard", &s.scan_guard);
+  p.get("doubtful_scan_guard", &s.doubtful_scan_guard);
   p.get("crowd_shield", &s.crowd_shield);
   CrowdShieldSettings& cs = s.shield;
   number("crowd_shield_horizon", &cs.horizon);

@@ -133,6 +133,8 @@ void bindControl(py::module_& m) {
       .def_readwrite("static_guard", &rl2::ControllerSettings::static_guard)
       .def_readwrite("guard", &rl2::ControllerSettings::guard)
       .def_readwrite("scan_guard", &rl2::ControllerSettings::scan_guard)
+      .def_readwrite("doubtful_scan_guard", &rl2::ControllerSettings::doubtful_scan_guard,
+                     "on a doubted pose, stop short of every scan point too")
       .def_readwrite("scan", &rl2::ControllerSettings::scan)
       .def_readwrite("crowd_shield", &rl2::ControllerSettings::crowd_shield)
       .def_readwrite("shield", &rl2::ControllerSettings::shield)
@@ -229,11 +231,12 @@ void bindControl(py::module_& m) {
           [](rl2::Controller& c, double t, const py::sequence& pose, double v, double w, const py::sequence& goal,
              const FArray& ranges, double angle_min, double angle_increment, double range_min, double range_max,
              std::optional<py::sequence> lidar, double latency, std::optional<std::pair<double, double>> actor,
-             bool observe) {
+             bool observe, bool localization_doubtful) {
             if (py::len(goal) != 2) throw py::value_error("goal must be (x, y)");
             auto in = inputFrom(t, pose, v, w, ranges, angle_min, angle_increment, range_min, range_max, lidar, latency);
             in.goal_x = goal[0].cast<double>();
             in.goal_y = goal[1].cast<double>();
+            in.localization_doubtful = localization_doubtful;
             py::gil_scoped_release release;
             return controlErrors([&] {
               if (observe) c.observe(in);
@@ -244,9 +247,11 @@ void bindControl(py::module_& m) {
           py::arg("angle_min"), py::arg("angle_increment"), py::arg("range_min") = 0.0,
           py::arg("range_max") = std::numeric_limits<double>::infinity(), py::arg("lidar") = py::none(),
           py::arg("latency") = 0.0, py::arg("actor") = py::none(), py::arg("observe") = true,
+          py::arg("localization_doubtful") = false,
           "one scan at time t [s]: pose (map frame) and lidar pose at t (default: the pose), odometry (v, w), "
           "sub-goal (map frame), latency [s] until the command acts, actor: the actor's (v, w) when it comes "
-          "from elsewhere (None: the network's mean); observe=False: the scan was observed already -> ControlOutput")
+          "from elsewhere (None: the network's mean); observe=False: the scan was observed already; "
+          "localization_doubtful: the navigator drives on a doubted pose -> ControlOutput")
       .def_property_readonly("not_ready", &rl2::Controller::notReady, "why filters cannot act yet ('' if all can)")
       .def_property_readonly("seen", [](const rl2::Controller& c) {
              return py::array_t<uint8_t>(static_cast<py::ssize_t>(c.seen().size()), c.seen().data());

@@ -144,6 +144,7 @@ void LocalPlanner::onSubgoal(const rl2::LocalGoal::ConstPtr& msg) {
   }
   subgoal_.header = msg->header;
   subgoal_.point = msg->target;
+  subgoal_doubtful_ = msg->localization_doubtful;
   subgoal_received_ = ros::Time::now();
   have_subgoal_ = true;
 }
@@ -346,6 +347,7 @@ void LocalPlanner::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     }
     in.goal_x = t.x + t.c * subgoal_.point.x - t.s * subgoal_.point.y;
     in.goal_y = t.y + t.s * subgoal_.point.x + t.c * subgoal_.point.y;
+    in.localization_doubtful = subgoal_doubtful_;
     ControlOutput out;
     try {
       out = controller_->command(in);

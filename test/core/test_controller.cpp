@@ -28,6 +28,15 @@ std::shared_ptr<RlPlanner> planner(bool final_approach = true) {
   return std::make_shared<RlPlanner>(RlPlanner::fromFile(kModel, final_approach));
 }
 
+/// The named filter's step of a command (fails the test when absent).
+const FilterStep& stepOf(const ControlOutput& out, const std::string& name) {
+  for (const ControlStep& st : out.steps)
+    if (st.filter == name) return st.step;
+  ADD_FAILURE() << "no step " << name;
+  static const FilterStep none;
+  return none;
+}
+
 ControlInput input(double t, const Pose2D& pose, double v, const std::vector<float>& scan, double gx, double gy) {
   ControlInput in;
   in.t = t;
@@ -47,6 +56,7 @@ ControlInput input(double t, const Pose2D& pose, double v, const std::vector<flo
 TEST(Controller, WithoutFiltersItIsTheActorsMean) {
   ControllerSettings s;
   s.static_guard = false;
+  s.doubtful_scan_guard = false;
   Controller c(planner(false), s);
   EXPECT_TRUE(c.filters().empty());
   auto ref = planner(false);
@@ -134,10 +144,11 @@ TEST(Controller, ChainEqualsItsPartsComposedByHand) {
   EXPECT_EQ(c.notReady(), "crowd shield waiting for a map; static guard waiting for a map");
   c.setMap(grid);
   EXPECT_EQ(c.notReady(), "");
-  ASSERT_EQ(c.filters().size(), 3u);
+  ASSERT_EQ(c.filters().size(), 4u);
   EXPECT_STREQ(c.filters()[0]->name(), "final_approach");
   EXPECT_STREQ(c.filters()[1]->name(), "crowd_shield");
   EXPECT_STREQ(c.filters()[2]->name(), "static_guard");
+  EXPECT_STREQ(c.filters()[3]->name(), "doubtful_scan_guard");  // passes every command on: no doubt here
 
   auto ref = planner();
   const ControllerSettings eff = effectiveSettings(s, ref->settings().network);
@@ -210,8 +221,8 @@ TEST(Controller, TheStaticGuardActsWhereTheCommandActs) {
   in.latency = 0.4;  // 0.2 m further on at the measured 0.5 m/s
   const ControlOutput later = c.command(in, &ahead);
   EXPECT_LT(later.v, 0.5);
-  EXPECT_TRUE(later.steps.back().step.changed);
-  EXPECT_NE(later.steps.back().step.note.find("static guard"), std::string::npos);
+  EXPECT_TRUE(stepOf(later, "static_guard").changed);
+  EXPECT_NE(stepOf(later, "static_guard").note.find("static guard"), std::string::npos);
 }
 
 TEST(Controller, TheStaticGuardChecksWhereTheScanPutsTheRobot) {
@@ -233,7 +244,8 @@ TEST(Controller, TheStaticGuardChecksWhereTheScanPutsTheRobot) {
   aligned.setMap(grid);
   const ControlOutput out = aligned.compute(in, &along);
   EXPECT_LT(out.v, 0.5);
-  EXPECT_NE(out.steps.back().step.note.find("the scan puts the robot"), std::string::npos) << out.steps.back().step.note;
+  EXPECT_NE(stepOf(out, "static_guard").note.find("the scan puts the robot"), std::string::npos)
+      << stepOf(out, "static_guard").note;
 }
 
 TEST(Controller, TheStaticGuardStopsForTheSpeedTheCommandsImply) {
@@ -254,7 +266,7 @@ TEST(Controller, TheStaticGuardStopsForTheSpeedTheCommandsImply) {
   ASSERT_EQ(driving.compute(input(0.0, {17.0, 10.0, 0.0}, 0.9, far, 19.9, 10.0), &fast).v, 0.9);
   const ControlOutput knowing = driving.compute(input(0.1, {x, 10.0, 0.0}, 0.6, near, 19.9, 10.0), &fast);
   EXPECT_LT(knowing.v, 0.9);
-  EXPECT_NE(knowing.steps.back().step.note.find("static guard"), std::string::npos);
+  EXPECT_NE(stepOf(knowing, "static_guard").note.find("static guard"), std::string::npos);
   // after a reset (a new goal) or a gap longer than max_latency the history says nothing
   driving.reset();
   EXPECT_EQ(driving.compute(input(0.2, {x, 10.0, 0.0}, 0.6, near, 19.9, 10.0), &fast).v, 0.9);
@@ -262,6 +274,35 @@ TEST(Controller, TheStaticGuardStopsForTheSpeedTheCommandsImply) {
   idle.setMap(grid);
   idle.compute(input(0.0, {17.0, 10.0, 0.0}, 0.9, far, 19.9, 10.0), &fast);
   EXPECT_EQ(idle.compute(input(1.0, {x, 10.0, 0.0}, 0.6, near, 19.9, 10.0), &fast).v, 0.9);
+}
+
+TEST(Controller, OnADoubtedPoseItStopsShortOfWhatTheLidarSees) {
+  // The estimate puts the robot in the middle of the room (the static guard sees 9 m of free
+  // floor ahead), but the robot truly stands 0.5 m short of the east wall, which its scan shows.
+  // Trusted, the actor's (0.8, 0) goes out; on a doubted pose the robot must be able to stop
+  // short of the scan's wall: from 0.8 m/s it needs 0.32 m + a period's 0.08 m, and only
+  // 0.5 - 0.18 - 0.05 m are left, so no speed of the guard's is safe: it stops.
+  const auto grid = room();
+  Controller c(planner(false), ControllerSettings());
+  c.setMap(grid);
+  const auto scan = scanOf(19.95 - 0.5, 10.0, 0.0, {}, 360, 6.0);
+  ControlInput in = input(0.0, {10.0, 10.0, 0.0}, 0.8, scan, 19.0, 10.0);
+  const std::pair<double, double> ahead{0.8, 0.0};
+  const ControlOutput trusted = c.compute(in, &ahead);
+  EXPECT_EQ(trusted.v, 0.8);
+  EXPECT_FALSE(stepOf(trusted, "doubtful_scan_guard").changed);
+  in.localization_doubtful = true;
+  const ControlOutput doubted = c.command(in, &ahead);
+  EXPECT_EQ(doubted.v, 0.0);
+  EXPECT_TRUE(stepOf(doubted, "doubtful_scan_guard").changed);
+  EXPECT_NE(stepOf(doubted, "doubtful_scan_guard").note.find("scan guard"), std::string::npos);
+  EXPECT_EQ(doubted.w, 0.0);
+  // off (doubtful_scan_guard false): the doubted pose is driven as a trusted one
+  ControllerSettings off;
+  off.doubtful_scan_guard = false;
+  Controller plain(planner(false), off);
+  plain.setMap(grid);
+  EXPECT_EQ(plain.compute(in, &ahead).v, 0.8);
 }
 
 TEST(Controller, BadInputIsRefused) {
@@ -320,7 +361,7 @@ TEST(ControllerParams, NamesSetFieldsAndDefaultsStayTheStructs) {
   EXPECT_TRUE(d.final_approach);
   p.numbers = {{"robot_radius", 0.3}, {"crowd_shield_horizon", 0.7}, {"static_guard_period", 0.2},
                {"max_vel_x", 0.5}};
-  p.flags = {{"crowd_shield", true}, {"final_approach", false}};
+  p.flags = {{"crowd_shield", true}, {"final_approach", false}, {"doubtful_scan_guard", false}};
   p.texts = {{"crowd_shield_intent", "heading"}};
   const ControllerParams q = controllerParams(p);
   EXPECT_EQ(q.settings.robot.radius, 0.3);
@@ -329,6 +370,8 @@ TEST(ControllerParams, NamesSetFieldsAndDefaultsStayTheStructs) {
   EXPECT_EQ(q.settings.robot.v_max, 0.5);
   EXPECT_TRUE(q.settings.crowd_shield);
   EXPECT_FALSE(q.final_approach);
+  EXPECT_TRUE(d.settings.doubtful_scan_guard);
+  EXPECT_FALSE(q.settings.doubtful_scan_guard);
   EXPECT_EQ(q.settings.shield.intent, PersonIntent::kHeading);
   // the controller runs every filter at the robot's radius
   EXPECT_EQ(effectiveSettings(q.settings, PolicyNetworkSettings()).guard.radius, 0.3);
@@ -377,9 +420,18 @@ TEST(ControlLog, LinesHoldTheInputsExactly) {
   EXPECT_EQ(kind, "C");
   vals.clear();
   while (b >> tok) vals.push_back(std::strtod(tok.c_str(), nullptr));
-  ASSERT_EQ(vals.size(), 19u + scan.size());
-  EXPECT_EQ(vals[vals.size() - 2], 0.7);
-  EXPECT_EQ(vals.back(), -0.1);
+  ASSERT_EQ(vals.size(), 20u + scan.size());
+  EXPECT_EQ(vals[vals.size() - 3], 0.7);
+  EXPECT_EQ(vals[vals.size() - 2], -0.1);
+  EXPECT_EQ(vals.back(), 0.0);  // the pose not doubted
+  in.localization_doubtful = true;
+  {
+    ControlLog log(path);
+    log.commanded(in, 0.7, -0.1);
+  }
+  std::ifstream g(path);
+  std::getline(g, cmd);
+  EXPECT_EQ(cmd.substr(cmd.size() - 2), " 1");
   std::remove(path.c_str());
   EXPECT_THROW(ControlLog("/nonexistent/dir/log.txt"), std::runtime_error);
 }

@@ -2,7 +2,8 @@
 """rostest: the LocalPlanner nodelet's crowd shield (~crowd_shield) tracks a walker it sees
 only in the scans (drawn in by the test's relay), publishes it on ~tracked_people with its
 velocity, and replaces the actor's commands (~crowd_shield_veto) before the walker, coming
-straight at the robot, reaches it. Then the nodelet's controller inputs (~record_inputs) go
+straight at the robot, reaches it; on a doubted pose (LocalGoal.localization_doubtful) it stops
+short of someone its scan shows. Then the nodelet's controller inputs (~record_inputs) go
 through the binding's controller, the one the benchmark runs: the same commands, bit for bit."""
 
 import math
@@ -55,8 +56,8 @@ class CrowdShieldTest(unittest.TestCase):
             with cls.lock:
                 cls.tracked.append((next(iter(discs.values())).header.stamp.to_sec(), people))
 
-    def send(self, x, y, action=LocalGoal.FOLLOW):
-        m = LocalGoal(action=action)
+    def send(self, x, y, action=LocalGoal.FOLLOW, doubtful=False):
+        m = LocalGoal(action=action, localization_doubtful=doubtful)
         m.header.stamp, m.header.frame_id = rospy.Time.now(), "map"
         m.target.x, m.target.y = x, y
         self.pub.publish(m)
@@ -108,6 +109,30 @@ class CrowdShieldTest(unittest.TestCase):
             # engages at the encounter, not that it prevents a contact nobody could avoid.
             self.assertLess(first, contact + 0.5)
 
+
+    def test_y_on_a_doubted_pose_it_stops_short_of_what_it_sees(self):
+        # (after the encounter) someone standing 1.2 m ahead, in the scans only: driven at on a
+        # pose the navigator says is doubted, the robot stops short of them, and the nodelet
+        # hands the doubt on to its controller (its log's "C" lines carry it; test_z replays them)
+        ox, oy, _ = self.relay.odom
+        t0 = rospy.get_time()
+        self.relay.person = (ox + 1.2 + 0.43, oy, 0.0, 0.0, 0.25, t0)
+        least = float("inf")
+        while rospy.get_time() < t0 + 4.0 and not rospy.is_shutdown():
+            self.send(ox + 4.0, oy, doubtful=True)
+            bx, by, _ = self.relay.odom
+            px, py, r = self.relay.person_at(rospy.get_time())
+            least = min(least, math.hypot(px - bx, py - by) - r - 0.18)
+            rospy.sleep(0.1)
+        self.relay.person = None
+        self.send(0.0, 0.0, action=LocalGoal.STOP)
+        bx, _, _ = self.relay.odom
+        print(f"doubted pose: drove {bx - ox:.2f} m, least gap {least:.2f} m", flush=True)
+        self.assertGreater(least, 0.0, "the robot touched someone its scan showed")
+        from rl2.nav.control_log import read
+        path = rospy.get_param("/local_planner/record_inputs")
+        doubted = [r for r in read(path) if r.kind == "C" and r.localization_doubtful]
+        self.assertGreater(len(doubted), 10, "the controller was not told the pose is doubted")
 
     def test_z_binding_replays_the_nodelets_commands(self):
         # (named to run after the encounter, whose scans it replays)

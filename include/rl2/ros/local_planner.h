@@ -105,6 +105,7 @@ class LocalPlanner {
   double v_ = 0, w_ = 0;                       // measured velocity
   bool have_subgoal_ = false, driving_ = false;
   geometry_msgs::PointStamped subgoal_;
+  bool subgoal_doubtful_ = false;  ///< the sub-goal's LocalGoal::localization_doubtful
   ros::Time subgoal_received_, last_scan_;
   tf2_ros::Buffer tf_buffer_;
   // tf on a queue and a thread of its own at the same priority: the pose at a scan's stamp

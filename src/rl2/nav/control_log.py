@@ -34,6 +34,7 @@ class Record:
     range_max: float = float("inf")
     ranges: Optional[np.ndarray] = None
     command: Optional[Tuple[float, float]] = None
+    localization_doubtful: bool = False  # "C" lines: the navigator drove on a doubted pose
 
 
 def _parse(line: str) -> Optional[Record]:
@@ -47,13 +48,14 @@ def _parse(line: str) -> Optional[Record]:
         return None
     n = int(parts[_FIELDS])
     tail = parts[_FIELDS + 1:]
-    want = n + (2 if parts[0] == "C" else 0)
+    want = n + (3 if parts[0] == "C" else 0)  # "C": the command and the doubt flag
     if len(tail) != want:
         return None  # a line cut short (the log of a node still running)
     ranges = np.array([float.fromhex(p) for p in tail[:n]], dtype=np.float32)
     cmd = (float.fromhex(tail[n]), float.fromhex(tail[n + 1])) if parts[0] == "C" else None
+    doubtful = parts[0] == "C" and tail[n + 2] == "1"
     return Record(parts[0], x[0], tuple(x[1:4]), tuple(x[4:7]), x[7], x[8], (x[9], x[10]), x[11], x[12], x[13],
-                  x[14], x[15], ranges, cmd)
+                  x[14], x[15], ranges, cmd, doubtful)
 
 
 def read(path: str) -> List[Record]:
@@ -85,6 +87,7 @@ def replay(records: List[Record], controller: "_core.Controller", grid: "_core.O
         if r.kind == "O":
             controller.observe(r.t, r.pose, r.v, r.w, *scan, lidar=r.lidar, latency=r.latency)
         else:
-            o = controller.compute(r.t, r.pose, r.v, r.w, r.goal, *scan, lidar=r.lidar, latency=r.latency)
+            o = controller.compute(r.t, r.pose, r.v, r.w, r.goal, *scan, lidar=r.lidar, latency=r.latency,
+                                   localization_doubtful=r.localization_doubtful)
             out.append((r.command, (o.v, o.w)))
     return out

@@ -16,7 +16,7 @@ implement `LocalPlanner`:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Callable, Optional, Protocol, Sequence, Tuple
 
@@ -130,11 +130,13 @@ class ExternalLocalPlanner:
     name = "rl"
     external = True
     uses_costmap = False
+    localization_doubtful = False  # the last cycle's Observation.localization_doubtful (LocalGoal's)
 
     def reset(self, path: np.ndarray) -> None:
         pass
 
     def compute(self, obs, subgoal, costmap):
+        self.localization_doubtful = bool(obs.localization_doubtful)
         return 0.0, 0.0, ""
 
 
@@ -324,6 +326,8 @@ class Navigator:
         elif len(g.path) == 0:
             return 0.0, 0.0  # waiting to re-plan (planner_patience)
         self.subgoal = _core.look_ahead(g.path, x, y, self.s.subgoal_lookahead)
+        if obs.localization_doubtful:  # not acted on (recovery none): the local planner drives as on a trusted pose
+            obs = replace(obs, localization_doubtful=False)
         v, w, err = self.local.compute(obs, self.subgoal, self.maps.local_costmap)
         self.text = err
         return v, w

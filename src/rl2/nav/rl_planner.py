@@ -130,5 +130,6 @@ class RlLocalPlanner:
             c, s = math.cos(pose[2]), math.sin(pose[2])
             actor = self.policy.sample(c * g[0] + s * g[1], -s * g[0] + c * g[1], (v0, w0))
         self.last = self.controller.compute(*args, (float(subgoal[0]), float(subgoal[1])), *scan,
-                                            actor=actor, observe=actor is None)
+                                            actor=actor, observe=actor is None,
+                                            localization_doubtful=bool(obs.localization_doubtful))
         return self.last.v, self.last.w, ""
