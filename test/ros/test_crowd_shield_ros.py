@@ -2,8 +2,8 @@
 """rostest: the LocalPlanner nodelet's crowd shield (~crowd_shield) tracks a walker it sees
 only in the scans (drawn in by the test's relay), publishes it on ~tracked_people with its
 velocity, and replaces the actor's commands (~crowd_shield_veto) before the walker, coming
-straight at the robot, reaches it; on a doubted pose (LocalGoal.localization_doubtful) it stops
-short of someone its scan shows. Then the nodelet's controller inputs (~record_inputs) go
+straight at the robot, reaches it; on a doubted pose (LocalGoal.localization_doubtful) it keeps
+clear of someone its scan shows. Then the nodelet's controller inputs (~record_inputs) go
 through the binding's controller, the one the benchmark runs: the same commands, bit for bit."""
 
 import math
@@ -110,10 +110,11 @@ class CrowdShieldTest(unittest.TestCase):
             self.assertLess(first, contact + 0.5)
 
 
-    def test_y_on_a_doubted_pose_it_stops_short_of_what_it_sees(self):
+    def test_y_on_a_doubted_pose_it_keeps_clear_of_what_it_sees(self):
         # (after the encounter) someone standing 1.2 m ahead, in the scans only: driven at on a
-        # pose the navigator says is doubted, the robot stops short of them, and the nodelet
-        # hands the doubt on to its controller (its log's "C" lines carry it; test_z replays them)
+        # pose the navigator says is doubted, the robot does not touch them (it stops short or
+        # goes round: 3 m driven, 0.09 m least gap on a quiet machine), and the nodelet hands
+        # the doubt on to its controller (its log's "C" lines carry it; test_z replays them)
         ox, oy, _ = self.relay.odom
         t0 = rospy.get_time()
         self.relay.person = (ox + 1.2 + 0.43, oy, 0.0, 0.0, 0.25, t0)
