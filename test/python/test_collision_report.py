@@ -42,3 +42,35 @@ def test_where_and_which_way_of_dwa_corridor_collisions():
 def test_bad_where_is_refused():
     r = subprocess.run([sys.executable, SCRIPT, "--where", "-1"], capture_output=True, text=True)
     assert r.returncode != 0 and "--where" in r.stderr
+
+
+def test_bench_episodes_are_the_benchmarks_own():
+    # --bench runs rl2.eval.bench's episodes (its method, crowd variant and seeds, the particle
+    # filter in the loop): the outcomes and the collisions' seeds are what the benchmark gives
+    from rl2.eval import bench
+    from rl2.learn.rl_policy import DEFAULT_MODEL
+    first, n = 2, 3   # validation episodes of the randomized corridor that end within seconds
+    r = subprocess.run([sys.executable, SCRIPT, "--bench", "rl2", "--crowd", "randomized", "--seeds", "validation",
+                        "--first-episode", str(first), "--episodes", str(n), "--jobs", "1", "--list"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    out = r.stdout
+    assert "benchmark method rl2, crowd randomized" in out
+    got = dict((k, int(v)) for v, k in (p.split(" ")[::-1] for p in
+                                        re.search(r"^outcomes: (.*)$", out, re.M).group(1).split(", ")))
+    hit = sorted(int(s) for s in re.findall(r"^  seed (\d+) t ", out, re.M))
+    bench.init_worker(DEFAULT_MODEL)
+    want, want_hit = {}, []
+    for i in range(first, first + n):
+        seed = bench.VALIDATION_SEED_BASE + i
+        row, _ = bench.run_spec(bench.Spec("rl2", "corridor", 100, seed, crowd="randomized"))
+        want[row["outcome"]] = want.get(row["outcome"], 0) + 1
+        if row["outcome"] == "collision":
+            want_hit.append(seed)
+    assert got == want
+    assert hit == want_hit and hit, out
+
+
+def test_bad_bench_method_is_refused():
+    r = subprocess.run([sys.executable, SCRIPT, "--bench", "nope"], capture_output=True, text=True)
+    assert r.returncode != 0 and "unknown benchmark method" in r.stderr
