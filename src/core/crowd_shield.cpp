@@ -126,16 +126,15 @@ std::vector<double> rankRollouts(const ShieldRanking& r, const Pose2D& pose, dou
                                  const double* clearance, int n, int steps, const double* ex, const double* ey,
                                  const unsigned char* pushed) {
   if (r.passive_safety && pushed == nullptr) bad("passive_safety ranks by the rollouts' pushed flags: none given");
-  const bool by_push = r.passive_safety;
   const double d0 = std::hypot(goal_x - pose.x, goal_y - pose.y);
   std::vector<double> score(static_cast<size_t>(n));
   for (int c = 0; c < n; ++c) {
     const double* row = clearance + static_cast<size_t>(c) * steps;
     int first_hit = steps;
     double least = row[0];
-    const unsigned char* push = by_push ? pushed + static_cast<size_t>(c) * steps : nullptr;
+    const unsigned char* push = r.passive_safety ? pushed + static_cast<size_t>(c) * steps : nullptr;
     for (int k = 0; k < steps; ++k) {
-      const bool contact = by_push ? push[k] != 0 : row[k] <= 0.0;
+      const bool contact = push != nullptr ? push[k] != 0 : row[k] <= 0.0;
       if (contact && first_hit == steps) first_hit = k;
       least = std::min(least, row[k]);
     }
@@ -234,7 +233,7 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   auto rollout = [&](const std::vector<double>& seq, int count, double* clear, double* poses, unsigned char* pushed) {
     predictor_.predict(robot, people, seq.data(), count, k, clear, poses, pushed);
     other.resize(static_cast<size_t>(count) * k);
-    other_pushed.resize(other.size());
+    if (pushed) other_pushed.resize(other.size());
     for (const auto& way : turned_ways) {
       predictor_.predict(robot, way, seq.data(), count, k, other.data(), nullptr, pushed ? other_pushed.data() : nullptr);
       for (size_t i = 0; i < other.size(); ++i) {

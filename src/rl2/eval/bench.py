@@ -238,9 +238,8 @@ def _typed(name: str, value, default):
 
 def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
     """The crowd shield's settings of an episode: rl2.nav.crowd_shield.CrowdShieldSettings' defaults
-    with `overrides` (name, value) among its plain fields, the ranking's shallow_contact_first and
-    passive_safety and
-    the people tracker's fields as "tracker.<field>" (typed as their defaults); None when there is
+    with `overrides` (name, value) among its plain fields, the ranking's flags (shallow_contact_first,
+    passive_safety) and the people tracker's fields as "tracker.<field>" (typed as their defaults); None when there is
     nothing to change.
     Raises ValueError for an unknown name or a bad value."""
     if not overrides:
