@@ -249,6 +249,29 @@ def test_switcher_overrides_reach_the_switcher_and_are_part_of_the_episode_key(m
     assert seen[-1] is not None and seen[-1].eta == 1.5 and seen[-1].eta_c == 0.2
 
 
+def test_only_the_privileged_references_read_the_world():
+    """The ref- methods are headroom studies: ref-crowd alone takes a knowledge that reads the
+    World, and a run that mixes it with a navigation method is refused (the settings would reach
+    both); ref-vetoed and ref-oracle-world have no recovery."""
+    assert all(m.startswith(bench.REFERENCE_PREFIX) for m in ("ref-vetoed", "ref-oracle-world", "ref-crowd"))
+    assert bench.METHODS["ref-crowd"] == (bench.SHIELDED, "none")
+    assert bench.METHODS["ref-vetoed"][1] == bench.METHODS["ref-oracle-world"][1] == "none"
+    (ref,) = bench.specs(["ref-crowd"], ["corridor"], [10], 1, shield={"knowledge": "true+heading"})
+    assert ref.shield == (("knowledge", "true+heading"),)
+    with pytest.raises(ValueError, match="ref-crowd"):
+        bench.specs(["rl2", "ref-crowd"], ["corridor"], [10], 1, shield={"knowledge": "true+heading"})
+    assert bench.shield_settings((("knowledge", "true"),), allow_privileged=True).privileged()
+    with pytest.raises(ValueError, match="reads the simulator's people"):
+        bench.shield_settings((("knowledge", "true"),))
+
+
+def test_a_privileged_reference_runs_an_episode_on_a_crowd_variant():
+    init_worker(os.path.join(os.path.dirname(__file__), "..", "..", "models", "ppo", "model.pt"))
+    row, _ = run_spec(Spec("ref-vetoed", "corridor", 20, DEV_SEED_BASE, 6.0, localization="truth", crowd="orca"))
+    assert row["method"] == "ref-vetoed" and row["crowd"] == "orca" and row["path_length"] > 1.0
+    assert row["recoveries"] == 0
+
+
 def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     with pytest.raises(ValueError, match="unknown crowd shield"):
         bench.specs(["rl2"], ["corridor"], [10], 1, shield={"regard": 1.0})

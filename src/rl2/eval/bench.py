@@ -23,7 +23,14 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
   of what the scan sees), no recovery;
 - rl-crowd: the RL actor under the crowd shield, no recovery;
 - rl2-minmax, rl2-raw, rl2-nocritic: rl2-noshield with the critic values min-max scaled, raw,
-  or left out of the selection (the normalization ablation).
+  or left out of the selection (the normalization ablation);
+- ref-vetoed, ref-oracle-world: privileged references that read the World (headroom studies, not
+  navigation methods): the actor whose command is replaced when the World's own crowd model
+  (the episode's model and drawn parameters) predicts a contact within 1 s, and the greedy
+  world-model oracle alone (rl2.learn.oracle_planner); no recovery;
+- ref-crowd: rl-crowd, the only method that takes a privileged crowd-shield knowledge
+  (--shield-set knowledge=true+intent: the World's people and their goals; the decomposition
+  of the shield's prediction error).
 
 Metrics (rl2.sim.metrics, the paper's Table I): lost (estimate > 3.0 m from the truth for all
 of 10 s), frozen (forward speed < 0.2 m/s for all of 10 s), success (within 0.5 m of the
@@ -89,7 +96,14 @@ METHODS: Dict[str, Tuple[str, str]] = {
     "rl-crowd": ("rl-crowd", "none"),
     # ablations of the recovery-point selector's critic term (rl2 uses "share"), without the shield
     "rl2-minmax": ("rl", "rl2:minmax"), "rl2-raw": ("rl", "rl2:none"), "rl2-nocritic": ("rl", "rl2:nocritic"),
+    # privileged references (they read the World: headroom studies, never a navigation method): the
+    # actor vetoed by the World's own crowd model, the episode's true parameters and model included
+    # (rl2.learn.oracle_planner.VetoedActor), and the greedy world-model oracle alone
+    "ref-vetoed": ("rl-vetoed", "none"), "ref-oracle-world": ("oracle-world", "none"),
+    # and the crowd shield given more of the truth (--shield-set knowledge=true, true+intent, ...)
+    "ref-crowd": ("rl-crowd", "none"),
 }
+REFERENCE_PREFIX = "ref-"  # the privileged references' names: only they may read the World
 SCENARIOS = ("corridor", "supermarket", "airport")
 SWEEP = (100, 150, 200, 250)
 OUTCOMES = ("success", "lost", "frozen", "collision", "wrong_place", "aborted", "timeout")
@@ -165,7 +179,8 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
         switcher_settings(eta_c, sw)  # unknown names and bad values fail here, not in a worker
     sh = tuple(sorted((shield or {}).items()))
     if sh:
-        shield_settings(sh)  # unknown names and bad values fail here, not in a worker
+        refs_only = all(m.startswith(REFERENCE_PREFIX) for m in methods if METHODS[m][0] == SHIELDED)
+        shield_settings(sh, allow_privileged=refs_only)  # unknown names and bad values fail here, not in a worker
         if not any(METHODS[m][0] == SHIELDED for m in methods):
             raise ValueError(f"crowd shield settings need a method with the shield "
                              f"({', '.join(m for m, (p, _) in METHODS.items() if p == SHIELDED)})")
@@ -216,9 +231,14 @@ def crowd_scenes(crowd: str) -> List[str]:
 SHIELDED = "rl-crowd"  # the planner of the methods with the crowd shield (rl2, rl-crowd)
 
 
-def _tracker_fields() -> Tuple[str, ...]:
-    t = _core.PeopleTrackerSettings()
-    return tuple(n for n in dir(t) if not n.startswith("_") and not callable(getattr(t, n)))
+def _fields(settings) -> Tuple[str, ...]:
+    """The plain settings of a core settings object (its pybind fields)."""
+    return tuple(n for n in dir(settings) if not n.startswith("_") and not callable(getattr(settings, n)))
+
+
+# the shield's nested settings a --shield-set name may reach as "<prefix>.<field>"
+SHIELD_NESTED = {"tracker": _core.PeopleTrackerSettings}
+SHIELD_NESTED_ATTR = {"tracker": "tracker"}  # their CrowdShieldSettings fields
 
 
 def _typed(name: str, value, default):
@@ -236,23 +256,29 @@ def _typed(name: str, value, default):
     return float(value)
 
 
-def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
+def shield_settings(overrides: Sequence[Tuple[str, object]] = (), allow_privileged: bool = False):
     """The crowd shield's settings of an episode: rl2.nav.crowd_shield.CrowdShieldSettings' defaults
     with `overrides` (name, value) among its plain fields, the ranking's flags (shallow_contact_first,
     passive_safety) and the people tracker's fields as "tracker.<field>" (typed as their defaults); None when there is
-    nothing to change.
+    nothing to change. A knowledge that reads the World is refused unless allow_privileged (the
+    ref- methods').
     Raises ValueError for an unknown name or a bad value."""
     if not overrides:
         return None
     ranking_flags = ("shallow_contact_first", "passive_safety")  # the ranking's (rl2/crowd_shield.h ShieldRanking)
     known = ("horizon", "margin", "people_radius", "robot_regard", "heading_spread", "people_interact", "knowledge",
              *ranking_flags)
-    tracker_fields = _tracker_fields()  # "tracker.<field>": the people tracker's (rl2/people_tracker.h)
+    nested = {p: _fields(make()) for p, make in SHIELD_NESTED.items()}  # "tracker.<field>"
     values = dict(overrides)
-    bad = sorted(k for k in values if k not in known and not (k.startswith("tracker.") and k[8:] in tracker_fields))
+
+    def is_nested(k: str) -> bool:
+        prefix, dot, name = k.partition(".")
+        return bool(dot) and name in nested.get(prefix, ())
+
+    bad = sorted(k for k in values if k not in known and not is_nested(k))
     if bad:
         raise ValueError(f"unknown crowd shield settings {bad} (known: {', '.join(known)}, "
-                         f"tracker.<{'|'.join(tracker_fields)}>)")
+                         + ", ".join(f"{p}.<{'|'.join(f)}>" for p, f in nested.items()) + ")")
     plain = {k: v for k, v in values.items() if k in known and k not in ranking_flags}
     try:
         s = CrowdShieldSettings(**{k: (str(v) if k == "knowledge" else
@@ -263,18 +289,20 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = ()):
             if k in values:
                 setattr(r, k, _typed(k, values[k], getattr(r, k)))
         s.ranking = r
-        t = s.tracker
-        for k, v in values.items():
-            if k.startswith("tracker."):
-                setattr(t, k[8:], _typed(k, v, getattr(t, k[8:])))
-        s.tracker = t
+        for prefix, attr in SHIELD_NESTED_ATTR.items():
+            t = getattr(s, attr)
+            for k, v in values.items():
+                if k.startswith(prefix + "."):
+                    name = k[len(prefix) + 1:]
+                    setattr(t, name, _typed(k, v, getattr(t, name)))
+            setattr(s, attr, t)
         s.validate()
     except (TypeError, ValueError) as e:
         raise ValueError(f"crowd shield settings {values}: {e}") from None
-    if s.privileged():
+    if s.privileged() and not allow_privileged:
         raise ValueError(f"crowd shield knowledge {s.knowledge!r} reads the simulator's people: the benchmark runs "
                          f"what a robot has ('tracked', 'tracked+routes', 'tracked+speed'); the privileged kinds are "
-                         f"scripts/evaluate_planner's rl-crowd:<knowledge>")
+                         f"the reference method ref-crowd's (alone) and scripts/evaluate_planner's rl-crowd:<knowledge>")
     return s
 
 
@@ -317,7 +345,7 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
         raise RuntimeError(f"method {spec.method} needs the RL model (--model)")
     make = _FACTORIES[planner]
     if spec.shield:
-        settings = shield_settings(spec.shield)
+        settings = shield_settings(spec.shield, allow_privileged=spec.method.startswith(REFERENCE_PREFIX))
         make = (lambda: _FACTORIES[planner](settings))
     navigation = navigation_config.load(overrides=dict(spec.navigation)) if spec.navigation else None
     if navigation is not None and planner == "dwa":
