@@ -7,7 +7,7 @@
 /// Names [unit] -> field: model-independent robot description robot_radius [m],
 /// max_vel_x / min_vel_x [m/s], max_vel_theta [rad/s], acc_lim_x [m/s^2], acc_lim_theta
 /// [rad/s^2] -> ControllerSettings::robot; final_approach; static_guard, static_guard_margin
-/// [m], static_guard_period [s], static_guard_scan_alignment; scan_guard; doubtful_scan_guard; crowd_shield, crowd_shield_horizon [s],
+/// [m], static_guard_period [s], static_guard_scan_alignment; scan_guard; doubtful_scan_guard; crowd_shield, crowd_shield_horizon [s], crowd_shield_veto_horizon [s],
 /// crowd_shield_margin [m], crowd_shield_people_radius [m], crowd_shield_robot_regard,
 /// crowd_shield_heading_spread [rad], crowd_shield_people_interact, crowd_shield_intent (speed | heading; routes needs the
 /// scene's routes, which only the in-process benchmark has, and is refused),

@@ -77,6 +77,10 @@ struct ShieldRanking {
 
 struct CrowdShieldSettings {
   double horizon = 1.0;           ///< [s] how far commands are rolled forward (in steps of the predictor's dt)
+  /// [s] the actor's command is judged by its least predicted gap over its first veto_horizon
+  /// seconds only (a contact later does not veto it); the replacement is still ranked over the
+  /// whole horizon. 0 (the default): the whole horizon. At most horizon.
+  double veto_horizon = 0.0;
   double margin = 0.0;            ///< [m] the actor's command stands while its least predicted gap exceeds this
   double people_radius = 6.0;     ///< [m] tracked people farther than this from the robot take no part
   /// How much the predicted people mind the robot, as a fraction of the crowd model's
@@ -170,6 +174,7 @@ class CrowdShield {
   const CrowdPredictor& predictor() const { return predictor_; }
   const CrowdShieldSettings& settings() const { return s_; }
   int steps() const { return steps_; }
+  int vetoSteps() const { return veto_steps_; }  ///< of them, those the actor's command is judged over
   int64_t cycles() const { return cycles_; }  ///< filter calls so far
   int64_t vetoes() const { return vetoes_; }  ///< of them, those that replaced the actor's command
 
@@ -178,6 +183,7 @@ class CrowdShield {
   PeopleTracker tracker_;
   CrowdPredictor predictor_;
   int steps_;
+  int veto_steps_;
   int64_t cycles_ = 0, vetoes_ = 0;
   double observed_t_ = -1e300;  ///< the last scan's time and pose estimate
   Pose2D observed_;

@@ -84,6 +84,8 @@ void ShieldRanking::validate() const {
 
 void CrowdShieldSettings::validate() const {
   positive(horizon, "horizon");
+  if (!(veto_horizon >= 0.0 && veto_horizon <= horizon))
+    bad("veto_horizon must be in [0, horizon = " + std::to_string(horizon) + "] s, got " + std::to_string(veto_horizon));
   nonNegative(margin, "margin");
   positive(people_radius, "people_radius");
   if (!(heading_spread >= 0.0 && heading_spread <= M_PI))
@@ -152,7 +154,10 @@ CrowdShield::CrowdShield(std::shared_ptr<const OccupancyGrid> grid, const CrowdS
     : s_((settings.validate(), settings)),
       tracker_(grid, settings.tracker),
       predictor_(grid, regarded(crowd, settings.robot_regard, settings.people_interact), robot, dt),
-      steps_(std::max(1, static_cast<int>(std::lround(settings.horizon / dt)))) {}
+      steps_(std::max(1, static_cast<int>(std::lround(settings.horizon / dt)))),
+      veto_steps_(settings.veto_horizon > 0.0
+                      ? std::clamp(static_cast<int>(std::lround(settings.veto_horizon / dt)), 1, steps_)
+                      : steps_) {}
 
 void CrowdShield::reset() {
   tracker_.reset();
@@ -249,7 +254,7 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   std::vector<unsigned char> pushed(passive ? static_cast<size_t>(k) : 0);
   rollout(held(cmds), 1, clear.data(), poses.data(), passive ? pushed.data() : nullptr);
   ShieldDecision d;
-  d.gap = *std::min_element(clear.begin(), clear.end());
+  d.gap = *std::min_element(clear.begin(), clear.begin() + veto_steps_);
   if (d.gap > s_.margin) {
     d.v = v_cmd;
     d.w = w_cmd;

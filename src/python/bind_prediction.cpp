@@ -307,6 +307,8 @@ void bindPrediction(py::module_& m) {
   py::class_<rl2::CrowdShieldSettings>(m, "CrowdShieldSettings", "rl2/crowd_shield.h")
       .def(py::init<>())
       .def_readwrite("horizon", &rl2::CrowdShieldSettings::horizon, "[s] how far commands are rolled forward")
+      .def_readwrite("veto_horizon", &rl2::CrowdShieldSettings::veto_horizon,
+                     "[s] the actor's command is judged over its first this-many seconds (0: the whole horizon)")
       .def_readwrite("margin", &rl2::CrowdShieldSettings::margin,
                      "[m] the actor's command stands while its least predicted gap exceeds this")
       .def_readwrite("people_radius", &rl2::CrowdShieldSettings::people_radius, "[m] farther people take no part")

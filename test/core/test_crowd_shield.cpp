@@ -371,9 +371,44 @@ TEST(CrowdShield, HeadingSpreadAlsoTriesThePeopleTurnedEitherWay) {
   EXPECT_THROW(makeShield(s), std::invalid_argument);
 }
 
+TEST(CrowdShield, VetoHorizonJudgesTheActorsCommandOverItsFirstSecondsOnly) {
+  // someone 2.5 m ahead walking at the robot at 1 m/s: the actor's 0.8 m/s meets them about
+  // 1.5 s from now, within a 2 s horizon but not within its first second
+  const RobotState robot = robotAt(5.0, 10.0, 0.0, 0.6);
+  const std::vector<Pedestrian> people = {person(8.0, 10.0, -1.0, 0.0)};
+  CrowdShieldSettings s;
+  s.horizon = 2.0;
+  CrowdShield whole = makeShield(s);
+  EXPECT_EQ(whole.vetoSteps(), whole.steps());
+  const ShieldDecision vetoed = whole.filterAmong(people, robot, 12.0, 10.0, 0.8, 0.0);
+  EXPECT_TRUE(vetoed.vetoed);
+  EXPECT_LE(vetoed.gap, 0.0);
+  s.veto_horizon = 1.0;
+  CrowdShield first = makeShield(s);
+  EXPECT_EQ(first.steps(), 20);
+  EXPECT_EQ(first.vetoSteps(), 10);
+  const ShieldDecision stands = first.filterAmong(people, robot, 12.0, 10.0, 0.8, 0.0);
+  EXPECT_FALSE(stands.vetoed);
+  EXPECT_EQ(stands.v, 0.8);
+  // the gap reported is the first second's: what a 1 s horizon alone predicts
+  s = CrowdShieldSettings{};
+  CrowdShield one = makeShield(s);
+  const ShieldDecision short_one = one.filterAmong(people, robot, 12.0, 10.0, 0.8, 0.0);
+  EXPECT_FALSE(short_one.vetoed);
+  EXPECT_NEAR(stands.gap, short_one.gap, 1e-9);
+  EXPECT_GT(stands.gap, 0.0);
+}
+
 TEST(CrowdShield, RejectsBadSettingsAndInput) {
   CrowdShieldSettings s;
   s.horizon = 0.0;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s = CrowdShieldSettings{};
+  s.veto_horizon = -0.1;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s.veto_horizon = s.horizon + 0.1;  // beyond the horizon
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s.veto_horizon = NAN;
   EXPECT_THROW(makeShield(s), std::invalid_argument);
   s = CrowdShieldSettings{};
   s.margin = -0.1;

@@ -302,6 +302,11 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     assert fitted.tracker.fit_bodies is True and fitted.tracker.split_cost == 8.0 and fitted.tracker.min_points == 3
     assert bench.shield_settings((("margin", 0.05),)).tracker.fit_bodies is False  # the default
     assert bench.shield_settings((("heading_spread", 0.5),)).heading_spread == 0.5
+    judged = bench.shield_settings((("horizon", 2.0), ("veto_horizon", 1.5)))
+    assert judged.horizon == 2.0 and judged.veto_horizon == 1.5 and judged.core().veto_horizon == 1.5
+    assert bench.shield_settings((("margin", 0.05),)).veto_horizon == 0.0  # the default: the whole horizon
+    with pytest.raises(ValueError, match="veto_horizon must be in"):
+        bench.shield_settings((("veto_horizon", 1.5),))  # beyond the default 1 s horizon
     assert bench.shield_settings((("margin", 0.05),)).heading_spread == 0.0  # the default
     with pytest.raises(ValueError, match="heading_spread must be in"):
         bench.shield_settings((("heading_spread", -0.5),))
@@ -324,12 +329,24 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     assert real(built[0]).shield_settings.robot_regard == 1.0 and real().shield_settings.robot_regard == 0.0
 
 
+def test_repeated_set_flags_are_joined_and_a_name_given_twice_is_refused(capsys):
+    base = ["--methods", "rl2", "--scenarios", "corridor", "--episodes", "1", "--progress", "false"]
+    with pytest.raises(SystemExit):  # both flags are read: the second names horizon again
+        bench.main(base + ["--shield-set", "horizon=2", "--shield-set", "veto_horizon=1,horizon=3"])
+    assert "horizon is given twice" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # joined, the veto horizon is judged against the first flag's horizon
+        bench.main(base + ["--shield-set", "horizon=2", "--shield-set", "veto_horizon=2.5"])
+    assert "veto_horizon must be in [0, horizon = 2" in capsys.readouterr().err
+
+
 def test_localizer_overrides_reach_the_filter_and_are_part_of_the_episode_key(monkeypatch):
     assert bench.parse_assignments("do_beamskip=false, beam_skip_distance=0.4") == \
         {"do_beamskip": False, "beam_skip_distance": 0.4}
     for bad in ("do_beamskip", "=1"):
         with pytest.raises(ValueError, match="NAME=VALUE"):
             bench.parse_assignments(bad)
+    with pytest.raises(ValueError, match="do_beamskip is given twice"):
+        bench.parse_assignments("do_beamskip=false,do_beamskip=true")
     with pytest.raises(ValueError, match="unknown localizer parameter"):
         bench.specs(["baseline"], ["corridor"], [10], 1, localizer={"no_such": 1})
     a = bench.specs(["baseline"], ["corridor"], [10], 1)[0]

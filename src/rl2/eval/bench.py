@@ -266,7 +266,7 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = (), allow_privileg
     if not overrides:
         return None
     ranking_flags = ("shallow_contact_first", "passive_safety")  # the ranking's (rl2/crowd_shield.h ShieldRanking)
-    known = ("horizon", "margin", "people_radius", "robot_regard", "heading_spread", "people_interact", "knowledge",
+    known = ("horizon", "veto_horizon", "margin", "people_radius", "robot_regard", "heading_spread", "people_interact", "knowledge",
              *ranking_flags)
     nested = {p: _fields(make()) for p, make in SHIELD_NESTED.items()}  # "tracker.<field>"
     values = dict(overrides)
@@ -729,7 +729,8 @@ PARTIAL = "episodes.partial.jsonl"  # in --out: one line per finished episode, f
 
 
 def parse_assignments(text: str) -> dict:
-    """"a=1,b=false" -> {"a": 1, "b": False} (values read as YAML scalars)."""
+    """"a=1,b=false" -> {"a": 1, "b": False} (values read as YAML scalars; the flags, given more
+    than once, are joined with commas first). A name given twice raises ValueError."""
     out = {}
     for item in (t.strip() for t in text.split(",")):
         if not item:
@@ -738,6 +739,8 @@ def parse_assignments(text: str) -> dict:
         if not eq or not name.strip():
             raise ValueError(f"--localizer-set, --switcher-set, --shield-set and --navigation-set want NAME=VALUE "
                              f"pairs, got {item!r}")
+        if name.strip() in out:
+            raise ValueError(f"{name.strip()} is given twice")
         out[name.strip()] = yaml.safe_load(value)
     return out
 
@@ -885,16 +888,16 @@ def main(argv: Optional[List[str]] = None) -> int:
                     "is D m away (direction from the seed); the table adds the re-localized rate")
     ap.add_argument("--eta-c", type=float, default=None,
                     help="[m^2] the mode switcher's covariance threshold (default: its own, the paper's 0.2)")
-    ap.add_argument("--switcher-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
+    ap.add_argument("--switcher-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",
                     help="mode switcher settings over its defaults (rl2.nav.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
-    ap.add_argument("--shield-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
+    ap.add_argument("--shield-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",
                     help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.nav.crowd_shield.CrowdShieldSettings: "
-                         "horizon, margin, people_radius, robot_regard, heading_spread, people_interact, knowledge, the ranking's "
+                         "horizon, veto_horizon, margin, people_radius, robot_regard, heading_spread, people_interact, knowledge, the ranking's "
                          "shallow_contact_first and passive_safety, and the people tracker's tracker.<field> (rl2/people_tracker.h); "
                          "e.g. robot_regard=1 or tracker.fit_bodies=true)")
-    ap.add_argument("--localizer-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
+    ap.add_argument("--localizer-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",
                     help="localizer parameters over config/localizer.yaml, amcl names (e.g. do_beamskip=false)")
-    ap.add_argument("--navigation-set", default="", metavar="NAME=VALUE[,NAME=VALUE]",
+    ap.add_argument("--navigation-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",
                     help="navigation settings over config/navigation.yaml, a section's as section/name "
                          "(costmap/footprint_padding=0.05,dwa/occdist_scale=0.02)")
     ap.add_argument("--model", default="", help="RL policy (default: models/ppo/model.pt when rl or rl2 runs)")
@@ -913,10 +916,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     methods = [m for m in a.methods.split(",") if m]
     try:
         kidnap = tuple(float(v) for v in a.kidnap.split(",")) if a.kidnap else None
-        localizer = parse_assignments(a.localizer_set)
-        switcher = parse_assignments(a.switcher_set)
-        shield = parse_assignments(a.shield_set)
-        navigation = parse_assignments(a.navigation_set)
+        localizer = parse_assignments(",".join(a.localizer_set))
+        switcher = parse_assignments(",".join(a.switcher_set))
+        shield = parse_assignments(",".join(a.shield_set))
+        navigation = parse_assignments(",".join(a.navigation_set))
         scenarios = [s for s in a.scenarios.split(",") if s]
         axis = crowd_axis(",".join(t for t in (a.crowd, a.crowds) if t)) or [(crowd_variants.DEFAULT, None)]
         jobs = []

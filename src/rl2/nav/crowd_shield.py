@@ -69,6 +69,9 @@ class CrowdShieldSettings:
     # (every default is the core's, rl2/crowd_shield.h CrowdShieldSettings: the one home)
     horizon: float = _core.CrowdShieldSettings().horizon
                                   # [s] how far commands are rolled forward (in World dt steps)
+    veto_horizon: float = _core.CrowdShieldSettings().veto_horizon
+                                  # [s] the actor's command is judged over its first this-many seconds
+                                  # (0: the whole horizon; rl2/crowd_shield.h)
     margin: float = _core.CrowdShieldSettings().margin
                                   # [m] the actor's command stands while its least predicted gap exceeds this
     people_radius: float = _core.CrowdShieldSettings().people_radius
@@ -110,6 +113,7 @@ class CrowdShieldSettings:
         """The core shield's settings (the privileged intents are this module's: "heading" there)."""
         c = _core.CrowdShieldSettings()
         c.horizon, c.margin, c.people_radius = self.horizon, self.margin, self.people_radius
+        c.veto_horizon = self.veto_horizon
         c.robot_regard = self.robot_regard
         c.heading_spread = self.heading_spread
         c.people_interact = bool(self.people_interact)
