@@ -37,12 +37,11 @@ void observe(CrowdShield* shield, double t, const Pose2D& pose, const std::vecto
 }
 
 /// The reference for the ranking: every candidate rolled alone through the predictor, the
-/// score written out from the definition.
-int referenceBest(const CrowdPredictor& pred, const ShieldRanking& r, const RobotState& robot,
-                  const std::vector<Pedestrian>& people, double gx, double gy, const std::vector<double>& cmds,
-                  int steps) {
-  int best = -1;
-  double best_score = -1e300;
+/// score written out from the definition; one score per command.
+std::vector<double> referenceScores(const CrowdPredictor& pred, const ShieldRanking& r, const RobotState& robot,
+                                    const std::vector<Pedestrian>& people, double gx, double gy,
+                                    const std::vector<double>& cmds, int steps) {
+  std::vector<double> scores;
   for (size_t c = 0; c < cmds.size() / 2; ++c) {
     std::vector<double> seq;
     for (int k = 0; k < steps; ++k) {
@@ -61,12 +60,9 @@ int referenceBest(const CrowdPredictor& pred, const ShieldRanking& r, const Robo
       score = std::hypot(gx - robot.pose.x, gy - robot.pose.y) - std::hypot(gx - ex, gy - ey) +
               r.clearance_weight * std::min(least, r.clearance_margin);
     }
-    if (score > best_score) {
-      best_score = score;
-      best = static_cast<int>(c);
-    }
+    scores.push_back(score);
   }
-  return best;
+  return scores;
 }
 
 }  // namespace
@@ -229,13 +225,20 @@ TEST(CrowdShield, ReplacesACommandIntoTheWallWithTheBestSafeCandidate) {
   EXPECT_TRUE(d.vetoed);
   EXPECT_LE(d.gap, 0.0);
   EXPECT_EQ(shield.vetoes(), 1);
-  // the replacement is the reference ranking's best, and it touches nothing
+  // the replacement is one of the reference ranking's best (turning either way from the wall
+  // ahead scores the same to rounding: the room is symmetric about the robot's line), and it
+  // touches nothing
   const auto cand = candidateCommands(shield.settings().ranking, robot.v, robot.w);
-  const int best = referenceBest(shield.predictor(), shield.settings().ranking, robot, {}, 19.9, 10.0, cand,
-                                 shield.steps());
-  ASSERT_GE(best, 0);
-  EXPECT_EQ(d.v, cand[2 * best]);
-  EXPECT_EQ(d.w, cand[2 * best + 1]);
+  const auto scores = referenceScores(shield.predictor(), shield.settings().ranking, robot, {}, 19.9, 10.0, cand,
+                                      shield.steps());
+  int chosen = -1;
+  for (size_t c = 0; c < cand.size() / 2; ++c) {
+    if (cand[2 * c] == d.v && cand[2 * c + 1] == d.w) chosen = static_cast<int>(c);
+  }
+  ASSERT_GE(chosen, 0);
+  const double top = *std::max_element(scores.begin(), scores.end());
+  EXPECT_GT(top, -1000.0 + shield.steps());  // some candidate touches nothing
+  EXPECT_NEAR(scores[chosen], top, 1e-9);
   std::vector<double> seq, clear(shield.steps());
   for (int k = 0; k < shield.steps(); ++k) {
     seq.push_back(d.v);
@@ -249,9 +252,10 @@ namespace {
 
 /// The robot drives at 0.6 m/s (the actor asks 0.8) at someone walking at it at 1 m/s; the
 /// true gap [m] when the shield first vetoes (-1: never), and the shield's veto count.
-std::pair<double, int64_t> firstVetoGap(double robot_regard) {
+std::pair<double, int64_t> firstVetoGap(double robot_regard, double horizon = 1.0) {
   CrowdShieldSettings s;
   s.robot_regard = robot_regard;
+  s.horizon = horizon;
   CrowdShield shield = makeShield(s);
   const Pedestrian walker = person(8.0, 10.0, -1.0, 0.0);  // on the robot's line, walking at it
   for (int k = 0; k < 30; ++k) {
@@ -283,10 +287,10 @@ TEST(CrowdShield, VetoesDrivingAtSomeoneWalkingAtTheRobot) {
   EXPECT_GT(gap_full, 0.0);
   EXPECT_LT(gap_full, 1.0);
   EXPECT_EQ(vetoes_full, 1);
-  // minding the robot less (0.5), they are predicted to come closer, and the alarm comes
-  // earlier; not at all (0, the default): earlier still, but not before the gap is within what
-  // the horizon closes as predicted (the walker at the speed prior's 1.15 m/s, the robot
-  // speeding up to the 0.8 m/s asked: 1.95 m). Measured: 0.21, 0.53 and 1.81 m
+  // (all with a 1 s horizon) minding the robot less (0.5), they are predicted to come closer,
+  // and the alarm comes earlier; not at all (0, the default): earlier still, but not before the
+  // gap is within what the horizon closes as predicted (the walker at the speed prior's
+  // 1.15 m/s, the robot speeding up to the 0.8 m/s asked: 1.95 m). Measured: 0.21, 0.53 and 1.81 m
   const auto [gap_default, vetoes_default] = firstVetoGap(0.5);
   const auto [gap_none, vetoes_none] = firstVetoGap(CrowdShieldSettings{}.robot_regard);
   EXPECT_EQ(CrowdShieldSettings{}.robot_regard, 0.0);
@@ -295,6 +299,11 @@ TEST(CrowdShield, VetoesDrivingAtSomeoneWalkingAtTheRobot) {
   EXPECT_LE(gap_none, 1.95);
   EXPECT_EQ(vetoes_default, 1);
   EXPECT_EQ(vetoes_none, 1);
+  // the default 2 s horizon sees them coming sooner: before the gap is within 1 s's closing
+  const auto [gap_long, vetoes_long] = firstVetoGap(0.0, CrowdShieldSettings{}.horizon);
+  EXPECT_EQ(CrowdShieldSettings{}.horizon, 2.0);
+  EXPECT_GT(gap_long, 1.95);
+  EXPECT_EQ(vetoes_long, 1);
 }
 
 TEST(CrowdShield, PeopleTakeTheIntentTheSettingsName) {
@@ -392,6 +401,7 @@ TEST(CrowdShield, VetoHorizonJudgesTheActorsCommandOverItsFirstSecondsOnly) {
   EXPECT_EQ(stands.v, 0.8);
   // the gap reported is the first second's: what a 1 s horizon alone predicts
   s = CrowdShieldSettings{};
+  s.horizon = 1.0;
   CrowdShield one = makeShield(s);
   const ShieldDecision short_one = one.filterAmong(people, robot, 12.0, 10.0, 0.8, 0.0);
   EXPECT_FALSE(short_one.vetoed);

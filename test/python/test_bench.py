@@ -306,7 +306,7 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     assert judged.horizon == 2.0 and judged.veto_horizon == 1.5 and judged.core().veto_horizon == 1.5
     assert bench.shield_settings((("margin", 0.05),)).veto_horizon == 0.0  # the default: the whole horizon
     with pytest.raises(ValueError, match="veto_horizon must be in"):
-        bench.shield_settings((("veto_horizon", 1.5),))  # beyond the default 1 s horizon
+        bench.shield_settings((("veto_horizon", 2.5),))  # beyond the default 2 s horizon
     assert bench.shield_settings((("margin", 0.05),)).heading_spread == 0.0  # the default
     with pytest.raises(ValueError, match="heading_spread must be in"):
         bench.shield_settings((("heading_spread", -0.5),))
@@ -325,7 +325,7 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
         bench.run_spec(bench.Spec("rl2", "corridor", 5, bench.DEV_SEED_BASE, 2.0))
     finally:
         bench._FACTORIES["rl-crowd"] = real
-    assert built[0].robot_regard == 1.0 and built[0].horizon == 1.0 and built[1] is None
+    assert built[0].robot_regard == 1.0 and built[0].horizon == 2.0 and built[1] is None
     assert real(built[0]).shield_settings.robot_regard == 1.0 and real().shield_settings.robot_regard == 0.0
 
 

@@ -90,7 +90,7 @@ def test_predictor_checks_its_inputs():
 
 def test_shield_replaces_a_command_into_someone_walking_at_the_robot():
     grid = room()
-    shield = CrowdShield(grid, CrowdShieldSettings())
+    shield = CrowdShield(grid, CrowdShieldSettings(horizon=1.0))  # 1 s: out of reach at first sight
     people = [[4.0, 5.0, -1.0, 0.0, 0.25]]     # on the robot's line, walking at it
     notes = []
     for k in range(10):
@@ -102,6 +102,11 @@ def test_shield_replaces_a_command_into_someone_walking_at_the_robot():
             break
     assert notes[0] == ""                       # first sighting: no velocity yet
     assert "predicted gap" in notes[-1] and shield.vetoes == 1
+    # the default 2 s horizon reaches them at first sight, standing as they seem to be (1.57 m
+    # ahead of a robot speeding up to the 0.8 m/s asked)
+    assert CrowdShieldSettings().horizon == 2.0
+    long = CrowdShield(grid, CrowdShieldSettings())
+    assert "within 2 s" in long.filter(obs(0.0, (2.0, 5.0, 0.0), 0.6, grid, walk(people, 0.0)), (8.0, 5.0), 0.8, 0.0)[2]
     # (the people it predicts give way to the robot, half as much as the simulator's do, and
     # this one does not, so the alarm comes late: every candidate touches them; a safe one is
     # taken when it exists, below)
