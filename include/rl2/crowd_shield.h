@@ -79,8 +79,8 @@ struct CrowdShieldSettings {
   /// [s] how far commands are rolled forward (in steps of the predictor's dt). 2 s, chosen on
   /// validation seeds (docs/studies/shield_horizon.md): among recorded people, who do not mind
   /// the robot, it raised rl2's success on all six ETH/UCY replays (434 -> 488 of 600) and cut its
-  /// robot-at-fault contacts (63 -> 40); among simulated people it changed the default crowd and
-  /// ORCA within the noise and cost the randomized corridor (74 -> 62 of 160). 1 s before.
+  /// robot-at-fault contacts (63 -> 40); among simulated people it cost the corridor (randomized
+  /// 74 -> 62 of 160; the default crowd 179 -> 167 of 200, measured after the choice). 1 s before.
   double horizon = 2.0;
   /// [s] the actor's command is judged by its least predicted gap over its first veto_horizon
   /// seconds only (a contact later does not veto it); the replacement is still ranked over the
