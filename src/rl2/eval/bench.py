@@ -236,9 +236,8 @@ def _fields(settings) -> Tuple[str, ...]:
     return tuple(n for n in dir(settings) if not n.startswith("_") and not callable(getattr(settings, n)))
 
 
-# the shield's nested settings a --shield-set name may reach as "<prefix>.<field>"
-SHIELD_NESTED = {"tracker": _core.PeopleTrackerSettings}
-SHIELD_NESTED_ATTR = {"tracker": "tracker"}  # their CrowdShieldSettings fields
+# the CrowdShieldSettings fields whose own fields a --shield-set name may reach as "<field>.<name>"
+SHIELD_NESTED = ("tracker",)
 
 
 def _typed(name: str, value, default):
@@ -268,7 +267,8 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = (), allow_privileg
     ranking_flags = ("shallow_contact_first", "passive_safety")  # the ranking's (rl2/crowd_shield.h ShieldRanking)
     known = ("horizon", "veto_horizon", "margin", "people_radius", "robot_regard", "heading_spread", "people_interact", "knowledge",
              *ranking_flags)
-    nested = {p: _fields(make()) for p, make in SHIELD_NESTED.items()}  # "tracker.<field>"
+    defaults = CrowdShieldSettings()
+    nested = {p: _fields(getattr(defaults, p)) for p in SHIELD_NESTED}  # "tracker.<field>"
     values = dict(overrides)
 
     def is_nested(k: str) -> bool:
@@ -289,13 +289,13 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = (), allow_privileg
             if k in values:
                 setattr(r, k, _typed(k, values[k], getattr(r, k)))
         s.ranking = r
-        for prefix, attr in SHIELD_NESTED_ATTR.items():
-            t = getattr(s, attr)
+        for prefix in SHIELD_NESTED:
+            t = getattr(s, prefix)
             for k, v in values.items():
                 if k.startswith(prefix + "."):
                     name = k[len(prefix) + 1:]
                     setattr(t, name, _typed(k, v, getattr(t, name)))
-            setattr(s, attr, t)
+            setattr(s, prefix, t)
         s.validate()
     except (TypeError, ValueError) as e:
         raise ValueError(f"crowd shield settings {values}: {e}") from None
