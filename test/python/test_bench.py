@@ -263,6 +263,10 @@ def test_only_the_privileged_references_read_the_world():
     assert bench.shield_settings((("knowledge", "true"),), allow_privileged=True).privileged()
     with pytest.raises(ValueError, match="reads the simulator's people"):
         bench.shield_settings((("knowledge", "true"),))
+    # on the command line "knowledge=true" reads as a YAML boolean: it is still the name "true"
+    given = bench.parse_assignments("knowledge=true")
+    assert given == {"knowledge": True}
+    assert bench.shield_settings(tuple(given.items()), allow_privileged=True).knowledge == "true"
 
 
 def test_a_privileged_reference_runs_an_episode_on_a_crowd_variant():

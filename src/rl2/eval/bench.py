@@ -281,7 +281,8 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = (), allow_privileg
                          + ", ".join(f"{p}.<{'|'.join(f)}>" for p, f in nested.items()) + ")")
     plain = {k: v for k, v in values.items() if k in known and k not in ranking_flags}
     try:
-        s = CrowdShieldSettings(**{k: (str(v) if k == "knowledge" else
+        # knowledge is a name: "true" (read as a YAML boolean) stays the name "true"
+        s = CrowdShieldSettings(**{k: ((str(v).lower() if isinstance(v, bool) else str(v)) if k == "knowledge" else
                                        _typed(k, v, True) if k == "people_interact" else float(v))
                                    for k, v in plain.items()})
         r = s.ranking
