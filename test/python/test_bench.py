@@ -477,3 +477,47 @@ def test_code_fingerprint_covers_the_core_library(tmp_path):
                     f"7f02-7f03 r-xp 00000000 08:01 99 /usr/lib/libm.so.6\n")
     assert bench.rl2_libraries(str(maps)) == [str(fake)]
     assert bench.rl2_libraries(str(tmp_path / "missing")) == []
+
+
+def test_reference_settings_reach_the_world_model_oracle_only():
+    """--reference-set gives the privileged references' world-model oracle its settings (a headroom
+    study's horizon): typed as OracleSettings, carried only by ref-vetoed and ref-oracle-world, part of
+    their episode key, and refused when unknown, badly typed, or with no such method in the run."""
+    from rl2.learn.oracle_planner import world_model_settings
+    assert world_model_settings().horizon == 1.0 and world_model_settings(horizon=2).horizon == 2.0
+    assert world_model_settings(v_samples=3).v_samples == 3
+    with pytest.raises(ValueError, match="unknown oracle settings"):
+        world_model_settings(horizn=2.0)
+    with pytest.raises(ValueError, match="whole number"):
+        world_model_settings(v_samples=2.5)
+    with pytest.raises(ValueError, match="expected a float"):
+        world_model_settings(horizon="long")
+    with pytest.raises(ValueError, match="horizon"):
+        world_model_settings(horizon=0.05)
+    with pytest.raises(ValueError, match="world_model"):
+        world_model_settings(world_model=False)
+    rl2, vet, orc = specs(["rl2", "ref-vetoed", "ref-oracle-world"], ["corridor"], [10], 1, reference={"horizon": 2.0})
+    assert rl2.reference == () and vet.reference == orc.reference == (("horizon", 2.0),)
+    assert bench.spec_key(vet) != bench.spec_key(specs(["ref-vetoed"], ["corridor"], [10], 1)[0])
+    with pytest.raises(ValueError, match="world-model oracle"):
+        specs(["rl2"], ["corridor"], [10], 1, reference={"horizon": 2.0})
+    with pytest.raises(ValueError, match="unknown oracle"):
+        specs(["ref-vetoed"], ["corridor"], [10], 1, reference={"horizn": 2.0})
+
+
+def test_a_reference_with_a_longer_horizon_runs_an_episode(monkeypatch):
+    """The oracle a run_spec builds from the spec's reference settings is the one that drives."""
+    from rl2.learn import oracle_planner
+    made = []
+    real = oracle_planner.OraclePlanner.__init__
+
+    def spy(self, settings=None):
+        made.append(settings)
+        real(self, settings)
+
+    monkeypatch.setattr(oracle_planner.OraclePlanner, "__init__", spy)
+    init_worker(None)
+    row, _ = run_spec(Spec("ref-oracle-world", "corridor", 10, DEV_SEED_BASE, 3.0, localization="truth",
+                           reference=(("horizon", 1.5),)))
+    assert row["method"] == "ref-oracle-world" and row["path_length"] > 0.5
+    assert made and all(s is not None and s.horizon == 1.5 and s.world_model for s in made)

@@ -14,7 +14,7 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
 - rl: Dijkstra + the RL actor, no localization recovery (stuck: the navigator's back-up or
   rotate in place, as move_base would);
 - rl2: Dijkstra + the RL actor under the crowd-prediction shield (rl2/crowd_shield.h: the
-  actor's command replaced when the lidar-tracked crowd, rolled 1 s forward, would touch the
+  actor's command replaced when the lidar-tracked crowd, rolled 2 s forward (its horizon), would touch the
   robot; the LocalPlanner nodelet's ~crowd_shield) + (RL)^2 recovery (critic-selected
   recovery points): the full system, as nav.launch method:=rl2 runs it;
 - rl2-noshield: rl2 without the crowd shield (the paper's (RL)^2: the actor + recovery);
@@ -26,8 +26,9 @@ recoveries) and the local planner — the same components the ROS graph runs. Me
   or left out of the selection (the normalization ablation);
 - ref-vetoed, ref-oracle-world: privileged references that read the World (headroom studies, not
   navigation methods): the actor whose command is replaced when the World's own crowd model
-  (the episode's model and drawn parameters) predicts a contact within 1 s, and the greedy
-  world-model oracle alone (rl2.learn.oracle_planner); no recovery;
+  (the episode's model and drawn parameters; recorded people's recorded future) predicts a contact
+  within 1 s (--reference-set horizon=H: H s), and the greedy world-model oracle alone
+  (rl2.learn.oracle_planner); no recovery;
 - ref-crowd: rl-crowd, the only method that takes a privileged crowd-shield knowledge
   (--shield-set knowledge=true+intent: the World's people and their goals; the decomposition
   of the shield's prediction error).
@@ -69,6 +70,7 @@ import yaml
 from rl2 import _core
 from rl2 import provenance as prov_mod
 from rl2.eval.evaluation import planner_factories
+from rl2.learn.oracle_planner import world_model_settings
 from rl2.learn.rl_policy import DEFAULT_MODEL
 from rl2.nav import navigation_config
 from rl2.nav.crowd_shield import CrowdShieldSettings
@@ -133,6 +135,7 @@ class Spec:
     navigation: Tuple[Tuple[str, object], ...] = ()  # navigation settings over config/navigation.yaml ("dwa/occdist_scale")
     localization: str = "pf"  # pf: the particle filter and the mode switcher in the loop; truth: the true pose
     crowd: str = crowd_variants.DEFAULT  # crowd variant (rl2.sim.crowd_variants; recorded people: default only)
+    reference: Tuple[Tuple[str, object], ...] = ()  # the world-model oracle's settings (ref-vetoed, ref-oracle-world)
 
 
 def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequence[int], episodes: int,
@@ -141,7 +144,7 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
           localizer: Optional[dict] = None, switcher: Optional[dict] = None,
           shield: Optional[dict] = None, seed_base: int = BENCH_SEED_BASE,
           navigation: Optional[dict] = None, localization: str = "pf",
-          crowd: str = crowd_variants.DEFAULT) -> List[Spec]:
+          crowd: str = crowd_variants.DEFAULT, reference: Optional[dict] = None) -> List[Spec]:
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ValueError(f"unknown methods {bad} (known: {', '.join(METHODS)})")
@@ -187,8 +190,15 @@ def specs(methods: Sequence[str], scenarios: Sequence[str], pedestrians: Sequenc
     nav = tuple(sorted((navigation or {}).items()))
     if nav:
         navigation_config.load(overrides=dict(nav))  # unknown names and bad values fail here, not in a worker
+    ref = tuple(sorted((reference or {}).items()))
+    if ref:
+        world_model_settings(**dict(ref))  # unknown names and bad values fail here, not in a worker
+        if not any(METHODS[m][0] in ORACLE_PLANNERS for m in methods):
+            raise ValueError(f"oracle settings need a method with the world-model oracle "
+                             f"({', '.join(m for m, (p, _) in METHODS.items() if p in ORACLE_PLANNERS)})")
     return [Spec(m, s, p, seed_base + i, max_time, kidnap, eta_c, overrides, sw,
-                 sh if METHODS[m][0] == SHIELDED else (), nav, localization, crowd) for p in pedestrians
+                 sh if METHODS[m][0] == SHIELDED else (), nav, localization, crowd,
+                 ref if METHODS[m][0] in ORACLE_PLANNERS else ()) for p in pedestrians
             for s in scenarios for i in range(first_episode, first_episode + episodes) for m in methods]
 
 
@@ -229,6 +239,7 @@ def crowd_scenes(crowd: str) -> List[str]:
 
 
 SHIELDED = "rl-crowd"  # the planner of the methods with the crowd shield (rl2, rl-crowd)
+ORACLE_PLANNERS = ("rl-vetoed", "oracle-world")  # the planners of the methods with the world-model oracle
 
 
 def _fields(settings) -> Tuple[str, ...]:
@@ -348,6 +359,9 @@ def run_spec(spec: Spec, trajectory_every: int = 10) -> Tuple[dict, np.ndarray]:
     if spec.shield:
         settings = shield_settings(spec.shield, allow_privileged=spec.method.startswith(REFERENCE_PREFIX))
         make = (lambda: _FACTORIES[planner](settings))
+    if spec.reference:
+        oracle = world_model_settings(**dict(spec.reference))
+        make = (lambda: _FACTORIES[planner](oracle))
     navigation = navigation_config.load(overrides=dict(spec.navigation)) if spec.navigation else None
     if navigation is not None and planner == "dwa":
         make = (lambda: DwaLocalPlanner(navigation.dwa))
@@ -738,7 +752,7 @@ def parse_assignments(text: str) -> dict:
             continue
         name, eq, value = item.partition("=")
         if not eq or not name.strip():
-            raise ValueError(f"--localizer-set, --switcher-set, --shield-set and --navigation-set want NAME=VALUE "
+            raise ValueError(f"--localizer-set, --switcher-set, --shield-set, --navigation-set and --reference-set want NAME=VALUE "
                              f"pairs, got {item!r}")
         if name.strip() in out:
             raise ValueError(f"{name.strip()} is given twice")
@@ -748,7 +762,7 @@ def parse_assignments(text: str) -> dict:
 
 def spec_key(spec: Spec) -> str:
     d = asdict(spec)
-    for name in ("switcher", "shield", "navigation"):  # the keys of episodes with default settings, as before the fields existed
+    for name in ("switcher", "shield", "navigation", "reference"):  # the keys of episodes with default settings, as before the fields existed
         if not d[name]:
             del d[name]
     if d["localization"] == "pf":
@@ -896,6 +910,9 @@ def main(argv: Optional[List[str]] = None) -> int:
                          "horizon, veto_horizon, margin, people_radius, robot_regard, heading_spread, people_interact, knowledge, the ranking's "
                          "shallow_contact_first and passive_safety, and the people tracker's tracker.<field> (rl2/people_tracker.h); "
                          "e.g. robot_regard=1 or tracker.fit_bodies=true)")
+    ap.add_argument("--reference-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",
+                    help="the world-model oracle's settings for ref-vetoed and ref-oracle-world "
+                         "(rl2.learn.oracle_planner.OracleSettings over world_model_settings(): e.g. horizon=2)")
     ap.add_argument("--localizer-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",
                     help="localizer parameters over config/localizer.yaml, amcl names (e.g. do_beamskip=false)")
     ap.add_argument("--navigation-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",
@@ -921,13 +938,14 @@ def main(argv: Optional[List[str]] = None) -> int:
         switcher = parse_assignments(",".join(a.switcher_set))
         shield = parse_assignments(",".join(a.shield_set))
         navigation = parse_assignments(",".join(a.navigation_set))
+        reference = parse_assignments(",".join(a.reference_set))
         scenarios = [s for s in a.scenarios.split(",") if s]
         axis = crowd_axis(",".join(t for t in (a.crowd, a.crowds) if t)) or [(crowd_variants.DEFAULT, None)]
         jobs = []
         for crowd, scenes in axis:
             on = (scenes, [0], crowd_variants.DEFAULT) if scenes is not None else (scenarios, peds, crowd)
             jobs += specs(methods, on[0], on[1], a.episodes, a.first_episode, a.max_time, kidnap, a.eta_c, localizer,
-                          switcher, shield, SEED_BASES[a.seeds], navigation, a.localization, on[2])
+                          switcher, shield, SEED_BASES[a.seeds], navigation, a.localization, on[2], reference)
     except ValueError as e:
         ap.error(str(e))
     if a.workers < 1:

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from rl2 import _core
-from rl2.learn.oracle_planner import TEACHERS, VetoedActor
+from rl2.learn.oracle_planner import TEACHERS, VetoedActor, world_model_oracle
 from rl2.learn.policy import load
 from rl2.learn.rl_policy import RlPolicy
 from rl2.nav import navigation_config
@@ -88,7 +88,8 @@ def planner_factories(model_path: Optional[str]) -> Dict[str, Callable[[], objec
             out[f"rl-crowd:{k}"] = (lambda k=k: RlLocalPlanner(RlPolicy(model),
                                                                crowd_shield=CrowdShieldSettings(knowledge=k)))
         # privileged reference: the same rule with the World's own crowd model (rl2.learn.oracle_planner.VetoedActor)
-        out["rl-vetoed"] = lambda: VetoedActor(RlLocalPlanner(RlPolicy(model)))
+        out["rl-vetoed"] = (lambda settings=None:  # settings: the world-model oracle's (None: its defaults)
+                            VetoedActor(RlLocalPlanner(RlPolicy(model)), world_model_oracle(settings)))
     return out
 
 

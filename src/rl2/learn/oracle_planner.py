@@ -144,20 +144,42 @@ class OraclePlanner:
         return clear, poses[:, -1, 0], poses[:, -1, 1]
 
 
-def world_model_oracle() -> OraclePlanner:
-    """The oracle with the World's crowd model in the loop, as evaluated and as a DAgger
-    teacher: 1 s ahead, 5 x 7 commands, the people within 6 m."""
-    return OraclePlanner(OracleSettings(horizon=1.0, v_samples=5, w_samples=7, people_radius=6.0, world_model=True))
+def world_model_settings(**overrides) -> OracleSettings:
+    """The world-model oracle's settings: 1 s ahead, 5 x 7 commands, the people within 6 m (as
+    evaluated and as a DAgger teacher), with `overrides` (OracleSettings fields). Raises ValueError
+    for an unknown field or a bad value."""
+    s = OracleSettings(horizon=1.0, v_samples=5, w_samples=7, people_radius=6.0, world_model=True)
+    for name, value in overrides.items():
+        if name not in OracleSettings.__dataclass_fields__:
+            raise ValueError(f"unknown oracle settings ['{name}'] (known: {', '.join(OracleSettings.__dataclass_fields__)})")
+        default = getattr(s, name)
+        if isinstance(default, bool) != isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"oracle setting {name}: expected a {type(default).__name__}, got {value!r}")
+        if isinstance(default, int) and not isinstance(default, bool) and value != int(value):
+            raise ValueError(f"oracle setting {name}: expected a whole number, got {value!r}")
+        setattr(s, name, type(default)(value))
+    if not (s.horizon >= s.step > 0 and math.isfinite(s.horizon)):
+        raise ValueError(f"oracle setting horizon must be >= step = {s.step} s, got {s.horizon}")
+    if not s.world_model:
+        raise ValueError("the world-model oracle keeps world_model true")
+    ranking(s).validate()  # windows, samples, limits and weights
+    return s
+
+
+def world_model_oracle(settings: Optional[OracleSettings] = None) -> OraclePlanner:
+    """The oracle with the World's crowd model in the loop (world_model_settings() by default)."""
+    return OraclePlanner(settings or world_model_settings())
 
 
 TEACHERS = {"oracle": OraclePlanner, "oracle-world": world_model_oracle}
 
 
 class VetoedActor:
-    """A privileged reference for the actor: its command stands unless, rolled 1 s ahead on a
-    copy of the World's crowd (world_model_oracle's rollout), it would touch someone; then the
-    world-model oracle's choice goes out. What the actor could reach with a perfect one-second
-    prediction of the crowd (rl2.nav.crowd_shield is the same rule with what the lidar shows).
+    """A privileged reference for the actor: its command stands unless, rolled ahead over the
+    oracle's horizon (1 s unless set) on a copy of the World's crowd (world_model_oracle's
+    rollout; with recorded people, their recorded future), it would touch someone; then the
+    world-model oracle's choice goes out. What the actor could reach with a perfect prediction
+    of the crowd (rl2.nav.crowd_shield is the same rule with what the lidar shows).
     Evaluation only (`scripts/evaluate_planner --planners rl-vetoed`)."""
     name = "rl-vetoed"
 
