@@ -8,7 +8,7 @@
 /// max_vel_x / min_vel_x [m/s], max_vel_theta [rad/s], acc_lim_x [m/s^2], acc_lim_theta
 /// [rad/s^2] -> ControllerSettings::robot; final_approach; static_guard, static_guard_margin
 /// [m], static_guard_period [s], static_guard_scan_alignment; scan_guard; doubtful_scan_guard; crowd_shield, crowd_shield_horizon [s], crowd_shield_veto_horizon [s],
-/// crowd_shield_margin [m], crowd_shield_people_radius [m], crowd_shield_robot_regard,
+/// crowd_shield_margin [m], crowd_shield_spread_rate [m/s], crowd_shield_people_radius [m], crowd_shield_robot_regard,
 /// crowd_shield_heading_spread [rad], crowd_shield_people_interact, crowd_shield_intent (speed | heading; routes needs the
 /// scene's routes, which only the in-process benchmark has, and is refused),
 /// crowd_shield_shallow_contact_first, crowd_shield_passive_safety, crowd_shield_fit_bodies, crowd_shield_step [s];

@@ -87,6 +87,10 @@ struct CrowdShieldSettings {
   /// whole horizon. 0 (the default): the whole horizon. At most horizon.
   double veto_horizon = 0.0;
   double margin = 0.0;            ///< [m] the actor's command stands while its least predicted gap exceeds this
+  /// [m/s] every predicted gap is cut by this per second ahead (each person's body grown by it:
+  /// a prediction's error grows with time), for the veto and the ranking alike; 0 (the default):
+  /// the gaps as predicted.
+  double spread_rate = 0.0;
   double people_radius = 6.0;     ///< [m] tracked people farther than this from the robot take no part
   /// How much the predicted people mind the robot, as a fraction of the crowd model's
   /// robot_weight: 1 as the model says, 0 (the default) not at all (they walk on as if it were not
@@ -189,6 +193,7 @@ class CrowdShield {
   CrowdPredictor predictor_;
   int steps_;
   int veto_steps_;
+  double dt_;  ///< [s] the prediction's step
   int64_t cycles_ = 0, vetoes_ = 0;
   double observed_t_ = -1e300;  ///< the last scan's time and pose estimate
   Pose2D observed_;

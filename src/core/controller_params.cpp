@@ -9,7 +9,7 @@ const std::vector<std::string>& controllerParamNames() {
   static const std::vector<std::string> names{
       "robot_radius", "max_vel_x", "min_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta", "final_approach",
       "static_guard", "static_guard_margin", "static_guard_period", "static_guard_scan_alignment", "scan_guard", "doubtful_scan_guard", "crowd_shield",
-      "crowd_shield_horizon", "crowd_shield_veto_horizon", "crowd_shield_margin", "crowd_shield_people_radius", "crowd_shield_robot_regard",
+      "crowd_shield_horizon", "crowd_shield_veto_horizon", "crowd_shield_margin", "crowd_shield_spread_rate", "crowd_shield_people_radius", "crowd_shield_robot_regard",
       "crowd_shield_heading_spread", "crowd_shield_people_interact", "crowd_shield_intent", "crowd_shield_shallow_contact_first",
       "crowd_shield_passive_safety",
       "crowd_shield_fit_bodies", "crowd_shield_step", "max_latency", "unseen_from_map", "rear_half_angle"};
@@ -41,6 +41,7 @@ ControllerParams controllerParams(const ParamReader& p) {
   number("crowd_shield_horizon", &cs.horizon);
   number("crowd_shield_veto_horizon", &cs.veto_horizon);
   number("crowd_shield_margin", &cs.margin);
+  number("crowd_shield_spread_rate", &cs.spread_rate);
   number("crowd_shield_people_radius", &cs.people_radius);
   number("crowd_shield_robot_regard", &cs.robot_regard);
   number("crowd_shield_heading_spread", &cs.heading_spread);

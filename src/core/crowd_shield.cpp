@@ -87,6 +87,7 @@ void CrowdShieldSettings::validate() const {
   if (!(veto_horizon >= 0.0 && veto_horizon <= horizon))
     bad("veto_horizon must be in [0, horizon = " + std::to_string(horizon) + "] s, got " + std::to_string(veto_horizon));
   nonNegative(margin, "margin");
+  nonNegative(spread_rate, "spread_rate");
   positive(people_radius, "people_radius");
   if (!(heading_spread >= 0.0 && heading_spread <= M_PI))
     bad("heading_spread must be in [0, pi], got " + std::to_string(heading_spread));
@@ -157,7 +158,8 @@ CrowdShield::CrowdShield(std::shared_ptr<const OccupancyGrid> grid, const CrowdS
       steps_(std::max(1, static_cast<int>(std::lround(settings.horizon / dt)))),
       veto_steps_(settings.veto_horizon > 0.0
                       ? std::clamp(static_cast<int>(std::lround(settings.veto_horizon / dt)), 1, steps_)
-                      : steps_) {}
+                      : steps_),
+      dt_(dt) {}
 
 void CrowdShield::reset() {
   tracker_.reset();
@@ -244,6 +246,11 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
       for (size_t i = 0; i < other.size(); ++i) {
         clear[i] = std::min(clear[i], other[i]);
         if (pushed) pushed[i] |= other_pushed[i];
+      }
+    }
+    if (s_.spread_rate > 0.0) {  // step j is (j + 1) dt ahead
+      for (int c = 0; c < count; ++c) {
+        for (int j = 0; j < k; ++j) clear[static_cast<size_t>(c) * k + j] -= s_.spread_rate * (j + 1) * dt_;
       }
     }
   };

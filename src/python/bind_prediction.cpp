@@ -311,6 +311,8 @@ void bindPrediction(py::module_& m) {
                      "[s] the actor's command is judged over its first this-many seconds (0: the whole horizon)")
       .def_readwrite("margin", &rl2::CrowdShieldSettings::margin,
                      "[m] the actor's command stands while its least predicted gap exceeds this")
+      .def_readwrite("spread_rate", &rl2::CrowdShieldSettings::spread_rate,
+                     "[m/s] every predicted gap cut by this per second ahead (0: as predicted)")
       .def_readwrite("people_radius", &rl2::CrowdShieldSettings::people_radius, "[m] farther people take no part")
       .def_readwrite("robot_regard", &rl2::CrowdShieldSettings::robot_regard,
                      "how much the predicted people mind the robot, x the crowd model's robot_weight (0..1)")

@@ -409,6 +409,35 @@ TEST(CrowdShield, VetoHorizonJudgesTheActorsCommandOverItsFirstSecondsOnly) {
   EXPECT_GT(stands.gap, 0.0);
 }
 
+TEST(CrowdShield, SpreadRateCutsEachPredictedGapByItsTimeAhead) {
+  // a standing robot asked to stand, someone standing 1 m to its side: the predicted gap is the
+  // same at every step; with spread_rate it is cut by rate x (step's time ahead), least at the end
+  const RobotState robot = robotAt(5.0, 10.0, 0.0, 0.0);
+  const std::vector<Pedestrian> people = {person(5.0, 11.0, 0.0, 0.0)};
+  CrowdShieldSettings s;
+  s.horizon = 2.0;
+  CrowdShield plain = makeShield(s);
+  const ShieldDecision as_predicted = plain.filterAmong(people, robot, 12.0, 10.0, 0.0, 0.0);
+  ASSERT_FALSE(as_predicted.vetoed);
+  ASSERT_GT(as_predicted.gap, 0.4);
+  s.spread_rate = 0.1;  // 0.2 m at 2 s: still clear
+  CrowdShield spread = makeShield(s);
+  const ShieldDecision cut = spread.filterAmong(people, robot, 12.0, 10.0, 0.0, 0.0);
+  EXPECT_FALSE(cut.vetoed);
+  EXPECT_NEAR(cut.gap, as_predicted.gap - 0.1 * 2.0, 1e-9);
+  // a rate whose growth over the horizon exceeds the gap vetoes the same command
+  s.spread_rate = (as_predicted.gap + 0.05) / 2.0;
+  CrowdShield wide = makeShield(s);
+  const ShieldDecision vetoed = wide.filterAmong(people, robot, 12.0, 10.0, 0.0, 0.0);
+  EXPECT_TRUE(vetoed.vetoed);
+  EXPECT_NEAR(vetoed.gap, -0.05, 1e-9);
+  // the veto horizon judges the actor's gap over its own first second: cut by 1 s of growth
+  s.veto_horizon = 1.0;
+  CrowdShield first = makeShield(s);
+  EXPECT_NEAR(first.filterAmong(people, robot, 12.0, 10.0, 0.0, 0.0).gap,
+              as_predicted.gap - s.spread_rate * 1.0, 1e-9);
+}
+
 TEST(CrowdShield, RejectsBadSettingsAndInput) {
   CrowdShieldSettings s;
   s.horizon = 0.0;
@@ -422,6 +451,11 @@ TEST(CrowdShield, RejectsBadSettingsAndInput) {
   EXPECT_THROW(makeShield(s), std::invalid_argument);
   s = CrowdShieldSettings{};
   s.margin = -0.1;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s = CrowdShieldSettings{};
+  s.spread_rate = -0.1;
+  EXPECT_THROW(makeShield(s), std::invalid_argument);
+  s.spread_rate = NAN;
   EXPECT_THROW(makeShield(s), std::invalid_argument);
   s = CrowdShieldSettings{};
   s.robot_regard = -0.1;

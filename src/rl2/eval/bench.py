@@ -276,7 +276,7 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = (), allow_privileg
     if not overrides:
         return None
     ranking_flags = ("shallow_contact_first", "passive_safety")  # the ranking's (rl2/crowd_shield.h ShieldRanking)
-    known = ("horizon", "veto_horizon", "margin", "people_radius", "robot_regard", "heading_spread", "people_interact", "knowledge",
+    known = ("horizon", "veto_horizon", "margin", "spread_rate", "people_radius", "robot_regard", "heading_spread", "people_interact", "knowledge",
              *ranking_flags)
     defaults = CrowdShieldSettings()
     nested = {p: _fields(getattr(defaults, p)) for p in SHIELD_NESTED}  # "tracker.<field>"
@@ -907,7 +907,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                     help="mode switcher settings over its defaults (rl2.nav.mode_switcher.SwitcherSettings, e.g. eta=1.5)")
     ap.add_argument("--shield-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",
                     help="crowd shield settings over its defaults for rl2 and rl-crowd (rl2.nav.crowd_shield.CrowdShieldSettings: "
-                         "horizon, veto_horizon, margin, people_radius, robot_regard, heading_spread, people_interact, knowledge, the ranking's "
+                         "horizon, veto_horizon, margin, spread_rate, people_radius, robot_regard, heading_spread, people_interact, knowledge, the ranking's "
                          "shallow_contact_first and passive_safety, and the people tracker's tracker.<field> (rl2/people_tracker.h); "
                          "e.g. robot_regard=1 or tracker.fit_bodies=true)")
     ap.add_argument("--reference-set", action="append", default=[], metavar="NAME=VALUE[,NAME=VALUE]",

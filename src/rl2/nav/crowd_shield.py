@@ -74,6 +74,8 @@ class CrowdShieldSettings:
                                   # (0: the whole horizon; rl2/crowd_shield.h)
     margin: float = _core.CrowdShieldSettings().margin
                                   # [m] the actor's command stands while its least predicted gap exceeds this
+    spread_rate: float = _core.CrowdShieldSettings().spread_rate
+                                  # [m/s] every predicted gap cut by this per second ahead (0: as predicted)
     people_radius: float = _core.CrowdShieldSettings().people_radius
                                   # [m] tracked people farther than this take no part
     robot_regard: float = _core.CrowdShieldSettings().robot_regard
@@ -114,6 +116,7 @@ class CrowdShieldSettings:
         c = _core.CrowdShieldSettings()
         c.horizon, c.margin, c.people_radius = self.horizon, self.margin, self.people_radius
         c.veto_horizon = self.veto_horizon
+        c.spread_rate = self.spread_rate
         c.robot_regard = self.robot_regard
         c.heading_spread = self.heading_spread
         c.people_interact = bool(self.people_interact)
