@@ -31,10 +31,12 @@ namespace rl2 {
 ///   pushed:    out [n_candidates, steps] (may be null) 1 where the robot's own move that step went
 ///              into contact, deeper (the refused move: the robot's doing), else 0 (also where people
 ///              walked into a robot that stood, or it moved out of an overlap)
+///   people_clearance: out [n_candidates, steps] (may be null) the same least gap to the people
+///              alone (the walls left out; +infinity with nobody there)
 void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriveSettings& robot, double dt,
                       const RobotState& start, std::vector<Agent> agents, int self, const double* cmds,
                       int n_candidates, int steps, double* clearance, double* poses,
-                      unsigned char* pushed = nullptr);
+                      unsigned char* pushed = nullptr, double* people_clearance = nullptr);
 
 /// Where the robot assumes people go when it knows the routes they walk (a scene's pedestrian
 /// flows, a map prior like the map itself): someone walking at least `min_speed` whose heading
@@ -61,7 +63,8 @@ class CrowdPredictor {
   /// rolloutClearance for cmds / clearance / poses / pushed. Throws std::invalid_argument on bad
   /// people, a non-finite robot state or non-positive sizes.
   void predict(const RobotState& robot, const std::vector<Pedestrian>& people, const double* cmds, int n_candidates,
-               int steps, double* clearance, double* poses = nullptr, unsigned char* pushed = nullptr) const;
+               int steps, double* clearance, double* poses = nullptr, unsigned char* pushed = nullptr,
+               double* people_clearance = nullptr) const;
 
   /// The people alone rolled forward `steps` steps of dt (no robot among them: recorded people,
   /// to score the prediction against what they did), each as predict() would take it.

@@ -87,9 +87,9 @@ struct CrowdShieldSettings {
   /// whole horizon. 0 (the default): the whole horizon. At most horizon.
   double veto_horizon = 0.0;
   double margin = 0.0;            ///< [m] the actor's command stands while its least predicted gap exceeds this
-  /// [m/s] every predicted gap is cut by this per second ahead (each person's body grown by it:
-  /// a prediction's error grows with time), for the veto and the ranking alike; 0 (the default):
-  /// the gaps as predicted.
+  /// [m/s] every predicted gap to a person is cut by this per second ahead (each person's body
+  /// grown by it: a prediction's error grows with time; the walls' gaps stay as they are), for
+  /// the veto and the ranking alike; 0 (the default): the gaps as predicted.
   double spread_rate = 0.0;
   double people_radius = 6.0;     ///< [m] tracked people farther than this from the robot take no part
   /// How much the predicted people mind the robot, as a fraction of the crowd model's

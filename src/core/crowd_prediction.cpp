@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -9,14 +10,16 @@
 namespace rl2 {
 namespace {
 
+/// Least gap between the robot disc at (x, y) and any person (+infinity: nobody).
+double peopleGap(const Crowd& crowd, double x, double y, double r) {
+  double gap = std::numeric_limits<double>::infinity();
+  for (const Pedestrian& q : crowd.pedestrians()) gap = std::min(gap, std::hypot(q.x - x, q.y - y) - q.radius - r);
+  return gap;
+}
+
 /// Least gap between the robot disc at (x, y) and the static map or any person.
 double leastGap(const DistanceField& df, const Crowd& crowd, double x, double y, double r) {
-  double gap = df.discGap(x, y, r);
-  for (const Pedestrian& q : crowd.pedestrians()) {
-    const double d = std::hypot(q.x - x, q.y - y) - q.radius - r;
-    gap = std::min(gap, d);
-  }
-  return gap;
+  return std::min(df.discGap(x, y, r), peopleGap(crowd, x, y, r));
 }
 
 /// Whether the robot (agents[0], the only agent) moves nobody but by touching them: social
@@ -42,7 +45,8 @@ bool overlapsSomeone(const Crowd& crowd, double x, double y, double r) {
 
 void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriveSettings& robot, double dt,
                       const RobotState& start, std::vector<Agent> agents, int self, const double* cmds,
-                      int n_candidates, int steps, double* clearance, double* poses, unsigned char* pushed) {
+                      int n_candidates, int steps, double* clearance, double* poses, unsigned char* pushed,
+                      double* people_clearance) {
   if (n_candidates <= 0 || steps <= 0) throw std::invalid_argument("rolloutClearance: sizes must be positive");
   if (self < 0 || self >= static_cast<int>(agents.size()))
     throw std::invalid_argument("rolloutClearance: agent " + std::to_string(self) + " out of range");
@@ -72,6 +76,8 @@ void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriv
       accelerate(robot, dc.v, dc.w, dt, &st);
       Pose2D next = integrateArc(st.pose, st.v, st.w, dt);
       double gap = leastGap(df, before, next.x, next.y, r);
+      // the people's part of the gap alone, measured at the same two moments (only when asked)
+      double people = people_clearance != nullptr ? peopleGap(before, next.x, next.y, r) : 0.0;
       const bool pushes = gap <= 0.0 && gap < here;
       if (pushes) {  // into contact, deeper: reported; the translation is refused, the turn kept
         st.v = 0.0;
@@ -82,9 +88,14 @@ void rolloutClearance(const Crowd& base, const DistanceField& df, const DiffDriv
       agents[self] = Agent{st.pose.x, st.pose.y, st.v * std::cos(st.pose.yaw), st.v * std::sin(st.pose.yaw), r};
       if (!own && overlapsSomeone(ahead[k], st.pose.x, st.pose.y, r)) own.emplace(ahead[k]);  // it pushes: its own
       if (own) own->step(dt, agents.data(), static_cast<int>(agents.size()));
-      here = leastGap(df, own ? *own : ahead[k + 1], st.pose.x, st.pose.y, r);  // people walking into it; next step's start
+      const Crowd& after = own ? *own : ahead[k + 1];
+      here = leastGap(df, after, st.pose.x, st.pose.y, r);  // people walking into it; next step's start
       gap = std::min(gap, here);
       clearance[static_cast<size_t>(c) * steps + k] = gap;
+      if (people_clearance != nullptr) {
+        people = std::min(people, peopleGap(after, st.pose.x, st.pose.y, r));
+        people_clearance[static_cast<size_t>(c) * steps + k] = people;
+      }
       if (poses != nullptr) {
         double* p = poses + (static_cast<size_t>(c) * steps + k) * 3;
         p[0] = st.pose.x;
@@ -110,7 +121,7 @@ CrowdPredictor::CrowdPredictor(std::shared_ptr<const OccupancyGrid> grid, const 
 
 void CrowdPredictor::predict(const RobotState& robot, const std::vector<Pedestrian>& people, const double* cmds,
                              int n_candidates, int steps, double* clearance, double* poses,
-                             unsigned char* pushed) const {
+                             unsigned char* pushed, double* people_clearance) const {
   if (!std::isfinite(robot.pose.x) || !std::isfinite(robot.pose.y) || !std::isfinite(robot.pose.yaw) ||
       !std::isfinite(robot.v) || !std::isfinite(robot.w))
     throw std::invalid_argument("CrowdPredictor: the robot's state must be finite");
@@ -118,7 +129,8 @@ void CrowdPredictor::predict(const RobotState& robot, const std::vector<Pedestri
   Crowd base = routes_ ? *routes_ : Crowd(df_, caster_, crowd_, std::vector<Pedestrian>{});
   base.setPeople(withIntent(people));
   std::vector<Agent> agents(1);
-  rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses, pushed);
+  rolloutClearance(base, df_, robot_, dt_, robot, agents, 0, cmds, n_candidates, steps, clearance, poses, pushed,
+                   people_clearance);
 }
 
 void CrowdPredictor::predictPeople(const std::vector<Pedestrian>& people, int steps, double* positions) const {

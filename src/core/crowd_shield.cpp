@@ -235,22 +235,33 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   // over the three (the end poses, for the ranking's progress, are the as-tracked rollout's)
   std::vector<std::vector<Pedestrian>> turned_ways;
   if (s_.heading_spread > 0.0) turned_ways = {turned(people, s_.heading_spread), turned(people, -s_.heading_spread)};
-  std::vector<double> other;
+  std::vector<double> other, people_gap;
   std::vector<unsigned char> other_pushed;
+  const bool spread = s_.spread_rate > 0.0;
+  // with spread_rate, each step's gap to the people (step j is (j + 1) dt ahead) cut by the
+  // spread so far: the least of the gap and the cut people's gap
+  auto cut = [&](double* clear, int count) {
+    for (int c = 0; c < count; ++c) {
+      for (int j = 0; j < k; ++j) {
+        const size_t i = static_cast<size_t>(c) * k + j;
+        clear[i] = std::min(clear[i], people_gap[i] - s_.spread_rate * (j + 1) * dt_);
+      }
+    }
+  };
   auto rollout = [&](const std::vector<double>& seq, int count, double* clear, double* poses, unsigned char* pushed) {
-    predictor_.predict(robot, people, seq.data(), count, k, clear, poses, pushed);
-    other.resize(static_cast<size_t>(count) * k);
+    const size_t size = static_cast<size_t>(count) * k;
+    if (spread) people_gap.resize(size);
+    predictor_.predict(robot, people, seq.data(), count, k, clear, poses, pushed, spread ? people_gap.data() : nullptr);
+    if (spread) cut(clear, count);
+    other.resize(size);
     if (pushed) other_pushed.resize(other.size());
     for (const auto& way : turned_ways) {
-      predictor_.predict(robot, way, seq.data(), count, k, other.data(), nullptr, pushed ? other_pushed.data() : nullptr);
+      predictor_.predict(robot, way, seq.data(), count, k, other.data(), nullptr, pushed ? other_pushed.data() : nullptr,
+                         spread ? people_gap.data() : nullptr);
+      if (spread) cut(other.data(), count);
       for (size_t i = 0; i < other.size(); ++i) {
         clear[i] = std::min(clear[i], other[i]);
         if (pushed) pushed[i] |= other_pushed[i];
-      }
-    }
-    if (s_.spread_rate > 0.0) {  // step j is (j + 1) dt ahead
-      for (int c = 0; c < count; ++c) {
-        for (int j = 0; j < k; ++j) clear[static_cast<size_t>(c) * k + j] -= s_.spread_rate * (j + 1) * dt_;
       }
     }
   };

@@ -436,6 +436,19 @@ TEST(CrowdShield, SpreadRateCutsEachPredictedGapByItsTimeAhead) {
   CrowdShield first = makeShield(s);
   EXPECT_NEAR(first.filterAmong(people, robot, 12.0, 10.0, 0.0, 0.0).gap,
               as_predicted.gap - s.spread_rate * 1.0, 1e-9);
+  // walls are where the map says: next to one, with the person farther, only the person's gap is cut
+  const RobotState by_wall = robotAt(0.8, 10.0, 0.0, 0.0);  // the wall's face at x = 0.05 m
+  const std::vector<Pedestrian> farther = {person(0.8, 11.5, 0.0, 0.0)};
+  CrowdShieldSettings w;
+  w.horizon = 2.0;
+  const ShieldDecision wall_plain = makeShield(w).filterAmong(farther, by_wall, 12.0, 10.0, 0.0, 0.0);
+  const double person_gap = 1.5 - 0.25 - DiffDriveSettings{}.radius;
+  w.spread_rate = 0.1;  // the person's gap cut by 0.2 m: still more than the wall's
+  const ShieldDecision wall_spread = makeShield(w).filterAmong(farther, by_wall, 12.0, 10.0, 0.0, 0.0);
+  ASSERT_LT(wall_plain.gap, person_gap - 0.2);
+  EXPECT_DOUBLE_EQ(wall_spread.gap, wall_plain.gap);
+  w.spread_rate = 0.5;  // cut by 1 m at 2 s: below the wall's gap (the wall's force moves the person < 1 mm)
+  EXPECT_NEAR(makeShield(w).filterAmong(farther, by_wall, 12.0, 10.0, 0.0, 0.0).gap, person_gap - 0.5 * 2.0, 0.005);
 }
 
 TEST(CrowdShield, RejectsBadSettingsAndInput) {
