@@ -89,7 +89,9 @@ struct CrowdShieldSettings {
   double margin = 0.0;            ///< [m] the actor's command stands while its least predicted gap exceeds this
   /// [m/s] every predicted gap to a person is cut by this per second ahead (each person's body
   /// grown by it: a prediction's error grows with time; the walls' gaps stay as they are), for
-  /// the veto and the ranking alike; 0 (the default): the gaps as predicted.
+  /// the veto and the ranking alike. A preference, not a wall: when no candidate keeps clear of
+  /// the grown people, the shield decides as without it (the actor's command stands if it
+  /// touches no one as predicted, else the best as predicted). 0 (the default): as predicted.
   double spread_rate = 0.0;
   double people_radius = 6.0;     ///< [m] tracked people farther than this from the robot take no part
   /// How much the predicted people mind the robot, as a fraction of the crowd model's
@@ -122,7 +124,7 @@ struct CrowdShieldSettings {
 struct ShieldDecision {
   double v = 0.0, w = 0.0;  ///< the command that goes out
   bool vetoed = false;      ///< the actor's command was replaced
-  double gap = 0.0;         ///< [m] the actor's command's least predicted gap
+  double gap = 0.0;         ///< [m] the actor's command's least predicted gap (with spread_rate, cut by it)
 };
 
 /// v_samples x w_samples commands (v outer, w inner) reachable from (v0, w0) within

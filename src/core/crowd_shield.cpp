@@ -48,6 +48,15 @@ std::vector<Pedestrian> turned(std::vector<Pedestrian> people, double angle) {
   return people;
 }
 
+/// Whether a rollout (gaps [steps], pushed [steps] or null) touches someone by the ranking's rule
+/// (rankRollouts: a gap <= 0, or with passive_safety a step the robot pushed into).
+bool touches(const ShieldRanking& r, const double* gaps, const unsigned char* pushed, int steps) {
+  for (int j = 0; j < steps; ++j) {
+    if (r.passive_safety && pushed != nullptr ? pushed[j] != 0 : gaps[j] <= 0.0) return true;
+  }
+  return false;
+}
+
 bool finiteState(const RobotState& r) {
   return std::isfinite(r.pose.x) && std::isfinite(r.pose.y) && std::isfinite(r.pose.yaw) && std::isfinite(r.v) &&
          std::isfinite(r.w);
@@ -238,65 +247,79 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
   std::vector<double> other, people_gap;
   std::vector<unsigned char> other_pushed;
   const bool spread = s_.spread_rate > 0.0;
-  // with spread_rate, each step's gap to the people (step j is (j + 1) dt ahead) cut by the
-  // spread so far: the least of the gap and the cut people's gap
-  auto cut = [&](double* clear, int count) {
+  // clear: each step's least predicted gap; with spread_rate also soft: the same with the gap
+  // to the people cut by the spread so far (step j is (j + 1) dt ahead)
+  auto cut = [&](const double* gap, double* out, int count) {
     for (int c = 0; c < count; ++c) {
       for (int j = 0; j < k; ++j) {
         const size_t i = static_cast<size_t>(c) * k + j;
-        clear[i] = std::min(clear[i], people_gap[i] - s_.spread_rate * (j + 1) * dt_);
+        out[i] = std::min(gap[i], people_gap[i] - s_.spread_rate * (j + 1) * dt_);
       }
     }
   };
-  auto rollout = [&](const std::vector<double>& seq, int count, double* clear, double* poses, unsigned char* pushed) {
+  std::vector<double> other_soft;
+  auto rollout = [&](const std::vector<double>& seq, int count, double* clear, double* soft, double* poses,
+                     unsigned char* pushed) {
     const size_t size = static_cast<size_t>(count) * k;
     if (spread) people_gap.resize(size);
     predictor_.predict(robot, people, seq.data(), count, k, clear, poses, pushed, spread ? people_gap.data() : nullptr);
-    if (spread) cut(clear, count);
+    if (spread) cut(clear, soft, count);
     other.resize(size);
+    if (spread) other_soft.resize(size);
     if (pushed) other_pushed.resize(other.size());
     for (const auto& way : turned_ways) {
       predictor_.predict(robot, way, seq.data(), count, k, other.data(), nullptr, pushed ? other_pushed.data() : nullptr,
                          spread ? people_gap.data() : nullptr);
-      if (spread) cut(other.data(), count);
+      if (spread) cut(other.data(), other_soft.data(), count);
       for (size_t i = 0; i < other.size(); ++i) {
         clear[i] = std::min(clear[i], other[i]);
+        if (spread) soft[i] = std::min(soft[i], other_soft[i]);
         if (pushed) pushed[i] |= other_pushed[i];
       }
     }
   };
   // the actor's command alone first: most cycles it stands and the candidates are not needed
   std::vector<double> cmds{v_cmd, w_cmd};
-  std::vector<double> clear(static_cast<size_t>(k)), poses(static_cast<size_t>(k) * 3);
+  std::vector<double> clear(static_cast<size_t>(k)), soft(spread ? static_cast<size_t>(k) : 0),
+      poses(static_cast<size_t>(k) * 3);
   const bool passive = s_.ranking.passive_safety;
   std::vector<unsigned char> pushed(passive ? static_cast<size_t>(k) : 0);
-  rollout(held(cmds), 1, clear.data(), poses.data(), passive ? pushed.data() : nullptr);
+  rollout(held(cmds), 1, clear.data(), soft.data(), poses.data(), passive ? pushed.data() : nullptr);
   ShieldDecision d;
-  d.gap = *std::min_element(clear.begin(), clear.begin() + veto_steps_);
-  if (d.gap > s_.margin) {
-    d.v = v_cmd;
-    d.w = w_cmd;
-    return d;
-  }
-  ++vetoes_;
-  d.vetoed = true;
+  const double raw_gap = *std::min_element(clear.begin(), clear.begin() + veto_steps_);
+  d.gap = spread ? *std::min_element(soft.begin(), soft.begin() + veto_steps_) : raw_gap;
+  d.v = v_cmd;
+  d.w = w_cmd;
+  if (d.gap > s_.margin) return d;
   // row 0 the actor's command, then the candidates
   const std::vector<double> cand = candidateCommands(s_.ranking, robot.v, robot.w);
   cmds.insert(cmds.end(), cand.begin(), cand.end());
   const int n = static_cast<int>(cmds.size() / 2);
   clear.resize(static_cast<size_t>(n) * k);
+  if (spread) soft.resize(clear.size());
   poses.resize(static_cast<size_t>(n) * k * 3);
   if (passive) pushed.resize(static_cast<size_t>(n) * k);
-  rollout(held(cand), n - 1, clear.data() + k, poses.data() + static_cast<size_t>(k) * 3,
+  rollout(held(cand), n - 1, clear.data() + k, spread ? soft.data() + k : nullptr, poses.data() + static_cast<size_t>(k) * 3,
           passive ? pushed.data() + k : nullptr);
   std::vector<double> ex(n), ey(n);
   for (int c = 0; c < n; ++c) {
     ex[c] = poses[(static_cast<size_t>(c) * k + k - 1) * 3];
     ey[c] = poses[(static_cast<size_t>(c) * k + k - 1) * 3 + 1];
   }
-  const auto score = rankRollouts(s_.ranking, robot.pose, goal_x, goal_y, clear.data(), n, k, ex.data(), ey.data(),
-                                  passive ? pushed.data() : nullptr);
-  const int best = static_cast<int>(std::max_element(score.begin(), score.end()) - score.begin());
+  const unsigned char* push = passive ? pushed.data() : nullptr;
+  auto best_of = [&](const std::vector<double>& gaps) {
+    const auto score = rankRollouts(s_.ranking, robot.pose, goal_x, goal_y, gaps.data(), n, k, ex.data(), ey.data(), push);
+    return static_cast<int>(std::max_element(score.begin(), score.end()) - score.begin());
+  };
+  int best = best_of(spread ? soft : clear);
+  if (spread && touches(s_.ranking, soft.data() + static_cast<size_t>(best) * k, push ? push + static_cast<size_t>(best) * k : nullptr, k)) {
+    // nothing keeps clear of the grown people: as without the spread (the actor's command stands
+    // when it touches no one as predicted, else the best as predicted)
+    if (raw_gap > s_.margin) return d;
+    best = best_of(clear);
+  }
+  ++vetoes_;
+  d.vetoed = true;
   d.v = cmds[2 * best];
   d.w = cmds[2 * best + 1];
   return d;

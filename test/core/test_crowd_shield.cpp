@@ -451,6 +451,35 @@ TEST(CrowdShield, SpreadRateCutsEachPredictedGapByItsTimeAhead) {
   EXPECT_NEAR(makeShield(w).filterAmong(farther, by_wall, 12.0, 10.0, 0.0, 0.0).gap, person_gap - 0.5 * 2.0, 0.005);
 }
 
+TEST(CrowdShield, SpreadRateIsAPreferenceThatGivesWayWhenNothingKeepsClearOfIt) {
+  // eight people standing in a ring 1 m around a standing robot: as predicted, standing touches
+  // no one; with every person grown by 0.5 m/s every candidate touches someone within 2 s
+  const RobotState robot = robotAt(10.0, 10.0, 0.0, 0.0);
+  std::vector<Pedestrian> ring;
+  for (int i = 0; i < 8; ++i) ring.push_back(person(10.0 + std::cos(i * kPi / 4), 10.0 + std::sin(i * kPi / 4), 0.0, 0.0));
+  CrowdShieldSettings s;
+  s.horizon = 2.0;
+  CrowdShield plain = makeShield(s);
+  s.spread_rate = 0.5;
+  CrowdShield spread = makeShield(s);
+  // the actor asks to stand: touches no one as predicted, so it stands (not vetoed), its gap the grown one
+  const ShieldDecision stand = spread.filterAmong(ring, robot, 15.0, 10.0, 0.0, 0.0);
+  EXPECT_FALSE(stand.vetoed);
+  EXPECT_EQ(stand.v, 0.0);
+  EXPECT_EQ(stand.w, 0.0);
+  EXPECT_LT(stand.gap, 0.0);
+  EXPECT_EQ(spread.vetoes(), 0);
+  // the actor drives into the ring: the replacement is the one chosen without the spread
+  for (const double w : {0.0, 0.5, -0.8}) {
+    const ShieldDecision a = plain.filterAmong(ring, robot, 15.0, 10.0, 1.0, w);
+    const ShieldDecision b = spread.filterAmong(ring, robot, 15.0, 10.0, 1.0, w);
+    ASSERT_TRUE(a.vetoed);
+    EXPECT_TRUE(b.vetoed);
+    EXPECT_EQ(a.v, b.v);
+    EXPECT_EQ(a.w, b.w);
+  }
+}
+
 TEST(CrowdShield, RejectsBadSettingsAndInput) {
   CrowdShieldSettings s;
   s.horizon = 0.0;
