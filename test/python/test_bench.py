@@ -311,6 +311,10 @@ def test_shield_overrides_reach_the_shield_and_are_part_of_the_episode_key():
     assert bench.shield_settings((("margin", 0.05),)).veto_horizon == 0.0  # the default: the whole horizon
     with pytest.raises(ValueError, match="veto_horizon must be in"):
         bench.shield_settings((("veto_horizon", 2.5),))  # beyond the default 2 s horizon
+    spread = bench.shield_settings((("spread_rate", 0.15),))
+    assert spread.spread_rate == 0.15 and spread.core().spread_rate == 0.15
+    with pytest.raises(ValueError, match="spread_rate must be >= 0"):
+        bench.shield_settings((("spread_rate", -0.1),))
     assert bench.shield_settings((("margin", 0.05),)).heading_spread == 0.0  # the default
     with pytest.raises(ValueError, match="heading_spread must be in"):
         bench.shield_settings((("heading_spread", -0.5),))
