@@ -120,3 +120,37 @@ def test_score_predictor_script(tmp_path):
     bad = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "studies", "score_predictor"), "--scenes", "biwi_hotel",
                           "--frame-dt", "biwi_eth=0.8"], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "not scored" in bad.stderr
+
+
+def test_spacing_measures_how_close_people_come(tmp_path):
+    """Two people walking side by side 0.8 m apart at 1.2 m/s and one standing 5 m away: the
+    nearest-neighbour distances are 0.8 m (the pair) and ~5 m (the one standing), the only
+    walking pair is the two, 0.8 m apart; and the distances do not depend on the assumed step."""
+    rows = []
+    for k in range(30):
+        x = 1.2 * 0.4 * k
+        rows += [(10 * k, 1, x, 0.0), (10 * k, 2, x, 0.8), (10 * k, 3, x, 5.8)]
+    path = write(tmp_path / "pair.txt", rows)
+    s = recordings.spacing(recordings.load(path))
+    assert s.pairs == 29  # one pair per step with a next step
+    assert s.pair_p10 == pytest.approx(0.8) and s.pair_p50 == pytest.approx(0.8)
+    assert s.nearest_p1 == pytest.approx(0.8) and s.nearest_p50 == pytest.approx(0.8)
+    slow = recordings.spacing(recordings.load(path, dt=0.8))  # speeds halved: 0.6 m/s, still walking
+    assert slow.pairs == 29 and slow.pair_p50 == pytest.approx(0.8)
+    # the third walks alongside too, 5 m off: too far to be a pair
+    assert recordings.spacing(recordings.load(path), near=6.0).pairs == 29 * 3
+
+
+def test_recording_timing_script():
+    need_ethucy()
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "studies", "recording_timing"), "--scenes",
+                        "biwi_eth,biwi_hotel,crowds_zara01"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    rows = {line.split("|")[1].strip(): line for line in r.stdout.splitlines() if line.startswith("| biwi") or
+            line.startswith("| crowds")}
+    assert set(rows) == {"biwi_eth", "biwi_hotel", "crowds_zara01"}
+    speed = {k: float(v.split("|")[4]) for k, v in rows.items()}
+    assert speed["biwi_eth"] > 2.0 > speed["biwi_hotel"] > speed["crowds_zara01"] > 1.0
+    bad = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "studies", "recording_timing"), "--scenes",
+                          "no_such_scene"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "no file" in bad.stderr

@@ -70,6 +70,43 @@ class Recording:
         return float(np.median(s)) if len(s) else float("nan")
 
 
+@dataclass
+class Spacing:
+    """How close a recording's people come, the scale check beside the timing one: nearest-neighbour
+    distances [m] over every annotated step, and the distances between walking pairs (both moving
+    faster than `moving` m/s with velocities within `together` of each other's speed, closer than
+    `near` m: people walking side by side)."""
+    nearest_p1: float
+    nearest_p5: float
+    nearest_p50: float
+    pairs: int
+    pair_p10: float
+    pair_p50: float
+
+
+def spacing(rec: Recording, moving: float = 0.5, together: float = 0.3, near: float = 2.0) -> Spacing:
+    """The Spacing of `rec` (velocities from consecutive steps, rec.dt apart; the pair test scales
+    with the speeds, so a wrong dt changes which pairs count but not their distances)."""
+    nearest, pair = [], []
+    for k in range(rec.steps - 1):
+        both = np.flatnonzero(np.isfinite(rec.positions[k, :, 0]) & np.isfinite(rec.positions[k + 1, :, 0]))
+        if len(both) < 2:
+            continue
+        x = rec.positions[k, both]
+        v = (rec.positions[k + 1, both] - x) / rec.dt
+        d = np.hypot(x[:, None, 0] - x[None, :, 0], x[:, None, 1] - x[None, :, 1])
+        np.fill_diagonal(d, np.inf)
+        nearest.extend(d.min(axis=1))
+        speed = np.hypot(v[:, 0], v[:, 1])
+        dv = np.hypot(v[:, None, 0] - v[None, :, 0], v[:, None, 1] - v[None, :, 1])
+        walking = (speed[:, None] > moving) & (speed[None, :] > moving)
+        close = (d < near) & (dv < together * np.maximum(speed[:, None], speed[None, :]))
+        pair.extend(d[np.triu(walking & close, 1)])
+    nearest, pair = np.asarray(nearest), np.asarray(pair)
+    q = (lambda a, p: float(np.percentile(a, p)) if len(a) else float("nan"))
+    return Spacing(q(nearest, 1), q(nearest, 5), q(nearest, 50), len(pair), q(pair, 10), q(pair, 50))
+
+
 def load(scene: str, dt: Optional[float] = None) -> Recording:
     """Reads a scene (a SCENES name or a file path) into a Recording. dt [s] per annotation step
     (default FRAME_DT). Raises FileNotFoundError naming the path when it is absent and
