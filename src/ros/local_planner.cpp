@@ -196,11 +196,12 @@ bool LocalPlanner::inputFor(const sensor_msgs::LaserScan& scan, ControlInput* in
 
 void LocalPlanner::publishPeople(const ros::Time& stamp) {
   // for rviz: each tracked person a disc (marker id = track id) and its velocity an arrow
-  // from the disc's centre to where it will be in 1 s
+  // from the disc's centre to where it will be at the shield's horizon, walking on as it walks
   visualization_msgs::MarkerArray out;
   visualization_msgs::Marker clear;
   clear.action = visualization_msgs::Marker::DELETEALL;
   out.markers.push_back(clear);
+  const double ahead = controller_->crowdShield()->settings().horizon;  // [s]
   for (const Pedestrian& p : controller_->crowdShield()->tracker().people(stamp.toSec())) {
     visualization_msgs::Marker m;
     m.header.stamp = stamp;
@@ -225,8 +226,8 @@ void LocalPlanner::publishPeople(const ros::Time& stamp) {
     m.points.resize(2);
     m.points[0].x = p.x;
     m.points[0].y = p.y;
-    m.points[1].x = p.x + p.vx;
-    m.points[1].y = p.y + p.vy;
+    m.points[1].x = p.x + p.vx * ahead;
+    m.points[1].y = p.y + p.vy * ahead;
     m.scale.x = 0.05;  // shaft and head diameters
     m.scale.y = 0.12;
     m.scale.z = 0.0;

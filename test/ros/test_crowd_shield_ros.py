@@ -48,10 +48,11 @@ class CrowdShieldTest(unittest.TestCase):
     def on_tracked(cls, msg):
         discs = {m.id: m for m in msg.markers if m.ns == "tracked_people"}
         arrows = {m.id: m for m in msg.markers if m.ns == "tracked_velocity"}
+        ahead = rospy.get_param("/local_planner/crowd_shield_horizon")  # [s] the arrows' reach
         people = []
         for i, d in discs.items():
             a = arrows[i].points
-            people.append((d.pose.position.x, d.pose.position.y, a[1].x - a[0].x, a[1].y - a[0].y))
+            people.append((d.pose.position.x, d.pose.position.y, (a[1].x - a[0].x) / ahead, (a[1].y - a[0].y) / ahead))
         if discs:
             with cls.lock:
                 cls.tracked.append((next(iter(discs.values())).header.stamp.to_sec(), people))
