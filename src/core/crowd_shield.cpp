@@ -48,13 +48,14 @@ std::vector<Pedestrian> turned(std::vector<Pedestrian> people, double angle) {
   return people;
 }
 
-/// Whether a rollout (gaps [steps], pushed [steps] or null) touches someone by the ranking's rule
-/// (rankRollouts: a gap <= 0, or with passive_safety a step the robot pushed into).
-bool touches(const ShieldRanking& r, const double* gaps, const unsigned char* pushed, int steps) {
-  for (int j = 0; j < steps; ++j) {
-    if (r.passive_safety && pushed != nullptr ? pushed[j] != 0 : gaps[j] <= 0.0) return true;
+/// The ranking's contact rule on one rollout (gaps [steps]; pushed [steps], given with
+/// passive_safety, else null): the first step with a gap <= 0, or with pushed the first step the
+/// robot pushed into; `steps` when none.
+int firstContact(const double* gaps, const unsigned char* pushed, int steps) {
+  for (int k = 0; k < steps; ++k) {
+    if (pushed != nullptr ? pushed[k] != 0 : gaps[k] <= 0.0) return k;
   }
-  return false;
+  return steps;
 }
 
 bool finiteState(const RobotState& r) {
@@ -142,14 +143,8 @@ std::vector<double> rankRollouts(const ShieldRanking& r, const Pose2D& pose, dou
   std::vector<double> score(static_cast<size_t>(n));
   for (int c = 0; c < n; ++c) {
     const double* row = clearance + static_cast<size_t>(c) * steps;
-    int first_hit = steps;
-    double least = row[0];
-    const unsigned char* push = r.passive_safety ? pushed + static_cast<size_t>(c) * steps : nullptr;
-    for (int k = 0; k < steps; ++k) {
-      const bool contact = push != nullptr ? push[k] != 0 : row[k] <= 0.0;
-      if (contact && first_hit == steps) first_hit = k;
-      least = std::min(least, row[k]);
-    }
+    const int first_hit = firstContact(row, r.passive_safety ? pushed + static_cast<size_t>(c) * steps : nullptr, steps);
+    const double least = *std::min_element(row, row + steps);
     const double progress = d0 - std::hypot(goal_x - ex[c], goal_y - ey[c]);
     // a contact's depth term lies in [-0.5, 0]: it orders contacts at the same step only
     const double depth = r.shallow_contact_first ? 0.5 * std::max(least, -1.0) : 0.0;
@@ -312,7 +307,7 @@ ShieldDecision CrowdShield::filterAmong(const std::vector<Pedestrian>& people, c
     return static_cast<int>(std::max_element(score.begin(), score.end()) - score.begin());
   };
   int best = best_of(spread ? soft : clear);
-  if (spread && touches(s_.ranking, soft.data() + static_cast<size_t>(best) * k, push ? push + static_cast<size_t>(best) * k : nullptr, k)) {
+  if (spread && firstContact(soft.data() + static_cast<size_t>(best) * k, push ? push + static_cast<size_t>(best) * k : nullptr, k) < k) {
     // nothing keeps clear of the grown people: as without the spread (the actor's command stands
     // when it touches no one as predicted, else the best as predicted)
     if (raw_gap > s_.margin) return d;
