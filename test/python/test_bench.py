@@ -492,9 +492,9 @@ def test_reference_settings_reach_the_world_model_oracle_only():
     assert world_model_settings(v_samples=3).v_samples == 3
     with pytest.raises(ValueError, match="unknown oracle settings"):
         world_model_settings(horizn=2.0)
-    with pytest.raises(ValueError, match="whole number"):
+    with pytest.raises(ValueError, match="v_samples must be an integer"):
         world_model_settings(v_samples=2.5)
-    with pytest.raises(ValueError, match="expected a float"):
+    with pytest.raises(ValueError, match="horizon must be a number"):
         world_model_settings(horizon="long")
     with pytest.raises(ValueError, match="horizon"):
         world_model_settings(horizon=0.05)

@@ -77,6 +77,7 @@ from rl2.nav.crowd_shield import CrowdShieldSettings
 from rl2.nav.localization import load_settings
 from rl2.nav.navigator import DwaLocalPlanner
 from rl2.nav.mode_switcher import SwitcherSettings
+from rl2.nav.typed_setting import typed
 from rl2.provenance import file_sha256
 from rl2.sim import crowd_variants, recordings, replay_scene
 from rl2.sim.episode import Task, kidnap_for, run_episode
@@ -251,21 +252,6 @@ def _fields(settings) -> Tuple[str, ...]:
 SHIELD_NESTED = ("tracker",)
 
 
-def _typed(name: str, value, default):
-    """value as the type of the setting's default: a bool wants true / false, an int an integer."""
-    if isinstance(default, bool):
-        if not isinstance(value, bool):
-            raise ValueError(f"{name} must be true or false, got {value!r}")
-        return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{name} must be a number, got {value!r}")
-    if isinstance(default, int):
-        if value != int(value):
-            raise ValueError(f"{name} must be an integer, got {value!r}")
-        return int(value)
-    return float(value)
-
-
 def shield_settings(overrides: Sequence[Tuple[str, object]] = (), allow_privileged: bool = False):
     """The crowd shield's settings of an episode: rl2.nav.crowd_shield.CrowdShieldSettings' defaults
     with `overrides` (name, value) among its plain fields, the ranking's flags (shallow_contact_first,
@@ -294,19 +280,19 @@ def shield_settings(overrides: Sequence[Tuple[str, object]] = (), allow_privileg
     try:
         # knowledge is a name: "true" (read as a YAML boolean) stays the name "true"
         s = CrowdShieldSettings(**{k: ((str(v).lower() if isinstance(v, bool) else str(v)) if k == "knowledge" else
-                                       _typed(k, v, True) if k == "people_interact" else float(v))
+                                       typed(k, v, True) if k == "people_interact" else float(v))
                                    for k, v in plain.items()})
         r = s.ranking
         for k in ranking_flags:
             if k in values:
-                setattr(r, k, _typed(k, values[k], getattr(r, k)))
+                setattr(r, k, typed(k, values[k], getattr(r, k)))
         s.ranking = r
         for prefix in SHIELD_NESTED:
             t = getattr(s, prefix)
             for k, v in values.items():
                 if k.startswith(prefix + "."):
                     name = k[len(prefix) + 1:]
-                    setattr(t, name, _typed(k, v, getattr(t, name)))
+                    setattr(t, name, typed(k, v, getattr(t, name)))
             setattr(s, prefix, t)
         s.validate()
     except (TypeError, ValueError) as e:

@@ -27,6 +27,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from rl2 import _core
+from rl2.nav.typed_setting import typed
 
 
 @dataclass
@@ -152,12 +153,7 @@ def world_model_settings(**overrides) -> OracleSettings:
     for name, value in overrides.items():
         if name not in OracleSettings.__dataclass_fields__:
             raise ValueError(f"unknown oracle settings ['{name}'] (known: {', '.join(OracleSettings.__dataclass_fields__)})")
-        default = getattr(s, name)
-        if isinstance(default, bool) != isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"oracle setting {name}: expected a {type(default).__name__}, got {value!r}")
-        if isinstance(default, int) and not isinstance(default, bool) and value != int(value):
-            raise ValueError(f"oracle setting {name}: expected a whole number, got {value!r}")
-        setattr(s, name, type(default)(value))
+        setattr(s, name, typed(f"oracle setting {name}", value, getattr(s, name)))
     if not (s.horizon >= s.step > 0 and math.isfinite(s.horizon)):
         raise ValueError(f"oracle setting horizon must be >= step = {s.step} s, got {s.horizon}")
     if not s.world_model:
